@@ -1,0 +1,56 @@
+"""Names, nominal poses and numbers of the insertion scene shared by the env and its tests.
+
+World frame (anchor facts §1.2-1.3): z up, **y is the insertion axis** (peg arm at -y pushes toward
++y), x points toward the front camera. Lengths in metres, angles in radians unless named ``_deg``.
+"""
+
+import numpy as np
+
+CONTROL_HZ = 20
+PHYSICS_DT_S = 0.002
+SUBSTEPS = round(1.0 / CONTROL_HZ / PHYSICS_DT_S)  # 25 physics steps per action
+HORIZON = 200
+ACTION_SCALE_M = 0.003  # +-1 action = +-3 mm of peg-target motion per control step
+
+INSERTION_POINT = np.array([0.0, 0.0, 0.625])
+NOMINAL_HALF_GAP_M = 0.0465  # object centres at y = -+0.0465 (targets overlap the contact by 5.8 mm)
+PEG_CENTRE = INSERTION_POINT + [0.0, -NOMINAL_HALF_GAP_M, 0.0]
+HOLE_CENTRE = INSERTION_POINT + [0.0, NOMINAL_HALF_GAP_M, 0.0]
+
+# Object frames in the world, columns = object x, y, z axes (object local +y points out of the
+# working face). They follow from the authors' eef targets (Euler (-+90 deg, 0, 0), facts §1.3)
+# and the mount below: the peg looks along world +y, the hole object's opening along world -y, and
+# both have local z = world x. Peg local (x, z) maps to world (-z, x), hole local (x, z) to (z, x):
+# the hole's outline is the peg's mirrored in local x (see ``HOLE_OUTLINE_MIRROR_X``).
+PEG_FRAME = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
+HOLE_FRAME = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+HOLE_OUTLINE_MIRROR_X = True
+
+# Object mount in the gripper's eef frame (facts §1.7): object x -> eef y, object y (insertion)
+# -> eef z (approach), object z -> eef x; centre 15 mm out along the approach axis.
+MOUNT_POS_EEF = np.array([0.0, 0.0, 0.015])
+MOUNT_ROT_EEF = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+
+ROBOT_BASES = (np.array([-0.6, -0.5, 0.5]), np.array([-0.6, 0.5, 0.5]))  # wall-mounted, facing +x
+ROBOT_BASE_EULER = (0.0, np.pi / 2, np.pi / 2)
+# Joint configurations near the canonical grasp (facts §1.2); only a warm start for the IK.
+NOMINAL_QPOS = (
+    np.array([-1.932, 3.206, 2.166, -2.230, 0.3631, 0.00086]),
+    np.array([1.934, -0.06427, -2.166, -0.9114, -0.3631, -0.00086]),
+)
+
+# Success (facts §1.8, measured in the hole's frame): lateral within the 4.75 mm clearance and
+# centre distance < 77.5 mm along insertion, i.e. >= 21.3 mm of the 22.8 mm peg inserted.
+SUCCESS_TOL_M = np.array([0.00475, 0.0775, 0.00475])
+MAX_FORCE_N = 100.0
+MAX_TORQUE_NM = 6.0
+FT_HISTORY = 32
+
+ARMS = ("left", "right")  # left = robot0 holds the peg, right = robot1 holds the hole object
+OBJECTS = ("peg", "hole")
+WRIST_CAMERAS = ("left_wrist", "right_wrist")
+# Facts §1.10: 10 cm below the left wrist (above the right one), ~15 cm behind the eef, pitched
+# 15 deg toward the approach axis, fovy 75 deg; given in the gripper's eef frame (z = approach).
+WRIST_CAMERA_POS_EEF = np.array([0.0, 0.101, -0.145])
+WRIST_CAMERA_PITCH_DEG = 15.0
+WRIST_CAMERA_FOVY_DEG = 75.0

@@ -1,0 +1,361 @@
+"""The dual-arm peg-in-hole environment (paper §III, §IV-A; anchor facts §1).
+
+A robosuite ``TwoArmEnv`` whose model comes from :mod:`auginsert.env.model` and whose control,
+reset and observation paths are our own: one ``mj_step(nstep=25)`` per action with the Cartesian
+controller inside MuJoCo, a reset that re-solves the start pose by IK on a cached model instead of
+recompiling, and two culled 84x84 wrist renders per step.
+
+Interface (used by every later stage):
+
+* ``reset() -> obs`` and ``step(action) -> (obs, reward, done, info)``.
+* ``action``: (3,) float in [-1, 1], world-frame delta of the peg arm's target, 3 mm per unit.
+* ``obs`` keys:
+    - ``left_wrist_rgb``, ``right_wrist_rgb``: (84, 84, 3) uint8, upright;
+    - ``ft_history``: (32, 12) float32, oldest row first, rows [left F xyz (N), left T xyz (N m),
+      right F, right T], each in its own sensor (``ft_frame`` site) frame, gravity of gripper +
+      object removed by a per-episode bias, padded with the first real reading;
+    - ``proprio``: (14,) float32, [left eef pos (world, m), left eef quat (xyzw), right pos, right
+      quat], eef = the gripper's ``grip_site``.
+* ``info``: ``success`` (bool), ``failure`` (None, ``"force_limit"``, ``"torque_limit"`` or
+  ``"horizon"``), ``ft`` (12,) noise-free wrench, ``peg_pose`` / ``hole_pose`` (7,) world
+  position + quaternion (wxyz), ``peg_in_hole`` (3,) peg centre in the hole's frame.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections import OrderedDict
+from functools import lru_cache
+from typing import Any
+
+import mujoco
+import numpy as np
+from robosuite.environments.manipulation.two_arm_env import TwoArmEnv
+from robosuite.models.arenas import EmptyArena
+from robosuite.models.tasks import ManipulationTask
+from robosuite.utils.binding_utils import MjSim
+
+from auginsert.env import constants as C
+from auginsert.env import kinematics
+from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
+from auginsert.env.model import GRIPPER_PREFIX, K_HOLE_AXIAL_N_M, K_PEG_N_M, UR5E_JOINTS, Structure, build_model
+from auginsert.env.render import WristRenderer
+
+SETTLE_STEPS = 8  # control steps with the real targets before the episode starts (in contact)
+START_GAP_M = 0.0002  # IK leaves this gap so the first contact is not an interpenetration impulse
+CONTACT_DISTANCE_M = BODY_LENGTH_M + PEG_LENGTH_M  # centre distance when the peg tip meets the hole face
+
+
+@dataclasses.dataclass(frozen=True)
+class Grasp:
+    """Offset of the object in the gripper, in the paper's grasp frame (Z = approach axis).
+
+    The gripper moves relative to the object; the object's world pose does not change.
+
+    Attributes:
+        x_m: shift along the finger pads (gripper eef y), paper "X translation".
+        z_m: object further out of the gripper along the approach axis, paper "Z translation".
+        y_rot_deg: rotation about the finger-closing axis (eef x), paper "Y rotation".
+        z_rot_deg: roll about the approach (insertion) axis, paper "Z rotation".
+    """
+
+    x_m: float = 0.0
+    z_m: float = 0.0
+    y_rot_deg: float = 0.0
+    z_rot_deg: float = 0.0
+
+    def mount(self) -> tuple[np.ndarray, np.ndarray]:
+        """Object position (3,) and rotation (3, 3) in the gripper's eef frame."""
+        rot = _axis_rot(2, self.z_rot_deg) @ _axis_rot(0, self.y_rot_deg)
+        return C.MOUNT_POS_EEF + np.array([0.0, self.x_m, self.z_m]), rot @ C.MOUNT_ROT_EEF
+
+
+def _axis_rot(axis: int, deg: float) -> np.ndarray:
+    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    rot = np.eye(3)
+    rot[i, i], rot[i, j], rot[j, i], rot[j, j] = c, -s, s, c
+    return rot
+
+
+@dataclasses.dataclass(frozen=True)
+class InitialCondition:
+    """Start of an episode (facts §1.5): relative peg-hole offset and its split between the arms.
+
+    Attributes:
+        offset_m: (3,) world offset of the peg relative to the hole, beyond the nominal targets.
+            x, z: +-[1.5, 3] cm (perpendicular to insertion); y: +-[0, 0.5] cm (positive = arms
+            further apart, less pre-load).
+        split: (3,) fraction of the offset carried by the peg arm; the hole arm moves the rest.
+    """
+
+    offset_m: tuple[float, float, float]
+    split: tuple[float, float, float]
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> InitialCondition:
+        """Draw the authors' distribution from ``rng``."""
+        mag = np.array([rng.uniform(0.015, 0.03), rng.uniform(0.0, 0.005), rng.uniform(0.015, 0.03)])
+        sign = rng.choice([-1.0, 1.0], size=3)
+        return cls(tuple((mag * sign).tolist()), tuple(rng.uniform(0.0, 1.0, size=3).tolist()))
+
+    def targets(self) -> tuple[np.ndarray, np.ndarray]:
+        """World target positions of the peg and hole centres."""
+        off, split = np.asarray(self.offset_m), np.asarray(self.split)
+        off_world = off * [1.0, -1.0, 1.0]  # +y offset = apart: peg toward -y, hole toward +y
+        return C.PEG_CENTRE + split * off_world, C.HOLE_CENTRE - (1.0 - split) * off_world
+
+
+@lru_cache(maxsize=32)
+def _compiled(base_xml: str, structure: Structure) -> mujoco.MjModel:
+    return build_model(base_xml, structure)
+
+
+class InsertionEnv(TwoArmEnv):
+    """Two UR5e + Robotiq 2F-85: robot0 (left) holds the peg, robot1 (right) the hole object.
+
+    Args:
+        seed: seeds the generator of initial conditions.
+        structure: shape and bodies (a model rebuild, cached per value).
+        peg_grasp, hole_grasp: grasp offsets (runtime, no rebuild).
+        use_images: render the wrist cameras (False: the image keys are absent).
+        image_size: wrist image height = width, pixels.
+        horizon: steps before the episode fails with ``"horizon"``.
+    """
+
+    def __init__(
+        self,
+        seed: int = 0,
+        structure: Structure = Structure(),
+        peg_grasp: Grasp = Grasp(),
+        hole_grasp: Grasp = Grasp(),
+        use_images: bool = True,
+        image_size: int = 84,
+        horizon: int = C.HORIZON,
+    ) -> None:
+        self.structure = structure
+        self.grasps = {"peg": peg_grasp, "hole": hole_grasp}
+        self.use_images = use_images
+        self.image_size = image_size
+        self._rng = np.random.default_rng(seed)
+        self._sims: dict[Structure, tuple[MjSim, WristRenderer | None]] = {}
+        self._base_xml: str | None = None
+        self.renderer_wrist: WristRenderer | None = None
+        super().__init__(
+            robots=["UR5e", "UR5e"], env_configuration="parallel", gripper_types="Robotiq85Gripper",
+            base_types="NullMount", initialization_noise=None, use_camera_obs=False, has_renderer=False,
+            has_offscreen_renderer=False, control_freq=C.CONTROL_HZ, horizon=horizon, ignore_done=True,
+            hard_reset=False, renderer="mujoco", seed=seed,
+        )  # fmt: skip
+
+    # ----------------------------------------------------------------- robosuite model hooks
+    def _load_model(self) -> None:
+        super()._load_model()
+        self.model = ManipulationTask(mujoco_arena=EmptyArena(), mujoco_robots=[r.robot_model for r in self.robots])
+
+    def _initialize_sim(self, xml_string: str | None = None) -> None:
+        if self._base_xml is None:
+            self._base_xml = xml_string or self.model.get_xml()
+        self._activate(self.structure)
+        self.initialize_time(self.control_freq)
+
+    def _activate(self, structure: Structure) -> None:
+        if structure not in self._sims:
+            model = copy.copy(_compiled(self._base_xml, structure))
+            renderer = WristRenderer(model, self.image_size, self.image_size) if self.use_images else None
+            self._sims[structure] = (MjSim(model), renderer)
+        self.sim, self.renderer_wrist = self._sims[structure]
+        self.structure = structure
+        self._ids = _Ids(self.sim.model._model)
+
+    def _setup_observables(self) -> OrderedDict:
+        return OrderedDict()  # observations are computed in _observe, not by robosuite observables
+
+    def reward(self, action: Any = None) -> float:
+        """Sparse task: always 0 (success is reported in ``info``)."""
+        return 0.0
+
+    def _check_success(self) -> bool:
+        return bool(np.all(np.abs(self.peg_in_hole()) < C.SUCCESS_TOL_M))
+
+    # ----------------------------------------------------------------- accessors
+    @property
+    def mj_model(self) -> mujoco.MjModel:
+        """The compiled model of the current structure."""
+        return self.sim.model._model
+
+    @property
+    def mj_data(self) -> mujoco.MjData:
+        """The simulation state."""
+        return self.sim.data._data
+
+    def object_pose(self, name: str) -> np.ndarray:
+        """(7,) world position + quaternion (wxyz) of ``"peg"`` or ``"hole"``."""
+        body = self._ids.body[name]
+        return np.concatenate([self.mj_data.xpos[body], self.mj_data.xquat[body]])
+
+    def peg_in_hole(self) -> np.ndarray:
+        """(3,) peg centre in the hole object's frame, metres."""
+        d, peg, hole = self.mj_data, self._ids.body["peg"], self._ids.body["hole"]
+        return d.xmat[hole].reshape(3, 3).T @ (d.xpos[peg] - d.xpos[hole])
+
+    def wrench(self) -> np.ndarray:
+        """(12,) noise-free F/T [left F, left T, right F, right T] in sensor frames, bias removed."""
+        return self.mj_data.sensordata[self._ids.ft_adr] - self._ft_bias
+
+    def set_grasp(self, name: str, grasp: Grasp) -> None:
+        """Change a grasp offset (runtime); takes effect at the next reset."""
+        self.grasps = {**self.grasps, name: grasp}
+
+    def set_structure(self, structure: Structure) -> None:
+        """Change shape/bodies; the next reset switches to that (cached) model."""
+        self._pending_structure = structure
+
+    # ----------------------------------------------------------------- episode
+    def reset(self, initial: InitialCondition | None = None) -> dict[str, np.ndarray]:
+        """Start an episode settled and in contact; ``initial`` defaults to a fresh sample."""
+        pending = getattr(self, "_pending_structure", None)
+        if pending is not None and pending != self.structure:
+            self._activate(pending)
+            self._reset_internal()
+        self._pending_structure = None
+        self.initial = initial if initial is not None else InitialCondition.sample(self._rng)
+        m, d = self.mj_model, self.mj_data
+        mujoco.mj_resetData(m, d)
+        for name in C.OBJECTS:
+            pos, rot = self.grasps[name].mount()
+            m.body_pos[self._ids.body[name]] = pos
+            mujoco.mju_mat2Quat(m.body_quat[self._ids.body[name]], rot.ravel())
+        self._targets = dict(zip(C.OBJECTS, self.initial.targets(), strict=True))
+        self._place_by_ik()
+        self._apply_targets()
+        d.ctrl[self._ids.gripper_act] = 0.0
+        mujoco.mj_forward(m, d)
+        self._ft_bias = np.zeros(12)
+        self._ft_bias = self._gravity_bias()
+        for _ in range(SETTLE_STEPS):
+            mujoco.mj_step(m, d, nstep=C.SUBSTEPS)
+        d.time = 0.0
+        self.timestep = 0
+        self.done = False
+        self._history = np.repeat(self.wrench()[None].astype(np.float32), C.FT_HISTORY, axis=0)
+        return self._observe()
+
+    def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], float, bool, dict[str, Any]]:
+        """Move the peg target by ``3 mm * clip(action, -1, 1)`` and simulate 50 ms."""
+        action = np.asarray(action, dtype=float)
+        if action.shape != (3,) or not np.all(np.isfinite(action)):
+            raise ValueError(f"action must be a finite (3,) array, got {action!r}")
+        self._targets["peg"] = self._targets["peg"] + C.ACTION_SCALE_M * np.clip(action, -1.0, 1.0)
+        self._apply_targets()
+        mujoco.mj_step(self.mj_model, self.mj_data, nstep=C.SUBSTEPS)
+        self.timestep += 1
+        ft = self.wrench()
+        self._history = np.roll(self._history, -1, axis=0)
+        self._history[-1] = ft
+        success = self._check_success()
+        failure = _failure(ft) or (None if success or self.timestep < self.horizon else "horizon")
+        self.done = success or failure is not None
+        info = {
+            "success": success, "failure": None if success else failure, "ft": ft,
+            "peg_pose": self.object_pose("peg"), "hole_pose": self.object_pose("hole"),
+            "peg_in_hole": self.peg_in_hole(),
+        }  # fmt: skip
+        return self._observe(), 0.0, self.done, info
+
+    # ----------------------------------------------------------------- internals
+    def _apply_targets(self) -> None:
+        for name, centre, frame in (("peg", C.PEG_CENTRE, C.PEG_FRAME), ("hole", C.HOLE_CENTRE, C.HOLE_FRAME)):
+            self.mj_data.ctrl[self._ids.cart_act[name][:3]] = frame.T @ (self._targets[name] - centre)
+
+    def _place_by_ik(self) -> None:
+        """Joint positions at the spring equilibrium: objects just touching, each arm deflected
+        back from its target by its share of the pre-load (so the start settles in a few steps)."""
+        m, d = self.mj_model, self.mj_data
+        gap = np.dot(self._targets["hole"] - self._targets["peg"], C.PEG_FRAME[:, 1])
+        overlap = max(0.0, CONTACT_DISTANCE_M - gap)
+        preload = overlap / (1.0 / K_PEG_N_M + 1.0 / K_HOLE_AXIAL_N_M)
+        back = {"peg": preload / K_PEG_N_M + START_GAP_M / 2, "hole": preload / K_HOLE_AXIAL_N_M + START_GAP_M / 2}
+        for arm, (name, frame) in enumerate((("peg", C.PEG_FRAME), ("hole", C.HOLE_FRAME))):
+            d.qpos[self._ids.arm_qpos[arm]] = C.NOMINAL_QPOS[arm]
+            pos = self._targets[name] - back[name] * frame[:, 1]
+            kinematics.solve_ik(m, d, self._ids.site[name], self._ids.arm_dof[arm], pos, frame)
+        d.qvel[:] = 0.0
+
+    def _gravity_bias(self) -> np.ndarray:
+        """Static F/T reading of gripper + object weight in each sensor frame, for this pose."""
+        m, d = self.mj_model, self.mj_data
+        bias = []
+        for arm in range(2):
+            body, site = self._ids.adapter[arm], self._ids.ft_site[arm]
+            rot = d.site_xmat[site].reshape(3, 3)
+            force_w = -m.body_subtreemass[body] * m.opt.gravity  # the wrist holds the subtree up
+            torque_w = np.cross(d.subtree_com[body] - d.site_xpos[site], force_w)
+            bias += [rot.T @ force_w, rot.T @ torque_w]
+        return np.concatenate(bias)
+
+    def _observe(self) -> dict[str, np.ndarray]:
+        obs = {}
+        if self.use_images:
+            for cam, key in zip(self._ids.cameras, ("left_wrist_rgb", "right_wrist_rgb"), strict=True):
+                obs[key] = self.renderer_wrist.render(self.mj_data, cam)
+        obs["ft_history"] = self._history.copy()
+        obs["proprio"] = self._proprio()
+        return obs
+
+    def _proprio(self) -> np.ndarray:
+        d, parts = self.mj_data, []
+        for site in self._ids.eef_site:
+            quat = np.empty(4)
+            mujoco.mju_mat2Quat(quat, d.site_xmat[site])
+            parts += [d.site_xpos[site], quat[[1, 2, 3, 0]]]
+        return np.concatenate(parts).astype(np.float32)
+
+
+def _failure(ft: np.ndarray) -> str | None:
+    forces, torques = np.abs(ft.reshape(4, 3)[[0, 2]]), np.abs(ft.reshape(4, 3)[[1, 3]])
+    if np.any(forces > C.MAX_FORCE_N):
+        return "force_limit"
+    if np.any(torques > C.MAX_TORQUE_NM):
+        return "torque_limit"
+    return None
+
+
+class _Ids:
+    """Integer ids of the named model elements the env reads and writes."""
+
+    def __init__(self, m: mujoco.MjModel) -> None:
+        def idx(kind: mujoco.mjtObj, name: str) -> int:
+            i = mujoco.mj_name2id(m, kind, name)
+            if i < 0:
+                raise KeyError(f"model has no {kind.name} named {name!r}")
+            return i
+
+        obj = mujoco.mjtObj
+        self.body = {n: idx(obj.mjOBJ_BODY, n) for n in C.OBJECTS}
+        self.site = {n: idx(obj.mjOBJ_SITE, f"{n}_site") for n in C.OBJECTS}
+        self.cart_act = {n: np.array([idx(obj.mjOBJ_ACTUATOR, f"{n}_cart{i}") for i in range(6)]) for n in C.OBJECTS}
+        self.gripper_act = np.array(
+            [idx(obj.mjOBJ_ACTUATOR, f"{g}finger_{k}") for g in GRIPPER_PREFIX for k in (1, 2)]
+        )
+        arm_joints = [
+            [idx(obj.mjOBJ_JOINT, f"robot{a}_{j}") for j in UR5E_JOINTS] for a in range(2)
+        ]
+        self.arm_qpos = [m.jnt_qposadr[j] for j in arm_joints]
+        self.arm_dof = [m.jnt_dofadr[j] for j in arm_joints]
+        self.adapter = [idx(obj.mjOBJ_BODY, f"{g}robotiq_85_adapter_link") for g in GRIPPER_PREFIX]
+        self.ft_site = [idx(obj.mjOBJ_SITE, f"{g}ft_frame") for g in GRIPPER_PREFIX]
+        self.eef_site = [idx(obj.mjOBJ_SITE, f"{g}grip_site") for g in GRIPPER_PREFIX]
+        self.cameras = [idx(obj.mjOBJ_CAMERA, c) for c in C.WRIST_CAMERAS]
+        adr = []
+        for g in GRIPPER_PREFIX:
+            for kind in ("force_ee", "torque_ee"):
+                s = idx(obj.mjOBJ_SENSOR, f"{g}{kind}")
+                adr += range(m.sensor_adr[s], m.sensor_adr[s] + 3)
+        self.ft_adr = np.array(adr)
+
+
+def make_env(seed: int = 0, **options: Any) -> InsertionEnv:
+    """The canonical env (key shape, cube bodies, no grasp offset); ``options`` go to ``InsertionEnv``."""
+    return InsertionEnv(seed=seed, **options)

@@ -1,0 +1,227 @@
+"""Builds the compiled MuJoCo model of the insertion scene from robosuite's robot XML.
+
+robosuite supplies the robots, grippers and arena as MJCF; everything task-specific is added with
+``mujoco.MjSpec`` here, so compiled models can be cached per structure (shape, peg body, hole body):
+
+* procedural peg/hole objects rigidly mounted in the grippers (``objects.py``);
+* the **controller**: per arm, six MuJoCo actuators on a *site transmission with a reference
+  site* (a native Cartesian spring-damper, evaluated inside ``mj_step`` at every 2 ms substep, no
+  Python on the substep path). The actuated site is the held object's centre and the reference site
+  its nominal world pose, so a grasp offset is compensated by the arm automatically and the object's
+  world pose does not change. ``ctrl`` is the target displacement in the reference frame;
+* gravity compensation on every robot body (``gravcomp``), robot collisions off (only the two
+  objects touch; the arms never reach each other in this task);
+* cheap rendering (performance facts): no MSAA, no headlight, no floor reflection, decimated robot
+  visual meshes, 84 x 84 wrist cameras.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import lru_cache
+
+import fast_simplification
+import mujoco
+import numpy as np
+import trimesh
+
+from auginsert.env import constants as C
+from auginsert.env import kinematics, objects
+
+# Cartesian stiffness (N/m, N m/rad) and damping (N s/m, N m s/rad) in the object's frame.
+# The peg arm is stiff; the hole arm is stiff laterally and compliant along its insertion axis
+# (object local y), so the target overlap of the two arms becomes a bounded pre-load of
+# k_series = 1 / (1/K_PEG + 1/K_HOLE_AXIAL) = 4 N per mm of overlap (authors: ~4 N/mm, §1.6).
+K_PEG_N_M = 20000.0
+K_HOLE_LATERAL_N_M = 20000.0
+K_HOLE_AXIAL_N_M = 5000.0
+K_ROT_NM_RAD = 400.0
+# Damping is set per axis from the operational-space inertia at the nominal pose (the UR5e's
+# joint armature makes the arm weigh ~200 kg along the insertion axis and ~30-50 kg across it).
+DAMPING_RATIO = 1.0
+OBJECT_DENSITY = 100.0
+OBJECT_FRICTION = (0.01, 0.3, 0.0001)
+VISUAL_DECIMATION = 0.1  # keep 10 % of robot visual triangles (images stay recognisable)
+OBJECT_RGBA = (0.5, 0.5, 0.5, 1.0)
+ROBOT_PREFIX = ("robot0_", "robot1_")
+GRIPPER_PREFIX = ("gripper0_right_", "gripper1_right_")
+UR5E_JOINTS = (
+    "shoulder_pan_joint", "shoulder_lift_joint", "elbow_joint", "wrist_1_joint", "wrist_2_joint", "wrist_3_joint"
+)  # fmt: skip
+
+
+@dataclasses.dataclass(frozen=True)
+class Structure:
+    """The part of the scene that needs a model rebuild (cached per value).
+
+    Attributes:
+        shape: peg/hole cross-section name (``objects.SHAPES``).
+        peg_body: peg body name, ``<body>`` or ``<body>-thin``.
+        hole_body: hole object body name (never thin).
+        clearance_m: hole outline offset per side.
+        friction: sliding friction between the objects.
+    """
+
+    shape: str = "key"
+    peg_body: str = "cube"
+    hole_body: str = "cube"
+    clearance_m: float = objects.CLEARANCE_M
+    friction: float = OBJECT_FRICTION[0]
+
+
+def _quat(mat: np.ndarray) -> np.ndarray:
+    q = np.empty(4)
+    mujoco.mju_mat2Quat(q, np.asarray(mat, dtype=float).reshape(9))
+    return q
+
+
+@lru_cache(maxsize=256)
+def _decimated(path: str, scale: tuple[float, ...]) -> tuple[np.ndarray, np.ndarray]:
+    loaded = trimesh.load(path, force="mesh", process=False)
+    # OBJ files repeat vertices per normal/uv; weld by position so the decimator sees a surface.
+    mesh = trimesh.Trimesh(loaded.vertices, loaded.faces, process=True, validate=True)
+    mesh.merge_vertices(merge_tex=True, merge_norm=True)
+    verts = np.asarray(mesh.vertices, dtype=np.float32) * np.asarray(scale, dtype=np.float32)
+    faces = np.asarray(mesh.faces, dtype=np.int32)
+    if len(faces) > 200:
+        verts, faces = fast_simplification.simplify(verts, faces, target_reduction=1.0 - VISUAL_DECIMATION)
+    return np.asarray(verts, dtype=np.float64), np.asarray(faces, dtype=np.int32)
+
+
+def _decimate_visual_meshes(spec: mujoco.MjSpec) -> None:
+    visual = {g.meshname for g in spec.geoms if g.type == mujoco.mjtGeom.mjGEOM_MESH and g.contype == 0}
+    for mesh in spec.meshes:
+        if mesh.name in visual and mesh.file:
+            path = mesh.file if mesh.file.startswith("/") else f"{spec.meshdir}/{mesh.file}"
+            verts, faces = _decimated(path, tuple(mesh.scale))
+            mesh.file = ""
+            mesh.scale = [1.0, 1.0, 1.0]
+            mesh.uservert = verts.ravel().tolist()
+            mesh.userface = faces.ravel().tolist()
+
+
+def _prepare_robots(spec: mujoco.MjSpec) -> None:
+    base_quat = np.empty(4)
+    mujoco.mju_euler2Quat(base_quat, np.asarray(C.ROBOT_BASE_EULER), "xyz")
+    for arm, prefix in enumerate(ROBOT_PREFIX):
+        base = spec.body(prefix + "base")
+        base.pos = C.ROBOT_BASES[arm]
+        base.quat = base_quat
+    for body in spec.bodies:
+        if body.name.startswith(ROBOT_PREFIX + GRIPPER_PREFIX):
+            body.gravcomp = 1.0
+    for geom in spec.geoms:
+        if geom.name.startswith(ROBOT_PREFIX + GRIPPER_PREFIX) or geom.contype:
+            if geom.name != "floor":
+                geom.contype = 0
+                geom.conaffinity = 0
+
+
+def _add_object(spec: mujoco.MjSpec, name: str, arm: int, geom: objects.ObjectGeometry, friction: float) -> None:
+    eef = spec.body(GRIPPER_PREFIX[arm] + "eef")
+    body = eef.add_body(name=name, pos=C.MOUNT_POS_EEF, quat=_quat(C.MOUNT_ROT_EEF), gravcomp=1.0)
+    for i, prism in enumerate(geom.collision):
+        mesh = spec.add_mesh(name=f"{name}_col{i}", uservert=prism.vertices().ravel().tolist())
+        body.add_geom(
+            name=f"{name}_col{i}", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name, group=3,
+            contype=2, conaffinity=2, density=OBJECT_DENSITY, friction=[friction, *OBJECT_FRICTION[1:]],
+            condim=3, rgba=[0.3, 0.3, 0.8, 1.0],
+        )  # fmt: skip
+    mat = spec.add_material(name=f"{name}_mat", rgba=OBJECT_RGBA, specular=0.3, shininess=0.3)
+    mesh = spec.add_mesh(
+        name=f"{name}_vis", uservert=geom.visual_vertices.ravel().tolist(), userface=geom.visual_faces.ravel().tolist()
+    )
+    body.add_geom(
+        name=f"{name}_vis", type=mujoco.mjtGeom.mjGEOM_MESH, meshname=mesh.name, group=1, contype=0,
+        conaffinity=0, density=0.0, material=mat.name,
+    )  # fmt: skip
+    body.add_site(name=f"{name}_site", size=[0.004, 0.004, 0.004], group=5)
+
+
+def _add_controller(spec: mujoco.MjSpec, name: str, arm: int, centre: np.ndarray, frame: np.ndarray) -> None:
+    spec.worldbody.add_site(name=f"{name}_ref", pos=centre, quat=_quat(frame), size=[0.004] * 3, group=5)
+    stiff = [K_PEG_N_M] * 3 if arm == 0 else [K_HOLE_LATERAL_N_M, K_HOLE_AXIAL_N_M, K_HOLE_LATERAL_N_M]
+    for axis, kp in enumerate(stiff + [K_ROT_NM_RAD] * 3):
+        gear = np.zeros(6)
+        gear[axis] = 1.0
+        act = spec.add_actuator(
+            name=f"{name}_cart{axis}", trntype=mujoco.mjtTrn.mjTRN_SITE, target=f"{name}_site",
+            refsite=f"{name}_ref", gear=gear, gaintype=mujoco.mjtGain.mjGAIN_FIXED,
+            biastype=mujoco.mjtBias.mjBIAS_AFFINE,
+        )  # fmt: skip
+        act.gainprm[0] = kp
+        act.biasprm[:3] = [0.0, -kp, 0.0]  # damping filled in by _set_damping
+
+
+def nominal_data(m: mujoco.MjModel) -> mujoco.MjData:
+    """Data with both objects at their nominal targets (IK from the authors' joint angles)."""
+    d = mujoco.MjData(m)
+    poses = zip(C.OBJECTS, (C.PEG_CENTRE, C.HOLE_CENTRE), (C.PEG_FRAME, C.HOLE_FRAME), strict=True)
+    for arm, (name, centre, frame) in enumerate(poses):
+        joints = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{ROBOT_PREFIX[arm]}{j}") for j in UR5E_JOINTS]
+        d.qpos[m.jnt_qposadr[joints]] = C.NOMINAL_QPOS[arm]
+        site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}_site")
+        kinematics.solve_ik(m, d, site, m.jnt_dofadr[joints], centre, frame)
+    mujoco.mj_forward(m, d)
+    return d
+
+
+def _set_damping(m: mujoco.MjModel) -> None:
+    d = nominal_data(m)
+    for name, frame in zip(C.OBJECTS, (C.PEG_FRAME, C.HOLE_FRAME), strict=True):
+        site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}_site")
+        inertia = kinematics.operational_inertia(m, d, site, frame)
+        for axis in range(6):
+            act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{name}_cart{axis}")
+            kp = m.actuator_gainprm[act, 0]
+            m.actuator_biasprm[act, 2] = -2.0 * DAMPING_RATIO * np.sqrt(kp * inertia[axis])
+
+
+def _wrist_camera_quat(up_sign: float) -> np.ndarray:
+    """Camera orientation in the eef frame: looking along the approach axis, pitched toward it."""
+    pitch = np.radians(C.WRIST_CAMERA_PITCH_DEG)
+    forward = np.array([0.0, -np.sin(pitch), np.cos(pitch)])
+    up = up_sign * np.array([0.0, np.cos(pitch), np.sin(pitch)])
+    return _quat(np.column_stack([np.cross(up, -forward), up, -forward]))  # MuJoCo cameras look along -z
+
+
+def _add_cameras(spec: mujoco.MjSpec) -> None:
+    # Same place on both eef frames (facts §1.10: the right camera mirrors the left one: below the
+    # left wrist, above the right one); the right one is rolled 180 deg so both images are upright.
+    for gripper, cam, up_sign in zip(GRIPPER_PREFIX, C.WRIST_CAMERAS, (-1.0, 1.0), strict=True):
+        spec.body(gripper + "eef").add_camera(
+            name=cam, pos=C.WRIST_CAMERA_POS_EEF, quat=_wrist_camera_quat(up_sign), fovy=C.WRIST_CAMERA_FOVY_DEG
+        )
+
+
+def _cheap_rendering(spec: mujoco.MjSpec) -> None:
+    spec.visual.quality.offsamples = 0
+    spec.visual.headlight.active = 0
+    for light in spec.lights:  # fold the headlight into the one scene light (lighting is per vertex)
+        light.castshadow = False
+        light.ambient = [0.35, 0.35, 0.35]
+        light.diffuse = [0.85, 0.85, 0.85]
+    for mat in spec.materials:
+        mat.reflectance = 0.0
+    spec.visual.global_.offwidth = 640
+    spec.visual.global_.offheight = 480
+
+
+def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
+    """Compile the insertion scene for ``structure`` on top of robosuite's ``base_xml``."""
+    spec = mujoco.MjSpec.from_string(base_xml)
+    spec.option.timestep = C.PHYSICS_DT_S
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    _prepare_robots(spec)
+    _decimate_visual_meshes(spec)
+    peg = objects.peg_geometry(structure.shape, structure.peg_body)
+    hole = objects.hole_geometry(structure.shape, structure.hole_body, structure.clearance_m, C.HOLE_OUTLINE_MIRROR_X)
+    _add_object(spec, "peg", 0, peg, structure.friction)
+    _add_object(spec, "hole", 1, hole, structure.friction)
+    _add_controller(spec, "peg", 0, C.PEG_CENTRE, C.PEG_FRAME)
+    _add_controller(spec, "hole", 1, C.HOLE_CENTRE, C.HOLE_FRAME)
+    _add_cameras(spec)
+    _cheap_rendering(spec)
+    model = spec.compile()
+    _set_damping(model)
+    return model
