@@ -195,6 +195,10 @@ class InsertionEnv(TwoArmEnv):
         body = self._ids.body[name]
         return np.concatenate([self.mj_data.xpos[body], self.mj_data.xquat[body]])
 
+    def object_rotation(self, name: str) -> np.ndarray:
+        """(3, 3) world rotation of ``"peg"`` or ``"hole"`` (columns = object axes)."""
+        return self.mj_data.xmat[self._ids.body[name]].reshape(3, 3).copy()
+
     def peg_in_hole(self) -> np.ndarray:
         """(3,) peg centre in the hole object's frame, metres."""
         d, peg, hole = self.mj_data, self._ids.body["peg"], self._ids.body["hole"]
@@ -254,11 +258,14 @@ class InsertionEnv(TwoArmEnv):
         ft = self.wrench()
         self._history = np.roll(self._history, -1, axis=0)
         self._history[-1] = ft
-        success = self._check_success()
-        failure = _failure(ft) or (None if success or self.timestep < self.horizon else "horizon")
+        # An over-force step is a failure even if the peg is in: unsafe contact is never a success.
+        failure = _failure(ft)
+        success = failure is None and self._check_success()
+        if failure is None and not success and self.timestep >= self.horizon:
+            failure = "horizon"
         self.done = success or failure is not None
         info = {
-            "success": success, "failure": None if success else failure, "ft": ft,
+            "success": success, "failure": failure, "ft": ft,
             "peg_pose": self.object_pose("peg"), "hole_pose": self.object_pose("hole"),
             "peg_in_hole": self.peg_in_hole(),
         }  # fmt: skip

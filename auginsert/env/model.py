@@ -18,11 +18,13 @@ robosuite supplies the robots, grippers and arena as MJCF; everything task-speci
 from __future__ import annotations
 
 import dataclasses
+import pathlib
 from functools import lru_cache
 
 import fast_simplification
 import mujoco
 import numpy as np
+import robosuite
 import trimesh
 
 from auginsert.env import constants as C
@@ -43,6 +45,7 @@ OBJECT_DENSITY = 100.0
 OBJECT_FRICTION = (0.01, 0.3, 0.0001)
 VISUAL_DECIMATION = 0.1  # keep 10 % of robot visual triangles (images stay recognisable)
 OBJECT_RGBA = (0.5, 0.5, 0.5, 1.0)
+ROBOSUITE_TEXTURES = pathlib.Path(robosuite.__file__).parent / "models" / "assets" / "textures"
 ROBOT_PREFIX = ("robot0_", "robot1_")
 GRIPPER_PREFIX = ("gripper0_right_", "gripper1_right_")
 UR5E_JOINTS = (
@@ -60,6 +63,7 @@ class Structure:
         hole_body: hole object body name (never thin).
         clearance_m: hole outline offset per side.
         friction: sliding friction between the objects.
+        floor_texture: robosuite texture name of the floor (canonical: light-wood).
     """
 
     shape: str = "key"
@@ -67,6 +71,7 @@ class Structure:
     hole_body: str = "cube"
     clearance_m: float = objects.CLEARANCE_M
     friction: float = OBJECT_FRICTION[0]
+    floor_texture: str = "light-wood"
 
 
 def _quat(mat: np.ndarray) -> np.ndarray:
@@ -207,6 +212,14 @@ def _cheap_rendering(spec: mujoco.MjSpec) -> None:
     spec.visual.global_.offheight = 480
 
 
+def _set_floor(spec: mujoco.MjSpec, texture: str) -> None:
+    path = ROBOSUITE_TEXTURES / f"{texture}.png"
+    if not path.exists():
+        known = sorted(p.stem for p in ROBOSUITE_TEXTURES.glob("*.png"))
+        raise KeyError(f"unknown floor texture {texture!r}; robosuite ships: {known}")
+    spec.texture("texplane").file = str(path)
+
+
 def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     """Compile the insertion scene for ``structure`` on top of robosuite's ``base_xml``."""
     spec = mujoco.MjSpec.from_string(base_xml)
@@ -221,6 +234,7 @@ def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     _add_controller(spec, "peg", 0, C.PEG_CENTRE, C.PEG_FRAME)
     _add_controller(spec, "hole", 1, C.HOLE_CENTRE, C.HOLE_FRAME)
     _add_cameras(spec)
+    _set_floor(spec, structure.floor_texture)
     _cheap_rendering(spec)
     model = spec.compile()
     _set_damping(model)

@@ -1,0 +1,107 @@
+"""A scripted stand-in for the paper's keyboard teleoperator (paper §IV-B, facts §4.1).
+
+It reads the true peg pose in the hole's frame and behaves like a careful operator: it first slides
+the peg across the hole's face until the two are aligned, then pushes along the insertion axis while
+keeping the alignment. Commands are proportional to the error with a per-episode gain (a
+higher gain overshoots, as the arm lags its target), saturated at a per-episode top speed and
+perturbed by small Gaussian noise, all drawn from the generator it is given.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from auginsert.env import constants as C
+from auginsert.env.insertion import InitialCondition, InsertionEnv
+from auginsert.env.objects import BODY_LENGTH_M
+
+SEATED_DISTANCE_M = BODY_LENGTH_M  # centre distance with the peg fully in (body faces touch)
+
+
+@dataclasses.dataclass(frozen=True)
+class DemonstratorParams:
+    """Ranges the per-episode behaviour is drawn from.
+
+    Attributes:
+        gain: proportional gain range (action units per 3 mm of error).
+        max_speed: saturation range of the lateral command (|action| <= 1).
+        push_speed: insertion-axis command range once aligned.
+        final_speed: insertion-axis command range over the last ``slow_zone_m`` before the peg
+            bottoms out (a careful operator does not slam the peg into the hole's floor: the
+            arm's ~200 kg effective inertia makes a full-speed impact exceed the 100 N limit).
+        slow_zone_m: predicted remaining depth (now, minus ``lookahead_steps`` at the current
+            speed, since the arm lags its target) at which the operator slows down.
+        lookahead_steps: how far ahead the operator anticipates the peg's motion.
+        align_tol_m: lateral error below which the operator starts to push.
+        noise_std: std of the Gaussian noise added to every action component.
+    """
+
+    gain: tuple[float, float] = (0.5, 0.9)
+    max_speed: tuple[float, float] = (0.6, 1.0)
+    push_speed: tuple[float, float] = (0.6, 1.0)
+    final_speed: tuple[float, float] = (0.2, 0.35)
+    slow_zone_m: float = 0.006
+    lookahead_steps: float = 4.0
+    align_tol_m: float = 0.0015
+    noise_std: float = 0.05
+
+
+class ScriptedDemonstrator:
+    """Aligns then pushes; one instance per episode.
+
+    Args:
+        rng: the episode's generator (gain, speeds and noise come from it).
+        params: behaviour ranges.
+    """
+
+    def __init__(self, rng: np.random.Generator, params: DemonstratorParams = DemonstratorParams()) -> None:
+        self.rng = rng
+        self.params = params
+        self.gain = rng.uniform(*params.gain)
+        self.max_speed = rng.uniform(*params.max_speed)
+        self.push_speed = rng.uniform(*params.push_speed)
+        self.final_speed = rng.uniform(*params.final_speed)
+        self.pushing = False
+        self._last_depth: float | None = None
+
+    def act(self, peg_in_hole: np.ndarray, hole_rot: np.ndarray) -> np.ndarray:
+        """(3,) action in [-1, 1] from the peg centre in the hole frame (3,) and the hole's (3, 3)
+        world rotation."""
+        lateral = np.array([peg_in_hole[0], 0.0, peg_in_hole[2]])
+        err = np.linalg.norm(lateral)
+        # Start pushing once aligned; fall back to aligning if the peg drifted off before entering.
+        entered = peg_in_hole[1] < C.SUCCESS_TOL_M[1] + 0.02
+        self.pushing = err < self.params.align_tol_m or (self.pushing and (entered or err < 2 * self.params.align_tol_m))
+        move_hole = -self.gain * lateral / C.ACTION_SCALE_M
+        speed = np.linalg.norm(move_hole)
+        if speed > self.max_speed:
+            move_hole *= self.max_speed / speed
+        if self.pushing:
+            closing = 0.0 if self._last_depth is None else max(0.0, self._last_depth - peg_in_hole[1])
+            remaining = peg_in_hole[1] - SEATED_DISTANCE_M - self.params.lookahead_steps * closing
+            speed = self.final_speed if remaining < self.params.slow_zone_m else self.push_speed
+            move_hole[1] = -speed  # the peg enters along the hole's -y
+        self._last_depth = float(peg_in_hole[1])
+        action = hole_rot @ move_hole + self.rng.normal(0.0, self.params.noise_std, size=3)
+        return np.clip(action, -1.0, 1.0)
+
+
+def run_episode(env: InsertionEnv, rng: np.random.Generator, params: DemonstratorParams = DemonstratorParams()) -> dict:
+    """Roll the demonstrator out in ``env`` (already configured) from an initial condition drawn
+    from ``rng``.
+
+    Returns:
+        dict with ``success`` (bool), ``failure`` (str or None), ``steps`` (int), ``actions``
+        ((T, 3) float64 commanded actions).
+    """
+    env.reset(InitialCondition.sample(rng))
+    demo = ScriptedDemonstrator(rng, params)
+    actions, info = [], {"success": False, "failure": None}
+    done = False
+    while not done:
+        action = demo.act(env.peg_in_hole(), env.object_rotation("hole"))
+        _, _, done, info = env.step(action)
+        actions.append(action)
+    return {"success": info["success"], "failure": info["failure"], "steps": len(actions), "actions": np.array(actions)}
