@@ -40,7 +40,7 @@ from auginsert.env import constants as C
 from auginsert.env import kinematics
 from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.model import GRIPPER_PREFIX, K_HOLE_AXIAL_N_M, K_PEG_N_M, UR5E_JOINTS, Structure, build_model
-from auginsert.env.render import WristRenderer
+from auginsert.env.render import MultiCameraRenderer
 
 SETTLE_STEPS = 8  # control steps with the real targets before the episode starts (in contact)
 START_GAP_M = 0.0002  # IK leaves this gap so the first contact is not an interpenetration impulse
@@ -139,9 +139,9 @@ class InsertionEnv(TwoArmEnv):
         self.use_images = use_images
         self.image_size = image_size
         self._rng = np.random.default_rng(seed)
-        self._sims: dict[Structure, tuple[MjSim, WristRenderer | None]] = {}
+        self._sims: dict[Structure, tuple[MjSim, MultiCameraRenderer | None]] = {}
         self._base_xml: str | None = None
-        self.renderer_wrist: WristRenderer | None = None
+        self.renderer_wrist: MultiCameraRenderer | None = None
         super().__init__(
             robots=["UR5e", "UR5e"], env_configuration="parallel", gripper_types="Robotiq85Gripper",
             base_types="NullMount", initialization_noise=None, use_camera_obs=False, has_renderer=False,
@@ -163,11 +163,19 @@ class InsertionEnv(TwoArmEnv):
     def _activate(self, structure: Structure) -> None:
         if structure not in self._sims:
             model = copy.copy(_compiled(self._base_xml, structure))
-            renderer = WristRenderer(model, self.image_size, self.image_size) if self.use_images else None
+            ids = _Ids(model)
+            renderer = MultiCameraRenderer(model, ids.cameras, self.image_size, self.image_size) if self.use_images else None
             self._sims[structure] = (MjSim(model), renderer)
         self.sim, self.renderer_wrist = self._sims[structure]
         self.structure = structure
         self._ids = _Ids(self.sim.model._model)
+
+    def close(self) -> None:
+        """Free the GL contexts of every cached structure."""
+        for _, renderer in self._sims.values():
+            if renderer is not None:
+                renderer.close()
+        self._sims.clear()
 
     def _setup_observables(self) -> OrderedDict:
         return OrderedDict()  # observations are computed in _observe, not by robosuite observables
@@ -305,8 +313,7 @@ class InsertionEnv(TwoArmEnv):
     def _observe(self) -> dict[str, np.ndarray]:
         obs = {}
         if self.use_images:
-            for cam, key in zip(self._ids.cameras, ("left_wrist_rgb", "right_wrist_rgb"), strict=True):
-                obs[key] = self.renderer_wrist.render(self.mj_data, cam)
+            obs["left_wrist_rgb"], obs["right_wrist_rgb"] = self.renderer_wrist.render(self.mj_data)
         obs["ft_history"] = self._history.copy()
         obs["proprio"] = self._proprio()
         return obs

@@ -43,7 +43,9 @@ K_ROT_NM_RAD = 400.0
 DAMPING_RATIO = 1.0
 OBJECT_DENSITY = 100.0
 OBJECT_FRICTION = (0.01, 0.3, 0.0001)
-VISUAL_DECIMATION = 0.1  # keep 10 % of robot visual triangles (images stay recognisable)
+VISUAL_DECIMATION = 0.1  # keep at most 10 % of each robot visual mesh's triangles ...
+VISUAL_MAX_FACES = 200  # ... and at most this many (llvmpipe is vertex-bound; 84 px images)
+VISUAL_CLUSTER_M = 0.004
 OBJECT_RGBA = (0.5, 0.5, 0.5, 1.0)
 ROBOSUITE_TEXTURES = pathlib.Path(robosuite.__file__).parent / "models" / "assets" / "textures"
 ROBOT_PREFIX = ("robot0_", "robot1_")
@@ -88,9 +90,21 @@ def _decimated(path: str, scale: tuple[float, ...]) -> tuple[np.ndarray, np.ndar
     mesh.merge_vertices(merge_tex=True, merge_norm=True)
     verts = np.asarray(mesh.vertices, dtype=np.float32) * np.asarray(scale, dtype=np.float32)
     faces = np.asarray(mesh.faces, dtype=np.int32)
-    if len(faces) > 200:
-        verts, faces = fast_simplification.simplify(verts, faces, target_reduction=1.0 - VISUAL_DECIMATION)
+    target = max(64, min(int(VISUAL_DECIMATION * len(faces)), VISUAL_MAX_FACES))
+    if len(faces) > target:
+        verts, faces = fast_simplification.simplify(verts, faces, target_reduction=1.0 - target / len(faces))
+    if len(faces) > 2 * target:  # quadric decimation stalls on some UR5e parts: cluster them first
+        verts, faces = _cluster_vertices(np.asarray(verts), np.asarray(faces), VISUAL_CLUSTER_M)
     return np.asarray(verts, dtype=np.float64), np.asarray(faces, dtype=np.int32)
+
+
+def _cluster_vertices(verts: np.ndarray, faces: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Vertex-clustering decimation: weld vertices per ``cell_m`` grid cell, drop collapsed faces."""
+    _, first, inverse = np.unique(np.floor(verts / cell_m), axis=0, return_index=True, return_inverse=True)
+    faces = inverse.reshape(-1)[faces]
+    faces = faces[(faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 0] != faces[:, 2])]
+    _, keep = np.unique(np.sort(faces, axis=1), axis=0, return_index=True)
+    return verts[first], faces[np.sort(keep)]
 
 
 def _decimate_visual_meshes(spec: mujoco.MjSpec) -> None:
@@ -201,6 +215,8 @@ def _add_cameras(spec: mujoco.MjSpec) -> None:
 
 def _cheap_rendering(spec: mujoco.MjSpec) -> None:
     spec.visual.quality.offsamples = 0
+    spec.visual.quality.numquads = 1  # boxes (walls) drawn as 1 quad per face
+    spec.geom("floor").size[2] = 1.0  # plane grid spacing: 3 m / 1 m instead of 48 x 48 quads
     spec.visual.headlight.active = 0
     for light in spec.lights:  # fold the headlight into the one scene light (lighting is per vertex)
         light.castshadow = False
@@ -224,7 +240,11 @@ def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     """Compile the insertion scene for ``structure`` on top of robosuite's ``base_xml``."""
     spec = mujoco.MjSpec.from_string(base_xml)
     spec.option.timestep = C.PHYSICS_DT_S
-    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Euler (robosuite's default) is stable for these gains (kv dt / m_eff <= 0.1 on every axis)
+    # and ~1 ms per control step cheaper than implicitfast; CG solves our few-contact problems
+    # at half the cost of Newton (benchmarks/env_speed.py).
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_EULER
+    spec.option.solver = mujoco.mjtSolver.mjSOL_CG
     _prepare_robots(spec)
     _decimate_visual_meshes(spec)
     peg = objects.peg_geometry(structure.shape, structure.peg_body)

@@ -35,7 +35,7 @@ BODY_LENGTH_M = 0.076
 PEG_LENGTH_M = 0.0228
 HOLE_DEPTH_M = 0.0266
 CLEARANCE_M = 0.00475
-CIRCLE_SEGMENTS = 32
+CIRCLE_SEGMENTS = 24  # polygonal circles: 0.2 mm sagitta on the 17 mm peg, well inside the clearance
 
 #: Built-in peg cross-sections in mm, in the object's (x, z) plane. ``type`` selects the generator;
 #: ``points`` entries are used as they are. All fit the thin (45.6 mm) bodies with margin.
@@ -121,30 +121,33 @@ def hole_outline(peg: Polygon, clearance_m: float = CLEARANCE_M) -> Polygon:
 
 
 def convex_pieces(region: Polygon) -> list[Polygon]:
-    """Exact partition of ``region`` into convex polygons (triangulate, then merge greedily)."""
-    tris = [t for t in shapely.constrained_delaunay_triangles(region).geoms if t.area > 1e-12]
-    pieces = list(tris)
-    merged = True
-    while merged:
-        merged = False
+    """Exact partition of ``region`` into convex polygons.
+
+    shapely triangulates it (constrained Delaunay); adjacent pieces are then merged while their
+    union stays convex, always taking the merge that yields the largest piece first (few, large
+    pieces mean few contacts per peg/hole touch).
+    """
+    pieces = [t for t in shapely.constrained_delaunay_triangles(region).geoms if t.area > 1e-12]
+    while True:
+        best = None
         for i in range(len(pieces)):
             for j in range(i + 1, len(pieces)):
+                if best is not None and pieces[i].area + pieces[j].area <= best[0]:
+                    continue
                 union = _convex_union(pieces[i], pieces[j])
                 if union is not None:
-                    pieces[i] = union
-                    del pieces[j]
-                    merged = True
-                    break
-            if merged:
-                break
-    return pieces
+                    best = (union.area, i, j, union)
+        if best is None:
+            return pieces
+        _, i, j, union = best
+        pieces = [p for k, p in enumerate(pieces) if k not in (i, j)] + [union]
 
 
 def _convex_union(a: Polygon, b: Polygon) -> Polygon | None:
     if a.intersection(b).length <= 1e-9:  # must share an edge, not only a vertex
         return None
     union = shapely.normalize(a.union(b).simplify(1e-9))
-    if union.geom_type != "Polygon" or union.convex_hull.area - union.area > 1e-12:
+    if union.geom_type != "Polygon" or union.convex_hull.area - union.area > 1e-9 * union.area:
         return None
     return union
 

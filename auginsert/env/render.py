@@ -1,13 +1,16 @@
-"""Offscreen wrist-camera rendering with per-camera frustum culling (performance facts §5).
+"""Offscreen RGB rendering of several cameras at once, with per-camera frustum culling.
 
-MuJoCo draws every geom for every camera and llvmpipe is vertex-bound, so geoms whose bounding
-sphere lies outside a camera's view frustum are moved to a hidden geom group while that camera's
-scene is built. The picture is unchanged (only invisible geoms are skipped).
+Performance facts §1-5: no reflection, no shadows, no MSAA (set in the model) and culling. MuJoCo
+draws every geom for every camera and llvmpipe is vertex-bound, so geoms whose bounding sphere lies
+outside a camera's frustum are moved to a hidden group while that camera's scene is built (the
+picture is unchanged). All cameras are drawn side by side into one framebuffer and read back with
+a single ``mjr_readPixels``, which saves one GPU sync and readback per extra camera.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -16,54 +19,73 @@ HIDDEN_GROUP = 5
 VISIBLE_GROUPS = (1,)  # robosuite visual meshes, our object visuals and the floor
 
 
-class WristRenderer:
-    """Renders RGB images of named cameras of one model.
+class MultiCameraRenderer:
+    """Renders ``cameras`` of one model into (H, W, 3) uint8 images, upright (row 0 at the top).
 
     Args:
-        model: the compiled model (its ``vis.quality.offsamples`` should be 0).
+        model: the compiled model (``vis.global_.offwidth`` must be >= ``width * len(cameras)``).
+        cameras: camera ids, rendered in this order.
         height, width: image size in pixels.
     """
 
-    def __init__(self, model: mujoco.MjModel, height: int, width: int) -> None:
+    def __init__(self, model: mujoco.MjModel, cameras: Sequence[int], height: int, width: int) -> None:
         self.model = model
-        self._renderer = mujoco.Renderer(model, height, width)
+        self.cameras = list(cameras)
+        self.height, self.width = height, width
+        self._gl = mujoco.GLContext(width * len(self.cameras), height)
+        self._gl.make_current()
+        self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         self._opt = mujoco.MjvOption()
         self._opt.geomgroup[:] = 0
         for g in VISIBLE_GROUPS:
             self._opt.geomgroup[g] = 1
-        self._opt.geomgroup[HIDDEN_GROUP] = 0
         self._opt.sitegroup[:] = 0
-        scn = self._renderer.scene
-        scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
-        scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._scenes = [mujoco.MjvScene(model, maxgeom=2000) for _ in self.cameras]
+        for scn in self._scenes:
+            scn.flags[mujoco.mjtRndFlag.mjRND_REFLECTION] = 0
+            scn.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = 0
+        self._cam = mujoco.MjvCamera()
+        self._cam.type = mujoco.mjtCamera.mjCAMERA_FIXED
         self._drawn = np.flatnonzero(np.isin(model.geom_group, VISIBLE_GROUPS))
         self._group = model.geom_group.copy()
-        self._aspect = width / height
+        self._rect = mujoco.MjrRect(0, 0, width * len(self.cameras), height)
+        self._pixels = np.empty((height, width * len(self.cameras), 3), dtype=np.uint8)
 
-    def render(self, data: mujoco.MjData, camera: int) -> np.ndarray:
-        """(H, W, 3) uint8 image from camera id ``camera``, upright (row 0 at the top)."""
-        culled = self._drawn[~self._in_view(data, camera)]
-        self.model.geom_group[culled] = HIDDEN_GROUP
-        try:
-            self._renderer.update_scene(data, camera=camera, scene_option=self._opt)
-        finally:
-            self.model.geom_group[culled] = self._group[culled]
-        return self._renderer.render()
+    def render(self, data: mujoco.MjData) -> list[np.ndarray]:
+        """One image per camera, in the order of ``cameras``."""
+        self._gl.make_current()
+        for i, (cam, scn) in enumerate(zip(self.cameras, self._scenes, strict=True)):
+            culled = self._drawn[~self._in_view(data, cam)]
+            self.model.geom_group[culled] = HIDDEN_GROUP
+            self._cam.fixedcamid = cam
+            try:
+                mujoco.mjv_updateScene(
+                    self.model, data, self._opt, None, self._cam, mujoco.mjtCatBit.mjCAT_ALL, scn
+                )
+            finally:
+                self.model.geom_group[culled] = self._group[culled]
+            mujoco.mjr_render(mujoco.MjrRect(i * self.width, 0, self.width, self.height), scn, self._con)
+        mujoco.mjr_readPixels(self._pixels, None, self._rect, self._con)
+        upright = self._pixels[::-1]
+        return [upright[:, i * self.width : (i + 1) * self.width].copy() for i in range(len(self.cameras))]
 
     def _in_view(self, data: mujoco.MjData, camera: int) -> np.ndarray:
-        rot = data.cam_xmat[camera].reshape(3, 3)  # columns: camera x (right), y (up), -z (forward)
-        rel = (data.geom_xpos[self._drawn] - data.cam_xpos[camera]) @ rot  # camera coordinates
+        rot = data.cam_xmat[camera].reshape(3, 3)  # columns: camera x (right), y (up), z (backward)
+        rel = (data.geom_xpos[self._drawn] - data.cam_xpos[camera]) @ rot
         radius = self.model.geom_rbound[self._drawn]
         radius = np.where(radius > 0, radius, np.inf)  # planes (rbound 0) are always drawn
         half_v = math.radians(self.model.cam_fovy[camera]) / 2
-        half_h = math.atan(math.tan(half_v) * self._aspect)
+        half_h = math.atan(math.tan(half_v) * self.width / self.height)
         depth = -rel[:, 2]
         ok = depth > -radius
         for half, coord in ((half_h, rel[:, 0]), (half_v, rel[:, 1])):
-            # distance from the frustum side plane: |coord| cos - depth sin < radius
-            ok &= np.abs(coord) * math.cos(half) - depth * math.sin(half) < radius
+            ok &= np.abs(coord) * math.cos(half) - depth * math.sin(half) < radius  # inside side plane
         return ok
 
     def close(self) -> None:
         """Free the GL context."""
-        self._renderer.close()
+        if self._gl is not None:
+            self._con.free()
+            self._gl.free()
+            self._gl = None
