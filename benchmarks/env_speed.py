@@ -12,6 +12,7 @@ warm-up. Targets (issue 2): <= 6 ms per full-observation step, >= 40x robosuite'
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import os
 import time
 
@@ -69,15 +70,24 @@ def robosuite_default(steps: int, resets: int) -> dict[str, float]:
             use_camera_obs=use_images, camera_names=["robot0_eye_in_hand", "robot1_eye_in_hand"],
             camera_heights=84, camera_widths=84, control_freq=20, horizon=100000, ignore_done=True,
         )  # fmt: skip
-        env.reset()
+        obs = env.reset()
         zero = np.zeros(env.action_dim)
         for _ in range(5):
-            env.step(zero)
+            obs = env.step(zero)[0]
+        if use_images and not obs["robot0_eye_in_hand_image"].std() > 0:
+            raise RuntimeError("robosuite rendered blank images; the timing would be meaningless")
         out[key] = _median_ms(lambda env=env: env.step(zero), blocks=5, per_block=max(1, steps // 10))
         if use_images:
             out["reset_ms"] = _median_ms(env.reset, blocks=max(3, resets // 4), per_block=1)
         env.close()
     return out
+
+
+def _isolated(fn, *args) -> dict[str, float]:
+    """Run ``fn`` in a fresh process: each env gets its own GL state and a cold start."""
+    ctx = multiprocessing.get_context("spawn")
+    with ctx.Pool(1) as pool:
+        return pool.apply(fn, args)
 
 
 def main() -> None:
@@ -88,7 +98,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="100 steps, 8 resets")
     args = parser.parse_args()
     steps, resets = (100, 8) if args.quick else (args.steps, args.resets)
-    a, b = ours(steps, resets), robosuite_default(steps, resets)
+    a, b = _isolated(ours, steps, resets), _isolated(robosuite_default, steps, resets)
     print(f"{'metric':<16}{'auginsert':>12}{'robosuite':>12}{'ratio':>9}")
     for key in ("step_full_ms", "step_noimg_ms", "reset_ms"):
         print(f"{key:<16}{a[key]:>12.2f}{b[key]:>12.2f}{b[key] / a[key]:>8.1f}x")

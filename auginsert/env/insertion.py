@@ -216,6 +216,11 @@ class InsertionEnv(TwoArmEnv):
         """(12,) noise-free F/T [left F, left T, right F, right T] in sensor frames, bias removed."""
         return self.mj_data.sensordata[self._ids.ft_adr] - self._ft_bias
 
+    def shift_target(self, name: str, delta_m: np.ndarray) -> None:
+        """Move the controller target of ``"peg"`` or ``"hole"`` by a world-frame ``delta_m`` (3,)."""
+        self._targets[name] = self._targets[name] + np.asarray(delta_m, dtype=float)
+        self._apply_targets()
+
     def set_grasp(self, name: str, grasp: Grasp) -> None:
         """Change a grasp offset (runtime); takes effect at the next reset."""
         self.grasps = {**self.grasps, name: grasp}
