@@ -26,6 +26,9 @@ class DemonstratorParams:
 
     Attributes:
         gain: proportional gain range (action units per 3 mm of error).
+        retract_speed: insertion-axis command range *away* from the hole while aligning: the
+            operator eases the pre-load so the tip slides instead of catching (at the largest
+            offsets the tip overhangs a cylinder's or octagon's edge and would hit its side).
         max_speed: saturation range of the lateral command (|action| <= 1).
         push_speed: insertion-axis command range once aligned.
         final_speed: insertion-axis command range over the last ``slow_zone_m`` before the peg
@@ -35,16 +38,22 @@ class DemonstratorParams:
             speed, since the arm lags its target) at which the operator slows down.
         lookahead_steps: how far ahead the operator anticipates the peg's motion.
         align_tol_m: lateral error below which the operator starts to push.
+        resist_force_n, resist_torque_nm: felt resistance (peg-arm lateral force or torque) at
+            which the operator backs off at full speed and slows the lateral motion (the tip
+            caught on an edge).
         noise_std: std of the Gaussian noise added to every action component.
     """
 
     gain: tuple[float, float] = (0.5, 0.9)
+    retract_speed: tuple[float, float] = (0.25, 0.45)
     max_speed: tuple[float, float] = (0.6, 1.0)
     push_speed: tuple[float, float] = (0.6, 1.0)
     final_speed: tuple[float, float] = (0.2, 0.35)
     slow_zone_m: float = 0.006
     lookahead_steps: float = 4.0
     align_tol_m: float = 0.0015
+    resist_force_n: float = 5.0
+    resist_torque_nm: float = 2.0
     noise_std: float = 0.05
 
 
@@ -60,24 +69,41 @@ class ScriptedDemonstrator:
         self.rng = rng
         self.params = params
         self.gain = rng.uniform(*params.gain)
+        self.retract_speed = rng.uniform(*params.retract_speed)
         self.max_speed = rng.uniform(*params.max_speed)
         self.push_speed = rng.uniform(*params.push_speed)
         self.final_speed = rng.uniform(*params.final_speed)
         self.pushing = False
         self._last_depth: float | None = None
 
-    def act(self, peg_in_hole: np.ndarray, hole_rot: np.ndarray) -> np.ndarray:
-        """(3,) action in [-1, 1] from the peg centre in the hole frame (3,) and the hole's (3, 3)
-        world rotation."""
+    def act(self, peg_in_hole: np.ndarray, hole_rot: np.ndarray, ft: np.ndarray) -> np.ndarray:
+        """(3,) action in [-1, 1].
+
+        Args:
+            peg_in_hole: (3,) peg centre in the hole's frame, m.
+            hole_rot: (3, 3) world rotation of the hole object.
+            ft: (12,) noise-free wrench (the env's ``info["ft"]`` layout), N and N m.
+        """
         lateral = np.array([peg_in_hole[0], 0.0, peg_in_hole[2]])
         err = np.linalg.norm(lateral)
         # Start pushing once aligned; fall back to aligning if the peg drifted off before entering.
         entered = peg_in_hole[1] < C.SUCCESS_TOL_M[1] + 0.02
-        self.pushing = err < self.params.align_tol_m or (self.pushing and (entered or err < 2 * self.params.align_tol_m))
+        self.pushing = err < self.params.align_tol_m or (
+            self.pushing and (entered or err < 2 * self.params.align_tol_m)
+        )
         move_hole = -self.gain * lateral / C.ACTION_SCALE_M
         speed = np.linalg.norm(move_hole)
         if speed > self.max_speed:
             move_hole *= self.max_speed / speed
+        if not self.pushing and err > 2 * self.params.align_tol_m:
+            move_hole[1] = self.retract_speed  # ease off the hole's face (its +y)
+            resisted = (
+                np.linalg.norm(ft[:2]) > self.params.resist_force_n
+                or np.abs(ft[3:6]).max() > self.params.resist_torque_nm
+            )
+            if resisted:
+                move_hole *= [0.5, 0.0, 0.5]
+                move_hole[1] = 1.0
         if self.pushing:
             closing = 0.0 if self._last_depth is None else max(0.0, self._last_depth - peg_in_hole[1])
             remaining = peg_in_hole[1] - SEATED_DISTANCE_M - self.params.lookahead_steps * closing
@@ -99,9 +125,10 @@ def run_episode(env: InsertionEnv, rng: np.random.Generator, params: Demonstrato
     env.reset(InitialCondition.sample(rng))
     demo = ScriptedDemonstrator(rng, params)
     actions, info = [], {"success": False, "failure": None}
-    done = False
+    done, ft = False, env.wrench()
     while not done:
-        action = demo.act(env.peg_in_hole(), env.object_rotation("hole"))
+        action = demo.act(env.peg_in_hole(), env.object_rotation("hole"), ft)
         _, _, done, info = env.step(action)
+        ft = info["ft"]
         actions.append(action)
     return {"success": info["success"], "failure": info["failure"], "steps": len(actions), "actions": np.array(actions)}
