@@ -76,7 +76,7 @@ def robosuite_default(steps: int, resets: int) -> dict[str, float]:
             obs = env.step(zero)[0]
         if use_images and not obs["robot0_eye_in_hand_image"].std() > 0:
             raise RuntimeError("robosuite rendered blank images; the timing would be meaningless")
-        out[key] = _median_ms(lambda env=env: env.step(zero), blocks=5, per_block=max(1, steps // 10))
+        out[key] = _median_ms(lambda env=env, zero=zero: env.step(zero), blocks=5, per_block=max(1, steps // 10))
         if use_images:
             out["reset_ms"] = _median_ms(env.reset, blocks=max(3, resets // 4), per_block=1)
         env.close()

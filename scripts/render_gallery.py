@@ -1,6 +1,6 @@
 """Render the scene gallery PNG (shape x body catalogue + canonical wrist and front views).
 
-    .venv/bin/python scripts/render_gallery.py docs/gallery.png
+.venv/bin/python scripts/render_gallery.py docs/gallery.png
 """
 
 import argparse

@@ -13,7 +13,7 @@ import dataclasses
 
 import numpy as np
 
-from auginsert.env import constants as C
+from auginsert.env import constants as const
 from auginsert.env.insertion import InitialCondition, InsertionEnv
 from auginsert.env.objects import BODY_LENGTH_M
 
@@ -87,11 +87,11 @@ class ScriptedDemonstrator:
         lateral = np.array([peg_in_hole[0], 0.0, peg_in_hole[2]])
         err = np.linalg.norm(lateral)
         # Start pushing once aligned; fall back to aligning if the peg drifted off before entering.
-        entered = peg_in_hole[1] < C.SUCCESS_TOL_M[1] + 0.02
+        entered = peg_in_hole[1] < const.SUCCESS_TOL_M[1] + 0.02
         self.pushing = err < self.params.align_tol_m or (
             self.pushing and (entered or err < 2 * self.params.align_tol_m)
         )
-        move_hole = -self.gain * lateral / C.ACTION_SCALE_M
+        move_hole = -self.gain * lateral / const.ACTION_SCALE_M
         speed = np.linalg.norm(move_hole)
         if speed > self.max_speed:
             move_hole *= self.max_speed / speed
@@ -132,3 +132,26 @@ def run_episode(env: InsertionEnv, rng: np.random.Generator, params: Demonstrato
         ft = info["ft"]
         actions.append(action)
     return {"success": info["success"], "failure": info["failure"], "steps": len(actions), "actions": np.array(actions)}
+
+
+def success_statistics(env: InsertionEnv, episodes: int, seed: int) -> dict:
+    """Demonstrator success rate and episode lengths over ``episodes`` seeded episodes.
+
+    Episode ``k`` uses ``np.random.default_rng([seed, k])`` (initial condition and behaviour).
+
+    Returns:
+        JSON-ready dict: ``episodes``, ``success_rate``, ``steps_median``, ``steps_p5``,
+        ``steps_p95``, ``steps_max``, ``failures`` (reason -> count), ``structure``.
+    """
+    results = [run_episode(env, np.random.default_rng([seed, k])) for k in range(episodes)]
+    steps = np.array([r["steps"] for r in results])
+    failures: dict[str, int] = {}
+    for r in results:
+        if not r["success"]:
+            failures[r["failure"]] = failures.get(r["failure"], 0) + 1
+    return {
+        "episodes": episodes, "seed": seed, "success_rate": float(np.mean([r["success"] for r in results])),
+        "steps_median": float(np.median(steps)), "steps_p5": float(np.percentile(steps, 5)),
+        "steps_p95": float(np.percentile(steps, 95)), "steps_max": int(steps.max()), "failures": failures,
+        "structure": dataclasses.asdict(env.structure),
+    }  # fmt: skip

@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
-from auginsert.env import constants as C  # noqa: E402
+from auginsert.env import constants as const  # noqa: E402
 from auginsert.env.insertion import InitialCondition, InsertionEnv  # noqa: E402
 from auginsert.env.model import Structure  # noqa: E402
 from auginsert.env.objects import SHAPES  # noqa: E402
@@ -31,9 +31,9 @@ def _object_close_up(env: InsertionEnv, size: tuple[int, int]) -> np.ndarray:
     env.shift_target("peg", [0.0, -0.045, 0.0])
     env.shift_target("hole", [0.0, 0.01, 0.0])
     for _ in range(15):
-        mujoco.mj_step(env.mj_model, env.mj_data, nstep=C.SUBSTEPS)
+        mujoco.mj_step(env.mj_model, env.mj_data, nstep=const.SUBSTEPS)
     cam = mujoco.MjvCamera()
-    cam.lookat[:] = C.INSERTION_POINT + [0.0, 0.01, 0.0]
+    cam.lookat[:] = const.INSERTION_POINT + [0.0, 0.01, 0.0]
     cam.distance, cam.azimuth, cam.elevation = 0.27, 155.0, -22.0  # from the front, facing the hole
     renderer = mujoco.Renderer(env.mj_model, *size)
     opt = mujoco.MjvOption()
@@ -88,7 +88,11 @@ def render_gallery(path: pathlib.Path, seed: int = 0) -> pathlib.Path:
                 ax.set_ylabel(shape, fontsize=8)
     bottom = grid[rows, :].subgridspec(1, 3, width_ratios=[1, 1, 1.6])
     for i, (key, title) in enumerate(
-        (("left_wrist_rgb", "left wrist (peg arm)"), ("right_wrist_rgb", "right wrist (hole arm)"), ("front", "front view"))
+        (
+            ("left_wrist_rgb", "left wrist (peg arm)"),
+            ("right_wrist_rgb", "right wrist (hole arm)"),
+            ("front", "front view"),
+        )
     ):
         ax = fig.add_subplot(bottom[0, i])
         ax.imshow(views[key], interpolation="nearest")

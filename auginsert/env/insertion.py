@@ -36,10 +36,10 @@ from robosuite.models.arenas import EmptyArena
 from robosuite.models.tasks import ManipulationTask
 from robosuite.utils.binding_utils import MjSim
 
-from auginsert.env import constants as C
+from auginsert.env import constants as const
 from auginsert.env import kinematics
-from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.model import GRIPPER_PREFIX, K_HOLE_AXIAL_N_M, K_PEG_N_M, UR5E_JOINTS, Structure, build_model
+from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.render import MultiCameraRenderer
 
 SETTLE_STEPS = 8  # control steps with the real targets before the episode starts (in contact)
@@ -68,7 +68,7 @@ class Grasp:
     def mount(self) -> tuple[np.ndarray, np.ndarray]:
         """Object position (3,) and rotation (3, 3) in the gripper's eef frame."""
         rot = _axis_rot(2, self.z_rot_deg) @ _axis_rot(0, self.y_rot_deg)
-        return C.MOUNT_POS_EEF + np.array([0.0, self.x_m, self.z_m]), rot @ C.MOUNT_ROT_EEF
+        return const.MOUNT_POS_EEF + np.array([0.0, self.x_m, self.z_m]), rot @ const.MOUNT_ROT_EEF
 
 
 def _axis_rot(axis: int, deg: float) -> np.ndarray:
@@ -104,7 +104,11 @@ class InitialCondition:
         """World target positions of the peg and hole centres."""
         off, split = np.asarray(self.offset_m), np.asarray(self.split)
         off_world = off * [1.0, -1.0, 1.0]  # +y offset = apart: peg toward -y, hole toward +y
-        return C.PEG_CENTRE + split * off_world, C.HOLE_CENTRE - (1.0 - split) * off_world
+        return const.PEG_CENTRE + split * off_world, const.HOLE_CENTRE - (1.0 - split) * off_world
+
+
+CANONICAL_STRUCTURE = Structure()
+NO_GRASP_OFFSET = Grasp()
 
 
 @lru_cache(maxsize=32)
@@ -127,12 +131,12 @@ class InsertionEnv(TwoArmEnv):
     def __init__(
         self,
         seed: int = 0,
-        structure: Structure = Structure(),
-        peg_grasp: Grasp = Grasp(),
-        hole_grasp: Grasp = Grasp(),
+        structure: Structure = CANONICAL_STRUCTURE,
+        peg_grasp: Grasp = NO_GRASP_OFFSET,
+        hole_grasp: Grasp = NO_GRASP_OFFSET,
         use_images: bool = True,
         image_size: int = 84,
-        horizon: int = C.HORIZON,
+        horizon: int = const.HORIZON,
     ) -> None:
         self.structure = structure
         self.grasps = {"peg": peg_grasp, "hole": hole_grasp}
@@ -145,7 +149,7 @@ class InsertionEnv(TwoArmEnv):
         super().__init__(
             robots=["UR5e", "UR5e"], env_configuration="parallel", gripper_types="Robotiq85Gripper",
             base_types="NullMount", initialization_noise=None, use_camera_obs=False, has_renderer=False,
-            has_offscreen_renderer=False, control_freq=C.CONTROL_HZ, horizon=horizon, ignore_done=True,
+            has_offscreen_renderer=False, control_freq=const.CONTROL_HZ, horizon=horizon, ignore_done=True,
             hard_reset=False, renderer="mujoco", seed=seed,
         )  # fmt: skip
 
@@ -164,7 +168,9 @@ class InsertionEnv(TwoArmEnv):
         if structure not in self._sims:
             model = copy.copy(_compiled(self._base_xml, structure))
             ids = _Ids(model)
-            renderer = MultiCameraRenderer(model, ids.cameras, self.image_size, self.image_size) if self.use_images else None
+            renderer = (
+                MultiCameraRenderer(model, ids.cameras, self.image_size, self.image_size) if self.use_images else None
+            )
             self._sims[structure] = (MjSim(model), renderer)
         self.sim, self.renderer_wrist = self._sims[structure]
         self.structure = structure
@@ -185,7 +191,7 @@ class InsertionEnv(TwoArmEnv):
         return 0.0
 
     def _check_success(self) -> bool:
-        return bool(np.all(np.abs(self.peg_in_hole()) < C.SUCCESS_TOL_M))
+        return bool(np.all(np.abs(self.peg_in_hole()) < const.SUCCESS_TOL_M))
 
     # ----------------------------------------------------------------- accessors
     @property
@@ -240,11 +246,11 @@ class InsertionEnv(TwoArmEnv):
         self.initial = initial if initial is not None else InitialCondition.sample(self._rng)
         m, d = self.mj_model, self.mj_data
         mujoco.mj_resetData(m, d)
-        for name in C.OBJECTS:
+        for name in const.OBJECTS:
             pos, rot = self.grasps[name].mount()
             m.body_pos[self._ids.body[name]] = pos
             mujoco.mju_mat2Quat(m.body_quat[self._ids.body[name]], rot.ravel())
-        self._targets = dict(zip(C.OBJECTS, self.initial.targets(), strict=True))
+        self._targets = dict(zip(const.OBJECTS, self.initial.targets(), strict=True))
         self._place_by_ik()
         self._apply_targets()
         d.ctrl[self._ids.gripper_act] = 0.0
@@ -252,11 +258,11 @@ class InsertionEnv(TwoArmEnv):
         self._ft_bias = np.zeros(12)
         self._ft_bias = self._gravity_bias()
         for _ in range(SETTLE_STEPS):
-            mujoco.mj_step(m, d, nstep=C.SUBSTEPS)
+            mujoco.mj_step(m, d, nstep=const.SUBSTEPS)
         d.time = 0.0
         self.timestep = 0
         self.done = False
-        self._history = np.repeat(self.wrench()[None].astype(np.float32), C.FT_HISTORY, axis=0)
+        self._history = np.repeat(self.wrench()[None].astype(np.float32), const.FT_HISTORY, axis=0)
         return self._observe()
 
     def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], float, bool, dict[str, Any]]:
@@ -264,9 +270,9 @@ class InsertionEnv(TwoArmEnv):
         action = np.asarray(action, dtype=float)
         if action.shape != (3,) or not np.all(np.isfinite(action)):
             raise ValueError(f"action must be a finite (3,) array, got {action!r}")
-        self._targets["peg"] = self._targets["peg"] + C.ACTION_SCALE_M * np.clip(action, -1.0, 1.0)
+        self._targets["peg"] = self._targets["peg"] + const.ACTION_SCALE_M * np.clip(action, -1.0, 1.0)
         self._apply_targets()
-        mujoco.mj_step(self.mj_model, self.mj_data, nstep=C.SUBSTEPS)
+        mujoco.mj_step(self.mj_model, self.mj_data, nstep=const.SUBSTEPS)
         self.timestep += 1
         ft = self.wrench()
         self._history = np.roll(self._history, -1, axis=0)
@@ -286,19 +292,22 @@ class InsertionEnv(TwoArmEnv):
 
     # ----------------------------------------------------------------- internals
     def _apply_targets(self) -> None:
-        for name, centre, frame in (("peg", C.PEG_CENTRE, C.PEG_FRAME), ("hole", C.HOLE_CENTRE, C.HOLE_FRAME)):
+        for name, centre, frame in (
+            ("peg", const.PEG_CENTRE, const.PEG_FRAME),
+            ("hole", const.HOLE_CENTRE, const.HOLE_FRAME),
+        ):
             self.mj_data.ctrl[self._ids.cart_act[name][:3]] = frame.T @ (self._targets[name] - centre)
 
     def _place_by_ik(self) -> None:
         """Joint positions at the spring equilibrium: objects just touching, each arm deflected
         back from its target by its share of the pre-load (so the start settles in a few steps)."""
         m, d = self.mj_model, self.mj_data
-        gap = np.dot(self._targets["hole"] - self._targets["peg"], C.PEG_FRAME[:, 1])
+        gap = np.dot(self._targets["hole"] - self._targets["peg"], const.PEG_FRAME[:, 1])
         overlap = max(0.0, CONTACT_DISTANCE_M - gap)
         preload = overlap / (1.0 / K_PEG_N_M + 1.0 / K_HOLE_AXIAL_N_M)
         back = {"peg": preload / K_PEG_N_M + START_GAP_M / 2, "hole": preload / K_HOLE_AXIAL_N_M + START_GAP_M / 2}
-        for arm, (name, frame) in enumerate((("peg", C.PEG_FRAME), ("hole", C.HOLE_FRAME))):
-            d.qpos[self._ids.arm_qpos[arm]] = C.NOMINAL_QPOS[arm]
+        for arm, (name, frame) in enumerate((("peg", const.PEG_FRAME), ("hole", const.HOLE_FRAME))):
+            d.qpos[self._ids.arm_qpos[arm]] = const.NOMINAL_QPOS[arm]
             pos = self._targets[name] - back[name] * frame[:, 1]
             kinematics.solve_ik(m, d, self._ids.site[name], self._ids.arm_dof[arm], pos, frame)
         d.qvel[:] = 0.0
@@ -334,9 +343,9 @@ class InsertionEnv(TwoArmEnv):
 
 def _failure(ft: np.ndarray) -> str | None:
     forces, torques = np.abs(ft.reshape(4, 3)[[0, 2]]), np.abs(ft.reshape(4, 3)[[1, 3]])
-    if np.any(forces > C.MAX_FORCE_N):
+    if np.any(forces > const.MAX_FORCE_N):
         return "force_limit"
-    if np.any(torques > C.MAX_TORQUE_NM):
+    if np.any(torques > const.MAX_TORQUE_NM):
         return "torque_limit"
     return None
 
@@ -352,21 +361,19 @@ class _Ids:
             return i
 
         obj = mujoco.mjtObj
-        self.body = {n: idx(obj.mjOBJ_BODY, n) for n in C.OBJECTS}
-        self.site = {n: idx(obj.mjOBJ_SITE, f"{n}_site") for n in C.OBJECTS}
-        self.cart_act = {n: np.array([idx(obj.mjOBJ_ACTUATOR, f"{n}_cart{i}") for i in range(6)]) for n in C.OBJECTS}
-        self.gripper_act = np.array(
-            [idx(obj.mjOBJ_ACTUATOR, f"{g}finger_{k}") for g in GRIPPER_PREFIX for k in (1, 2)]
-        )
-        arm_joints = [
-            [idx(obj.mjOBJ_JOINT, f"robot{a}_{j}") for j in UR5E_JOINTS] for a in range(2)
-        ]
+        self.body = {n: idx(obj.mjOBJ_BODY, n) for n in const.OBJECTS}
+        self.site = {n: idx(obj.mjOBJ_SITE, f"{n}_site") for n in const.OBJECTS}
+        self.cart_act = {
+            n: np.array([idx(obj.mjOBJ_ACTUATOR, f"{n}_cart{i}") for i in range(6)]) for n in const.OBJECTS
+        }
+        self.gripper_act = np.array([idx(obj.mjOBJ_ACTUATOR, f"{g}finger_{k}") for g in GRIPPER_PREFIX for k in (1, 2)])
+        arm_joints = [[idx(obj.mjOBJ_JOINT, f"robot{a}_{j}") for j in UR5E_JOINTS] for a in range(2)]
         self.arm_qpos = [m.jnt_qposadr[j] for j in arm_joints]
         self.arm_dof = [m.jnt_dofadr[j] for j in arm_joints]
         self.adapter = [idx(obj.mjOBJ_BODY, f"{g}robotiq_85_adapter_link") for g in GRIPPER_PREFIX]
         self.ft_site = [idx(obj.mjOBJ_SITE, f"{g}ft_frame") for g in GRIPPER_PREFIX]
         self.eef_site = [idx(obj.mjOBJ_SITE, f"{g}grip_site") for g in GRIPPER_PREFIX]
-        self.cameras = [idx(obj.mjOBJ_CAMERA, c) for c in C.WRIST_CAMERAS]
+        self.cameras = [idx(obj.mjOBJ_CAMERA, c) for c in const.WRIST_CAMERAS]
         adr = []
         for g in GRIPPER_PREFIX:
             for kind in ("force_ee", "torque_ee"):

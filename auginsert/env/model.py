@@ -27,7 +27,7 @@ import numpy as np
 import robosuite
 import trimesh
 
-from auginsert.env import constants as C
+from auginsert.env import constants as const
 from auginsert.env import kinematics, objects
 
 # Cartesian stiffness (N/m, N m/rad) and damping (N s/m, N m s/rad) in the object's frame.
@@ -121,24 +121,22 @@ def _decimate_visual_meshes(spec: mujoco.MjSpec) -> None:
 
 def _prepare_robots(spec: mujoco.MjSpec) -> None:
     base_quat = np.empty(4)
-    mujoco.mju_euler2Quat(base_quat, np.asarray(C.ROBOT_BASE_EULER), "xyz")
+    mujoco.mju_euler2Quat(base_quat, np.asarray(const.ROBOT_BASE_EULER), "xyz")
     for arm, prefix in enumerate(ROBOT_PREFIX):
         base = spec.body(prefix + "base")
-        base.pos = C.ROBOT_BASES[arm]
+        base.pos = const.ROBOT_BASES[arm]
         base.quat = base_quat
     for body in spec.bodies:
         if body.name.startswith(ROBOT_PREFIX + GRIPPER_PREFIX):
             body.gravcomp = 1.0
-    for geom in spec.geoms:
-        if geom.name.startswith(ROBOT_PREFIX + GRIPPER_PREFIX) or geom.contype:
-            if geom.name != "floor":
-                geom.contype = 0
-                geom.conaffinity = 0
+    for geom in spec.geoms:  # nothing but the two objects (added later) ever needs to touch
+        geom.contype = 0
+        geom.conaffinity = 0
 
 
 def _add_object(spec: mujoco.MjSpec, name: str, arm: int, geom: objects.ObjectGeometry, friction: float) -> None:
     eef = spec.body(GRIPPER_PREFIX[arm] + "eef")
-    body = eef.add_body(name=name, pos=C.MOUNT_POS_EEF, quat=_quat(C.MOUNT_ROT_EEF), gravcomp=1.0)
+    body = eef.add_body(name=name, pos=const.MOUNT_POS_EEF, quat=_quat(const.MOUNT_ROT_EEF), gravcomp=1.0)
     for i, prism in enumerate(geom.collision):
         mesh = spec.add_mesh(name=f"{name}_col{i}", uservert=prism.vertices().ravel().tolist())
         body.add_geom(
@@ -175,10 +173,10 @@ def _add_controller(spec: mujoco.MjSpec, name: str, arm: int, centre: np.ndarray
 def nominal_data(m: mujoco.MjModel) -> mujoco.MjData:
     """Data with both objects at their nominal targets (IK from the authors' joint angles)."""
     d = mujoco.MjData(m)
-    poses = zip(C.OBJECTS, (C.PEG_CENTRE, C.HOLE_CENTRE), (C.PEG_FRAME, C.HOLE_FRAME), strict=True)
+    poses = zip(const.OBJECTS, (const.PEG_CENTRE, const.HOLE_CENTRE), (const.PEG_FRAME, const.HOLE_FRAME), strict=True)
     for arm, (name, centre, frame) in enumerate(poses):
         joints = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, f"{ROBOT_PREFIX[arm]}{j}") for j in UR5E_JOINTS]
-        d.qpos[m.jnt_qposadr[joints]] = C.NOMINAL_QPOS[arm]
+        d.qpos[m.jnt_qposadr[joints]] = const.NOMINAL_QPOS[arm]
         site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}_site")
         kinematics.solve_ik(m, d, site, m.jnt_dofadr[joints], centre, frame)
     mujoco.mj_forward(m, d)
@@ -187,7 +185,7 @@ def nominal_data(m: mujoco.MjModel) -> mujoco.MjData:
 
 def _set_damping(m: mujoco.MjModel) -> None:
     d = nominal_data(m)
-    for name, frame in zip(C.OBJECTS, (C.PEG_FRAME, C.HOLE_FRAME), strict=True):
+    for name, frame in zip(const.OBJECTS, (const.PEG_FRAME, const.HOLE_FRAME), strict=True):
         site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{name}_site")
         inertia = kinematics.operational_inertia(m, d, site, frame)
         for axis in range(6):
@@ -198,7 +196,7 @@ def _set_damping(m: mujoco.MjModel) -> None:
 
 def _wrist_camera_quat(up_sign: float) -> np.ndarray:
     """Camera orientation in the eef frame: looking along the approach axis, pitched toward it."""
-    pitch = np.radians(C.WRIST_CAMERA_PITCH_DEG)
+    pitch = np.radians(const.WRIST_CAMERA_PITCH_DEG)
     forward = np.array([0.0, -np.sin(pitch), np.cos(pitch)])
     up = up_sign * np.array([0.0, np.cos(pitch), np.sin(pitch)])
     return _quat(np.column_stack([np.cross(up, -forward), up, -forward]))  # MuJoCo cameras look along -z
@@ -207,9 +205,9 @@ def _wrist_camera_quat(up_sign: float) -> np.ndarray:
 def _add_cameras(spec: mujoco.MjSpec) -> None:
     # Same place on both eef frames (facts §1.10: the right camera mirrors the left one: below the
     # left wrist, above the right one); the right one is rolled 180 deg so both images are upright.
-    for gripper, cam, up_sign in zip(GRIPPER_PREFIX, C.WRIST_CAMERAS, (-1.0, 1.0), strict=True):
+    for gripper, cam, up_sign in zip(GRIPPER_PREFIX, const.WRIST_CAMERAS, (-1.0, 1.0), strict=True):
         spec.body(gripper + "eef").add_camera(
-            name=cam, pos=C.WRIST_CAMERA_POS_EEF, quat=_wrist_camera_quat(up_sign), fovy=C.WRIST_CAMERA_FOVY_DEG
+            name=cam, pos=const.WRIST_CAMERA_POS_EEF, quat=_wrist_camera_quat(up_sign), fovy=const.WRIST_CAMERA_FOVY_DEG
         )
 
 
@@ -239,7 +237,7 @@ def _set_floor(spec: mujoco.MjSpec, texture: str) -> None:
 def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     """Compile the insertion scene for ``structure`` on top of robosuite's ``base_xml``."""
     spec = mujoco.MjSpec.from_string(base_xml)
-    spec.option.timestep = C.PHYSICS_DT_S
+    spec.option.timestep = const.PHYSICS_DT_S
     # Euler (robosuite's default) is stable for these gains (kv dt / m_eff <= 0.1 on every axis)
     # and ~1 ms per control step cheaper than implicitfast; CG solves our few-contact problems
     # at half the cost of Newton (benchmarks/env_speed.py).
@@ -248,11 +246,13 @@ def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     _prepare_robots(spec)
     _decimate_visual_meshes(spec)
     peg = objects.peg_geometry(structure.shape, structure.peg_body)
-    hole = objects.hole_geometry(structure.shape, structure.hole_body, structure.clearance_m, C.HOLE_OUTLINE_MIRROR_X)
+    hole = objects.hole_geometry(
+        structure.shape, structure.hole_body, structure.clearance_m, const.HOLE_OUTLINE_MIRROR_X
+    )
     _add_object(spec, "peg", 0, peg, structure.friction)
     _add_object(spec, "hole", 1, hole, structure.friction)
-    _add_controller(spec, "peg", 0, C.PEG_CENTRE, C.PEG_FRAME)
-    _add_controller(spec, "hole", 1, C.HOLE_CENTRE, C.HOLE_FRAME)
+    _add_controller(spec, "peg", 0, const.PEG_CENTRE, const.PEG_FRAME)
+    _add_controller(spec, "hole", 1, const.HOLE_CENTRE, const.HOLE_FRAME)
     _add_cameras(spec)
     _set_floor(spec, structure.floor_texture)
     _cheap_rendering(spec)

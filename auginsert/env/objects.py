@@ -48,7 +48,10 @@ SHAPES: dict[str, dict] = {
     "key": {"type": "key", "head_radius": 8.6, "head_z": 8.0, "stem_half_width": 4.3, "bottom_z": -14.3},
     "line": {"type": "rectangle", "width": 37.0, "height": 12.4},
     "pentagon": {"type": "regular", "sides": 5, "circumradius": 17.0, "rotation_deg": 90.0},
-    "u": {"type": "points", "points": [[-14, -12], [14, -12], [14, 14], [6, 14], [6, -2], [-6, -2], [-6, 14], [-14, 14]]},
+    "u": {
+        "type": "points",
+        "points": [[-14, -12], [14, -12], [14, 14], [6, 14], [6, -2], [-6, -2], [-6, 14], [-14, 14]],
+    },
 }
 
 #: Body cross-sections (mm). Octagonal: 70.2 mm across flats; thin = 60 % width (pegs only).
@@ -60,7 +63,9 @@ BODIES: dict[str, dict] = {
 THIN_SCALE = 0.6
 
 
-def _regular(sides: int, rotation_deg: float, circumradius: float | None = None, apothem: float | None = None) -> Polygon:
+def _regular(
+    sides: int, rotation_deg: float, circumradius: float | None = None, apothem: float | None = None
+) -> Polygon:
     if circumradius is None:
         circumradius = apothem / math.cos(math.pi / sides)
     angles = np.deg2rad(rotation_deg) + 2 * np.pi * np.arange(sides) / sides

@@ -60,9 +60,7 @@ class MultiCameraRenderer:
             self.model.geom_group[culled] = HIDDEN_GROUP
             self._cam.fixedcamid = cam
             try:
-                mujoco.mjv_updateScene(
-                    self.model, data, self._opt, None, self._cam, mujoco.mjtCatBit.mjCAT_ALL, scn
-                )
+                mujoco.mjv_updateScene(self.model, data, self._opt, None, self._cam, mujoco.mjtCatBit.mjCAT_ALL, scn)
             finally:
                 self.model.geom_group[culled] = self._group[culled]
             mujoco.mjr_render(mujoco.MjrRect(i * self.width, 0, self.width, self.height), scn, self._con)

@@ -72,7 +72,9 @@ def test_initial_conditions_follow_the_authors_distribution():
     assert (offs > 0).mean(0) == pytest.approx([0.5, 0.5, 0.5], abs=0.1)
     ic = InitialCondition.sample(np.random.default_rng(5))
     peg, hole = ic.targets()
-    np.testing.assert_allclose((peg - hole) - (constants.PEG_CENTRE - constants.HOLE_CENTRE), np.multiply(ic.offset_m, [1, -1, 1]))
+    np.testing.assert_allclose(
+        (peg - hole) - (constants.PEG_CENTRE - constants.HOLE_CENTRE), np.multiply(ic.offset_m, [1, -1, 1])
+    )
 
 
 def test_start_is_settled_in_contact_with_a_bounded_preload(env_noimg):
@@ -85,7 +87,7 @@ def test_start_is_settled_in_contact_with_a_bounded_preload(env_noimg):
         after = env_noimg.step(np.zeros(3))[3]["ft"][2]
         assert abs(after - before) < 0.5  # settled: no transient left
         forces.append(before)
-    assert 3.0 < min(forces) and max(forces) < 45.0  # authors: 5-42 N
+    assert min(forces) > 3.0 and max(forces) < 45.0  # authors: 5-42 N
 
 
 def test_preload_is_about_4n_per_mm_of_overlap(env_noimg):

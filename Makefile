@@ -1,0 +1,21 @@
+# The three commands of the README, plus helpers.
+.PHONY: setup run test bench gallery lint
+
+setup:  ## system packages + .venv with everything pinned
+	bash scripts/setup.sh
+
+run:  ## the whole workflow at the default (laptop) scale
+	.venv/bin/snakemake --cores 2
+
+test:  ## the test suite (CPU)
+	.venv/bin/pytest -q
+
+bench:  ## env speed against robosuite's TwoArmPegInHole
+	.venv/bin/python benchmarks/env_speed.py
+
+gallery:  ## README picture
+	.venv/bin/python scripts/render_gallery.py docs/gallery.png
+
+lint:
+	.venv/bin/ruff check auginsert tests benchmarks scripts workflow
+	.venv/bin/ruff format --check auginsert tests benchmarks scripts workflow

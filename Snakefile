@@ -1,0 +1,19 @@
+# auginsert: demos -> augment -> train -> evaluate -> aggregate -> figures.
+#
+# Results layout (deterministic, keyed by wildcards only):
+#   results/env/demonstrator.json   scripted-demonstrator success in the canonical env
+#   results/env/gallery.png         shape x body catalogue and canonical wrist views
+# Logs: logs/<stage>/<rule>.log. Scale: --config scale=smoke|laptop|paper (default laptop).
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/env.smk"
+
+
+rule all:
+    input:
+        "results/env/demonstrator.json",
+        "results/env/gallery.png",
+    default_target: True

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# One-command setup on a fresh Debian machine with Python 3.11: system libraries for headless
+# rendering, then a virtualenv at .venv/ with the pinned Python dependencies and the package.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# EGL through Mesa (llvmpipe) renders without a GPU or display; OSMesa is the fallback backend.
+DEB_PACKAGES="libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libosmesa6 git"
+missing=$(for p in $DEB_PACKAGES; do dpkg -s "$p" >/dev/null 2>&1 || echo "$p"; done)
+if [ -n "$missing" ]; then
+  echo "installing Debian packages: $missing"
+  SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  $SUDO apt-get update -qq
+  # shellcheck disable=SC2086
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
+fi
+
+PYTHON=${PYTHON:-$(command -v python3.11 || command -v python3)}
+"$PYTHON" -c 'import sys; assert sys.version_info[:2] == (3, 11), f"Python 3.11 needed, found {sys.version}"'
+[ -x .venv/bin/python ] || "$PYTHON" -m venv .venv
+.venv/bin/python -m pip install -q --upgrade pip
+# torch is pinned exactly (2.13.0, the CPU wheel): an open range would pull a multi-GB CUDA build.
+.venv/bin/python -m pip install -q -c requirements/lock.txt -e ".[dev]"
+.venv/bin/python -c "import auginsert, mujoco, robosuite, torch; print('auginsert', auginsert.__version__, '| mujoco', mujoco.__version__, '| robosuite', robosuite.__version__, '| torch', torch.__version__)"

@@ -1,0 +1,25 @@
+# Environment checks: the scripted demonstrator's success and the scene gallery.
+
+
+rule env_demonstrator:
+    output:
+        "results/env/demonstrator.json",
+    log:
+        "logs/env/env_demonstrator.log",
+    benchmark:
+        "logs/env/env_demonstrator.benchmark.tsv"
+    params:
+        cfg=env_params(),
+    script:
+        "../scripts/env_demonstrator.py"
+
+
+rule env_gallery:
+    output:
+        "results/env/gallery.png",
+    log:
+        "logs/env/env_gallery.log",
+    params:
+        seed=config["env"]["seed"],
+    script:
+        "../scripts/env_gallery.py"
