@@ -66,6 +66,8 @@ class Structure:
         clearance_m: hole outline offset per side.
         friction: sliding friction between the objects.
         floor_texture: robosuite texture name of the floor (canonical: light-wood).
+        outline: optional (x, z) points in mm defining ``shape`` as data (a shape that is not
+            in ``objects.SHAPES``, e.g. from a config entry).
     """
 
     shape: str = "key"
@@ -74,6 +76,12 @@ class Structure:
     clearance_m: float = objects.CLEARANCE_M
     friction: float = OBJECT_FRICTION[0]
     floor_texture: str = "light-wood"
+    outline: tuple[tuple[float, float], ...] | None = None
+
+    @property
+    def shape_spec(self) -> objects.ShapeSpec:
+        """What ``objects`` builds the peg and hole from."""
+        return self.outline if self.outline is not None else self.shape
 
 
 def _quat(mat: np.ndarray) -> np.ndarray:
@@ -245,9 +253,9 @@ def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     spec.option.solver = mujoco.mjtSolver.mjSOL_CG
     _prepare_robots(spec)
     _decimate_visual_meshes(spec)
-    peg = objects.peg_geometry(structure.shape, structure.peg_body)
+    peg = objects.peg_geometry(structure.shape_spec, structure.peg_body)
     hole = objects.hole_geometry(
-        structure.shape, structure.hole_body, structure.clearance_m, const.HOLE_OUTLINE_MIRROR_X
+        structure.shape_spec, structure.hole_body, structure.clearance_m, const.HOLE_OUTLINE_MIRROR_X
     )
     _add_object(spec, "peg", 0, peg, structure.friction)
     _add_object(spec, "hole", 1, hole, structure.friction)

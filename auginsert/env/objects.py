@@ -97,13 +97,19 @@ def _outline_from_entry(entry: Mapping) -> Polygon:
     return poly
 
 
-def shape_outline(shape: str | Mapping) -> Polygon:
+def shape_outline(shape: str | Mapping | Sequence[Sequence[float]]) -> Polygon:
     """Peg cross-section in metres, object (x, z) plane.
 
     Args:
-        shape: a name in :data:`SHAPES` or an entry dict of the same form (mm).
+        shape: a name in :data:`SHAPES`, an entry dict of the same form, or a sequence of (x, z)
+            points; all in mm.
     """
-    entry = SHAPES[_known(shape, SHAPES, "shape")] if isinstance(shape, str) else shape
+    if isinstance(shape, str):
+        entry = SHAPES[_known(shape, SHAPES, "shape")]
+    elif isinstance(shape, Mapping):
+        entry = shape
+    else:
+        entry = {"type": "points", "points": [list(p) for p in shape]}
     return affinity.scale(_outline_from_entry(entry), MM, MM, origin=(0, 0))
 
 
@@ -205,8 +211,11 @@ def _visual_mesh(sections: Sequence[tuple[Polygon | MultiPolygon, float, float]]
     return np.vstack(verts), np.vstack(faces).astype(np.int32)
 
 
+ShapeSpec = str | tuple[tuple[float, float], ...]  # a name in SHAPES, or (x, z) points in mm
+
+
 @lru_cache(maxsize=64)
-def peg_geometry(shape: str, body: str) -> ObjectGeometry:
+def peg_geometry(shape: ShapeSpec, body: str) -> ObjectGeometry:
     """Peg = body prism + shape tip, object frame (tip toward local +y)."""
     half = BODY_LENGTH_M / 2
     body_poly, tip = body_outline(body), shape_outline(shape)
@@ -218,7 +227,9 @@ def peg_geometry(shape: str, body: str) -> ObjectGeometry:
 
 
 @lru_cache(maxsize=64)
-def hole_geometry(shape: str, body: str, clearance_m: float = CLEARANCE_M, mirror_x: bool = True) -> ObjectGeometry:
+def hole_geometry(
+    shape: ShapeSpec, body: str, clearance_m: float = CLEARANCE_M, mirror_x: bool = True
+) -> ObjectGeometry:
     """Hole object = solid back + (body - hole outline) front section, opening toward local +y.
 
     ``mirror_x``: the hole object faces the peg, so a peg outline point (x, z) lands at (-x, z) in

@@ -173,3 +173,17 @@ def test_mujoco_outside_the_supported_range_is_refused(monkeypatch):
     monkeypatch.setattr(auginsert._metadata, "version", lambda name: "3.10.1")
     with pytest.raises(ImportError, match=r"mujoco>=3.3,<3.10.*3\.10\.1 is installed"):
         auginsert._check_mujoco()
+
+
+def test_a_shape_given_as_points_builds_and_mates(env_noimg):
+    from auginsert.env.demonstrator import run_episode
+
+    star = tuple(
+        (r * np.cos(a), r * np.sin(a)) for a, r in zip(np.linspace(0, 2 * np.pi, 10, endpoint=False), [16, 8] * 5)
+    )
+    try:
+        env_noimg.set_structure(Structure(shape="star", outline=star))
+        result = run_episode(env_noimg, np.random.default_rng(0))
+        assert env_noimg.structure.shape == "star" and result["success"], result["failure"]
+    finally:
+        env_noimg.set_structure(Structure())
