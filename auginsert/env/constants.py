@@ -54,3 +54,16 @@ WRIST_CAMERAS = ("left_wrist", "right_wrist")
 WRIST_CAMERA_POS_EEF = np.array([0.0, 0.101, -0.145])
 WRIST_CAMERA_PITCH_DEG = 15.0
 WRIST_CAMERA_FOVY_DEG = 75.0
+
+# Floor textures shipped with robosuite (facts §3.1: the authors' 6 training + 14 evaluation floors,
+# plus green-wood, which they ship without an arena). All are loaded into every model so a floor
+# change is a runtime material switch, not a rebuild. Floors with one repeat (facts §1.11).
+FLOOR_TEXTURES = (
+    "blue-wood", "brass-ambra", "ceramic", "clay", "dark-wood", "light-wood",
+    "cream-plaster", "gray-felt", "gray-plaster", "gray-woodgrain", "light-gray-floor-tile",
+    "light-gray-plaster", "metal", "pink-plaster", "red-wood", "steel-brushed", "steel-scratched",
+    "wood-tiles", "wood-varnished-panels", "yellow-plaster", "green-wood",
+)  # fmt: skip
+FLOOR_SINGLE_REPEAT = ("dark-wood", "metal")
+CANONICAL_FLOOR = "light-wood"
+FLOOR_TEXTURE_PX = 256  # enough for 84 px views; keeps compile time and GL memory small

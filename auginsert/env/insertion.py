@@ -27,7 +27,7 @@ import copy
 import dataclasses
 from collections import OrderedDict
 from functools import lru_cache
-from typing import Any
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -107,6 +107,22 @@ class InitialCondition:
         return const.PEG_CENTRE + split * off_world, const.HOLE_CENTRE - (1.0 - split) * off_world
 
 
+_MASS_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat")
+
+
+class ObservationNoise(Protocol):
+    """Sensor noise the env applies to what it returns (never to ``info`` or the failure check)."""
+
+    def reset(self) -> None:
+        """Restart the noise stream (called at every env reset, so episodes are reproducible)."""
+
+    def perturb_ft(self, row: np.ndarray) -> np.ndarray:
+        """Noisy copy of a new (12,) F/T reading; it enters the history and stays there."""
+
+    def perturb(self, obs: dict[str, np.ndarray]) -> None:
+        """Perturb the outgoing observation dict in place (``ft_history`` is already noisy)."""
+
+
 CANONICAL_STRUCTURE = Structure()
 NO_GRASP_OFFSET = Grasp()
 
@@ -144,6 +160,9 @@ class InsertionEnv(TwoArmEnv):
         self.image_size = image_size
         self._rng = np.random.default_rng(seed)
         self._sims: dict[Structure, tuple[MjSim, MultiCameraRenderer | None]] = {}
+        self._edits: dict[Structure, dict[tuple[str, int], np.ndarray]] = {}
+        self._noise: list[ObservationNoise] = []
+        self._pending_structure: Structure | None = None
         self._base_xml: str | None = None
         self.renderer_wrist: MultiCameraRenderer | None = None
         super().__init__(
@@ -235,14 +254,58 @@ class InsertionEnv(TwoArmEnv):
         """Change shape/bodies; the next reset switches to that (cached) model."""
         self._pending_structure = structure
 
-    # ----------------------------------------------------------------- episode
-    def reset(self, initial: InitialCondition | None = None) -> dict[str, np.ndarray]:
-        """Start an episode settled and in contact; ``initial`` defaults to a fresh sample."""
-        pending = getattr(self, "_pending_structure", None)
+    @property
+    def next_structure(self) -> Structure:
+        """The structure the next reset will use."""
+        return self._pending_structure or self.structure
+
+    # ----------------------------------------------------------------- runtime variation hooks
+    def edit_model(self, field: str, row: int, value: np.ndarray | float) -> None:
+        """Set ``model.<field>[row] = value`` on the next structure's model, remembering the
+        nominal value so :meth:`clear_variations` can restore it (no recompilation)."""
+        self._activate_pending()
+        arr = getattr(self.mj_model, field)
+        edits = self._edits.setdefault(self.structure, {})
+        edits.setdefault((field, row), np.array(arr[row], copy=True))
+        arr[row] = value
+        if field in _MASS_FIELDS:
+            mujoco.mj_setConst(self.mj_model, self.mj_data)
+
+    def set_floor(self, texture: str) -> None:
+        """Switch the floor to one of ``constants.FLOOR_TEXTURES`` (runtime)."""
+        if texture not in const.FLOOR_TEXTURES:
+            raise KeyError(f"unknown floor texture {texture!r}; loaded: {list(const.FLOOR_TEXTURES)}")
+        mat = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_MATERIAL, f"floor_{texture}")
+        self.edit_model("geom_matid", self._ids.floor_geom, mat)
+
+    def add_noise(self, noise: ObservationNoise) -> None:
+        """Perturb observations (never ``info`` or the failure check) from the next reset on."""
+        self._noise.append(noise)
+
+    def clear_variations(self) -> None:
+        """Back to the canonical task: nominal model values, no grasp offset, no noise."""
+        for structure, edits in self._edits.items():
+            model = self._sims[structure][0].model._model
+            for (field, row), value in edits.items():
+                getattr(model, field)[row] = value
+            if any(field in _MASS_FIELDS for field, _ in edits):
+                mujoco.mj_setConst(model, self._sims[structure][0].data._data)
+        self._edits.clear()
+        self.grasps = {name: NO_GRASP_OFFSET for name in const.OBJECTS}
+        self._noise = []
+        self.set_structure(CANONICAL_STRUCTURE)
+
+    def _activate_pending(self) -> None:
+        pending = self._pending_structure
         if pending is not None and pending != self.structure:
             self._activate(pending)
             self._reset_internal()
         self._pending_structure = None
+
+    # ----------------------------------------------------------------- episode
+    def reset(self, initial: InitialCondition | None = None) -> dict[str, np.ndarray]:
+        """Start an episode settled and in contact; ``initial`` defaults to a fresh sample."""
+        self._activate_pending()
         self.initial = initial if initial is not None else InitialCondition.sample(self._rng)
         m, d = self.mj_model, self.mj_data
         mujoco.mj_resetData(m, d)
@@ -262,7 +325,9 @@ class InsertionEnv(TwoArmEnv):
         d.time = 0.0
         self.timestep = 0
         self.done = False
-        self._history = np.repeat(self.wrench()[None].astype(np.float32), const.FT_HISTORY, axis=0)
+        for noise in self._noise:
+            noise.reset()
+        self._history = np.repeat(self._noisy_ft(self.wrench())[None], const.FT_HISTORY, axis=0)
         return self._observe()
 
     def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], float, bool, dict[str, Any]]:
@@ -276,7 +341,7 @@ class InsertionEnv(TwoArmEnv):
         self.timestep += 1
         ft = self.wrench()
         self._history = np.roll(self._history, -1, axis=0)
-        self._history[-1] = ft
+        self._history[-1] = self._noisy_ft(ft)
         # An over-force step is a failure even if the peg is in: unsafe contact is never a success.
         failure = _failure(ft)
         success = failure is None and self._check_success()
@@ -330,7 +395,15 @@ class InsertionEnv(TwoArmEnv):
             obs["left_wrist_rgb"], obs["right_wrist_rgb"] = self.renderer_wrist.render(self.mj_data)
         obs["ft_history"] = self._history.copy()
         obs["proprio"] = self._proprio()
+        for noise in self._noise:
+            noise.perturb(obs)
         return obs
+
+    def _noisy_ft(self, ft: np.ndarray) -> np.ndarray:
+        row = ft.astype(np.float32)
+        for noise in self._noise:
+            row = noise.perturb_ft(row)
+        return row
 
     def _proprio(self) -> np.ndarray:
         d, parts = self.mj_data, []
@@ -374,6 +447,7 @@ class _Ids:
         self.ft_site = [idx(obj.mjOBJ_SITE, f"{g}ft_frame") for g in GRIPPER_PREFIX]
         self.eef_site = [idx(obj.mjOBJ_SITE, f"{g}grip_site") for g in GRIPPER_PREFIX]
         self.cameras = [idx(obj.mjOBJ_CAMERA, c) for c in const.WRIST_CAMERAS]
+        self.floor_geom = idx(obj.mjOBJ_GEOM, "floor")
         adr = []
         for g in GRIPPER_PREFIX:
             for kind in ("force_ee", "torque_ee"):

@@ -26,6 +26,7 @@ import mujoco
 import numpy as np
 import robosuite
 import trimesh
+from PIL import Image
 
 from auginsert.env import constants as const
 from auginsert.env import kinematics, objects
@@ -65,7 +66,6 @@ class Structure:
         hole_body: hole object body name (never thin).
         clearance_m: hole outline offset per side.
         friction: sliding friction between the objects.
-        floor_texture: robosuite texture name of the floor (canonical: light-wood).
         outline: optional (x, z) points in mm defining ``shape`` as data (a shape that is not
             in ``objects.SHAPES``, e.g. from a config entry).
     """
@@ -75,7 +75,6 @@ class Structure:
     hole_body: str = "cube"
     clearance_m: float = objects.CLEARANCE_M
     friction: float = OBJECT_FRICTION[0]
-    floor_texture: str = "light-wood"
     outline: tuple[tuple[float, float], ...] | None = None
 
     @property
@@ -234,12 +233,31 @@ def _cheap_rendering(spec: mujoco.MjSpec) -> None:
     spec.visual.global_.offheight = 480
 
 
-def _set_floor(spec: mujoco.MjSpec, texture: str) -> None:
-    path = ROBOSUITE_TEXTURES / f"{texture}.png"
+@lru_cache(maxsize=64)
+def _texture_bytes(name: str) -> bytes:
+    path = ROBOSUITE_TEXTURES / f"{name}.png"
     if not path.exists():
         known = sorted(p.stem for p in ROBOSUITE_TEXTURES.glob("*.png"))
-        raise KeyError(f"unknown floor texture {texture!r}; robosuite ships: {known}")
-    spec.texture("texplane").file = str(path)
+        raise KeyError(f"unknown floor texture {name!r}; robosuite ships: {known}")
+    size = (const.FLOOR_TEXTURE_PX, const.FLOOR_TEXTURE_PX)
+    return Image.open(path).convert("RGB").resize(size, Image.Resampling.LANCZOS).tobytes()
+
+
+def _add_floors(spec: mujoco.MjSpec) -> None:
+    """One material per floor texture; the floor starts with the canonical one."""
+    for name in const.FLOOR_TEXTURES:
+        tex = spec.add_texture(
+            name=f"floor_{name}", type=mujoco.mjtTexture.mjTEXTURE_2D, width=const.FLOOR_TEXTURE_PX,
+            height=const.FLOOR_TEXTURE_PX, nchannel=3,
+        )  # fmt: skip
+        tex.data = _texture_bytes(name)
+        repeat = 1.0 if name in const.FLOOR_SINGLE_REPEAT else 2.0
+        mat = spec.add_material(
+            name=f"floor_{name}", texrepeat=[repeat, repeat], texuniform=True, reflectance=0.0, shininess=0.0,
+            specular=0.0,
+        )  # fmt: skip
+        mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = tex.name
+    spec.geom("floor").material = f"floor_{const.CANONICAL_FLOOR}"
 
 
 def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
@@ -262,7 +280,7 @@ def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     _add_controller(spec, "peg", 0, const.PEG_CENTRE, const.PEG_FRAME)
     _add_controller(spec, "hole", 1, const.HOLE_CENTRE, const.HOLE_FRAME)
     _add_cameras(spec)
-    _set_floor(spec, structure.floor_texture)
+    _add_floors(spec)
     _cheap_rendering(spec)
     model = spec.compile()
     _set_damping(model)
