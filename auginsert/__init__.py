@@ -1,10 +1,18 @@
 """auginsert: a reproducible pipeline for robust visual-force peg-in-hole policies (AugInsert, IROS 2025).
 
-Importing the package only checks that the installed MuJoCo is one robosuite 1.5.2 works with;
-the stages import their heavy dependencies themselves.
+Importing the package only sets headless-rendering defaults and checks that the installed MuJoCo
+is one robosuite 1.5.2 works with; the stages import their heavy dependencies themselves.
 """
 
+import os as _os
 from importlib import metadata as _metadata
+
+# Offscreen rendering must work on machines without a GPU or display: EGL through Mesa (llvmpipe)
+# does. One llvmpipe thread per process is fastest at 84x84 (performance facts §8). Both are only
+# defaults (a user's own setting wins) and must be set before MuJoCo is imported, hence here.
+_os.environ.setdefault("MUJOCO_GL", "egl")
+_os.environ.setdefault("PYOPENGL_PLATFORM", _os.environ["MUJOCO_GL"])
+_os.environ.setdefault("LP_NUM_THREADS", "1")
 
 __version__ = "0.1.0"
 

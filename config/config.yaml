@@ -10,3 +10,66 @@ env:
   seed: 0
   # Episodes of the scripted-demonstrator check in the canonical env, per scale.
   demonstrator_episodes: {smoke: 10, laptop: 100, paper: 100}
+
+variations:
+  # The factors of paper Table I. Each lists its *training* instances (used to build augmented
+  # datasets and to select checkpoints) and its *evaluation* instances (held out). An instance set
+  # is a list of variation entries {type: <registered kind>, [name: <key>], <params>}: see
+  # config/README.md for every kind's parameters and a worked example of a new factor.
+  # disjoint: true makes loading fail unless no training instance can be an evaluation instance.
+  factors:
+    grasp_pose:   # per object, peg and hole independently; the gripper moves, the object does not
+      disjoint: true   # evaluation adds the y-rotation, which training never has
+      train:
+        - {type: grasp_pose, x_m: [-0.017, 0.017], z_m: [0.0, 0.014], y_rot_deg: [0.0, 0.0],
+           z_rot_deg: [0, 90, 180, 270], thin_peg_x_scale: 0.6}
+      eval:
+        - {type: grasp_pose, x_m: [-0.017, 0.017], z_m: [0.0, 0.014], y_rot_deg: [-10.0, 10.0],
+           z_rot_deg: [0, 90, 180, 270], thin_peg_x_scale: 0.6}
+    peg_hole_shape:
+      disjoint: true
+      train:
+        - {type: peg_hole_shape, choices: [key, circle, cross]}
+      eval:
+        - {type: peg_hole_shape, choices: [arrow, u, pentagon, line, hexagon, diamond]}
+    body_shape:
+      disjoint: true   # evaluation pegs are all thin
+      train:
+        - {type: body_shape, peg: [cube, cylinder], hole: [cube, cylinder]}
+      eval:
+        - {type: body_shape, peg: [cube-thin, cylinder-thin, octagonal-thin], hole: [cube, cylinder, octagonal]}
+    scene_appearance:
+      disjoint: true   # no floor texture is shared; evaluation adds lighting
+      train:
+        - {type: floor_texture, choices: [blue-wood, brass-ambra, ceramic, clay, dark-wood, light-wood]}
+        - {type: object_colour, rgb: [0.0, 1.0]}
+      eval:
+        - {type: floor_texture, choices: [cream-plaster, gray-felt, gray-plaster, gray-woodgrain,
+            light-gray-floor-tile, light-gray-plaster, metal, pink-plaster, red-wood, steel-brushed,
+            steel-scratched, wood-tiles, wood-varnished-panels, yellow-plaster]}
+        - {type: object_colour, rgb: [0.0, 1.0]}
+        - {type: lighting, direction_deg: [0.0, 28.6], ambient: [-0.1, 0.1], diffuse: [-0.1, 0.1],
+           specular: [-0.1, 0.1], off_probability: 0.5, off_ambient: 0.1, off_diffuse: 0.4}
+    camera_pose:   # the same range for training and evaluation (paper Table I)
+      disjoint: false
+      train:
+        - {type: camera_pose, translation_m: [-0.04, 0.04], rotation_deg: [0.0, 5.0]}
+      eval:
+        - {type: camera_pose, translation_m: [-0.04, 0.04], rotation_deg: [0.0, 5.0]}
+    sensor_noise:
+      disjoint: false
+      train:
+        - {type: sensor_noise, force_std_n: 5.0, torque_std_nm: 0.15, position_std_m: 0.001, rotation_std_rad: 0.01}
+      eval:
+        - {type: sensor_noise, force_std_n: 5.0, torque_std_nm: 0.15, position_std_m: 0.001, rotation_std_rad: 0.01}
+
+  # Training variation sets: unions of the listed factors' training instances (paper Fig. 4).
+  # Evaluation conditions are derived: canonical, each factor's evaluation instances alone, and
+  # all_variations (every factor's evaluation instances composed).
+  train_sets:
+    none: []
+    base: [grasp_pose, peg_hole_shape, body_shape]
+    visual: [scene_appearance, camera_pose]
+    noise: [sensor_noise]
+    visual_noise: [scene_appearance, camera_pose, sensor_noise]
+    base_visual_noise: [grasp_pose, peg_hole_shape, body_shape, scene_appearance, camera_pose, sensor_noise]

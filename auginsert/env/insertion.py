@@ -271,6 +271,19 @@ class InsertionEnv(TwoArmEnv):
         if field in _MASS_FIELDS:
             mujoco.mj_setConst(self.mj_model, self.mj_data)
 
+    @property
+    def next_model(self) -> mujoco.MjModel:
+        """The compiled model of the next structure (switches to it now)."""
+        self._activate_pending()
+        return self.mj_model
+
+    def nominal_value(self, field: str, row: int) -> np.ndarray:
+        """``model.<field>[row]`` of the next structure before any :meth:`edit_model`."""
+        self._activate_pending()
+        edits = self._edits.get(self.structure, {})
+        value = edits.get((field, row), getattr(self.mj_model, field)[row])
+        return np.array(value, copy=True)
+
     def set_floor(self, texture: str) -> None:
         """Switch the floor to one of ``constants.FLOOR_TEXTURES`` (runtime)."""
         if texture not in const.FLOOR_TEXTURES:

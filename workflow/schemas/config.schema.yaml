@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: auginsert workflow configuration (config/config.yaml)
 type: object
 additionalProperties: false
-required: [scale, env]
+required: [scale, env, variations]
 properties:
   scale:
     description: size preset of every stage
@@ -21,3 +21,33 @@ properties:
           smoke: {type: integer, minimum: 1}
           laptop: {type: integer, minimum: 1}
           paper: {type: integer, minimum: 1}
+  variations:
+    type: object
+    additionalProperties: false
+    required: [factors, train_sets]
+    properties:
+      factors:
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [disjoint, train, eval]
+          properties:
+            disjoint: {type: boolean}
+            train: {$ref: "#/$defs/instances"}
+            eval: {$ref: "#/$defs/instances"}
+      train_sets:
+        type: object
+        additionalProperties:
+          type: array
+          items: {type: string}
+$defs:
+  instances:
+    description: variation entries; each kind's own parameters are checked by auginsert.variations
+    type: array
+    items:
+      type: object
+      required: [type]
+      properties:
+        type: {type: string}
+        name: {type: string}

@@ -1,0 +1,134 @@
+"""The ``variations:`` config section: factors with train/eval instances, training sets and the
+derived evaluation conditions (canonical, each factor alone, all variations composed).
+
+Member keys inside a set are ``<factor>/<entry key>``, so values recorded with an episode say
+which factor produced them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+from auginsert.variations.base import VariationSet, build, entry_key
+
+CANONICAL = "canonical"
+ALL_VARIATIONS = "all_variations"
+
+
+@dataclasses.dataclass(frozen=True)
+class Factor:
+    """One task-variation factor of paper Table I.
+
+    Attributes:
+        name: factor name (``grasp_pose``, ``scene_appearance``...).
+        train: variation entries of its training instances.
+        eval: variation entries of its evaluation instances.
+        disjoint: whether training and evaluation instances must never coincide.
+    """
+
+    name: str
+    train: tuple[Mapping, ...]
+    eval: tuple[Mapping, ...]
+    disjoint: bool
+
+    def entries(self, split: str) -> list[dict]:
+        """The ``train`` or ``eval`` entries, named ``<factor>/<key>``."""
+        if split not in ("train", "eval"):
+            raise ValueError(f"split must be 'train' or 'eval', got {split!r}")
+        return [{**e, "name": f"{self.name}/{entry_key(e)}"} for e in getattr(self, split)]
+
+
+@dataclasses.dataclass(frozen=True)
+class Catalog:
+    """Validated factors and training sets.
+
+    Attributes:
+        factors: factor name -> :class:`Factor`.
+        train_sets: training-set name -> factor names whose training instances it composes.
+    """
+
+    factors: dict[str, Factor]
+    train_sets: dict[str, tuple[str, ...]]
+
+    def train_set(self, name: str) -> VariationSet:
+        """The training variation set ``name`` (``none`` is the canonical task)."""
+        if name not in self.train_sets:
+            raise KeyError(f"unknown training set {name!r}; configured: {sorted(self.train_sets)}")
+        entries = [e for f in self.train_sets[name] for e in self.factors[f].entries("train")]
+        return VariationSet.from_entries(name, entries)
+
+    @property
+    def eval_conditions(self) -> list[str]:
+        """``canonical``, every factor, then ``all_variations``."""
+        return [CANONICAL, *self.factors, ALL_VARIATIONS]
+
+    def eval_condition(self, name: str) -> VariationSet:
+        """The held-out evaluation condition ``name``."""
+        if name == CANONICAL:
+            return VariationSet(CANONICAL, ())
+        if name == ALL_VARIATIONS:
+            return VariationSet.from_entries(name, [e for f in self.factors.values() for e in f.entries("eval")])
+        if name not in self.factors:
+            raise KeyError(f"unknown evaluation condition {name!r}; configured: {self.eval_conditions}")
+        return VariationSet.from_entries(name, self.factors[name].entries("eval"))
+
+
+def load_catalog(section: Mapping) -> Catalog:
+    """Build and check the ``variations:`` section; every error names the factor and entry."""
+    factors = {}
+    for name, spec in section["factors"].items():
+        if name in (CANONICAL, ALL_VARIATIONS):
+            raise ValueError(f"variations.factors: {name!r} is reserved for a derived evaluation condition")
+        factor = Factor(name, tuple(spec["train"]), tuple(spec["eval"]), bool(spec["disjoint"]))
+        built = {}
+        for split in ("train", "eval"):
+            for i, entry in enumerate(factor.entries(split)):
+                try:
+                    built[split, entry["name"]] = build(entry)
+                except (KeyError, ValueError, TypeError) as err:
+                    raise ValueError(f"variations.factors.{name}.{split}[{i}]: {err}") from err
+        if factor.disjoint and not _disjoint(built):
+            raise ValueError(
+                f"variations.factors.{name}: training and evaluation instances overlap, but the factor is "
+                "declared disjoint (give them no shared choice or range, or set disjoint: false)"
+            )
+        factors[name] = factor
+    train_sets = {}
+    for set_name, members in section["train_sets"].items():
+        unknown = sorted(set(members) - set(factors))
+        if unknown:
+            raise ValueError(
+                f"variations.train_sets.{set_name}: unknown factor(s) {unknown}; factors: {sorted(factors)}"
+            )
+        train_sets[set_name] = tuple(members)
+    return Catalog(factors, train_sets)
+
+
+def _disjoint(built: Mapping[tuple[str, str], object]) -> bool:
+    """An instance is the tuple of its entries' values: disjoint if one entry pair (same key) is."""
+    train = {key: var for (split, key), var in built.items() if split == "train"}
+    evals = {key: var for (split, key), var in built.items() if split == "eval"}
+    return any(key in evals and var.disjoint_from(evals[key]) for key, var in train.items())
+
+
+def factor_of(member_key: str) -> str:
+    """The factor that produced a recorded member key ``<factor>/<entry>``."""
+    return member_key.split("/", 1)[0]
+
+
+def check_no_training_instance(catalog: Catalog, condition: str, values: Mapping[str, Mapping]) -> None:
+    """Raise if an evaluation episode's values could have come from the factor's training instances.
+
+    Only factors declared disjoint are checked (for the others training and evaluation share
+    their range by design).
+    """
+    for fname, factor in catalog.factors.items():
+        keys = [k for k in values if factor_of(k) == fname]
+        if not factor.disjoint or not keys:
+            continue
+        train = VariationSet.from_entries(f"{fname}:train", factor.entries("train"))
+        if all(k in values for k, _ in train.members) and train.contains({k: values[k] for k, _ in train.members}):
+            raise AssertionError(
+                f"evaluation condition {condition!r}: factor {fname!r} drew a training instance {values}"
+            )

@@ -1,0 +1,81 @@
+"""The variation gallery (like paper Fig. 2): per factor, a few training and evaluation instances,
+each as both wrist views and a close third-person view, in one PNG grid."""
+
+from __future__ import annotations
+
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
+
+from auginsert.env import InitialCondition, InsertionEnv  # noqa: E402
+from auginsert.env import constants as const  # noqa: E402
+from auginsert.utils.seeding import episode_rng  # noqa: E402
+from auginsert.variations.catalog import Catalog  # noqa: E402
+
+START = InitialCondition((0.02, 0.0, -0.02), (0.5, 0.5, 0.5))
+
+
+def _third_person(env: InsertionEnv, size: tuple[int, int] = (84, 112)) -> np.ndarray:
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = const.INSERTION_POINT
+    cam.distance, cam.azimuth, cam.elevation = 0.55, 150.0, -25.0
+    renderer = mujoco.Renderer(env.mj_model, *size)
+    opt = mujoco.MjvOption()
+    opt.geomgroup[:] = 0
+    opt.geomgroup[1] = 1
+    opt.sitegroup[:] = 0
+    renderer.update_scene(env.mj_data, cam, opt)
+    image = renderer.render()
+    renderer.close()
+    return image
+
+
+def instance_views(env: InsertionEnv, catalog: Catalog, factor: str, split: str, index: int, seed: int) -> list:
+    """Left wrist, right wrist and third-person images of one instance of ``factor``."""
+    varset = catalog.eval_condition(factor) if split == "eval" else _train_of(catalog, factor)
+    values = varset.sample(episode_rng(seed, "gallery", index, 0 if split == "train" else 1))
+    varset.apply(env, values)
+    obs = env.reset(START)
+    return [obs["left_wrist_rgb"], obs["right_wrist_rgb"], _third_person(env)]
+
+
+def _train_of(catalog: Catalog, factor: str):
+    from auginsert.variations.base import VariationSet
+
+    return VariationSet.from_entries(f"{factor}:train", catalog.factors[factor].entries("train"))
+
+
+def render_variation_gallery(catalog: Catalog, path: pathlib.Path, instances: int = 3, seed: int = 0) -> pathlib.Path:
+    """Write the PNG: rows = factor x (train, eval), columns = instances x (left, right, third person)."""
+    env = InsertionEnv(seed=seed)
+    rows = [("canonical", "train")] + [(f, s) for f in catalog.factors for s in ("train", "eval")]
+    fig, axes = plt.subplots(len(rows), 3 * instances, figsize=(1.25 * 3 * instances, 1.05 * len(rows)), dpi=120)
+    for r, (factor, split) in enumerate(rows):
+        for i in range(instances):
+            if factor == "canonical":
+                env.clear_variations()
+                obs = env.reset(START)
+                views = [obs["left_wrist_rgb"], obs["right_wrist_rgb"], _third_person(env)]
+            else:
+                views = instance_views(env, catalog, factor, split, i, seed)
+            for v, image in enumerate(views):
+                ax = axes[r, 3 * i + v]
+                ax.imshow(image, interpolation="nearest")
+                ax.set_xticks([])
+                ax.set_yticks([])
+                if r == 0:
+                    ax.set_title(["left wrist", "right wrist", "scene"][v], fontsize=6)
+            axes[r, 0].set_ylabel(f"{factor}\n{split}", fontsize=6)
+    env.clear_variations()
+    env.close()
+    fig.suptitle("Task variations: training and evaluation instances per factor", fontsize=8)
+    fig.tight_layout(pad=0.3, rect=(0, 0, 1, 0.985))
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
