@@ -33,3 +33,13 @@ def test_config_typo_fails_with_the_key_named(tmp_path):
 def test_unknown_scale_is_refused():
     out = _snakemake("--config", "scale=huge")
     assert out.returncode != 0 and "huge" in out.stderr + out.stdout
+
+
+def test_overlapping_variation_instances_fail_the_dry_run(tmp_path):
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    cfg["variations"]["factors"]["body_shape"]["eval"][0]["peg"].append("cube")
+    bad = tmp_path / "config.yaml"
+    bad.write_text(yaml.safe_dump(cfg))
+    out = _snakemake("--configfile", str(bad), "--directory", str(tmp_path))
+    assert out.returncode != 0
+    assert "body_shape: training and evaluation instances overlap" in out.stderr + out.stdout

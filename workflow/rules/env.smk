@@ -23,3 +23,14 @@ rule env_gallery:
         seed=config["env"]["seed"],
     script:
         "../scripts/env_gallery.py"
+
+
+rule env_variation_gallery:
+    output:
+        "results/env/variations.png",
+    log:
+        "logs/env/env_variation_gallery.log",
+    params:
+        variations=config["variations"],
+    script:
+        "../scripts/env_variation_gallery.py"

@@ -1,0 +1,110 @@
+"""Check the configured variations: reset cost per factor, demonstrator success under each
+factor's evaluation instances, and open-loop replay of canonical demos under each grasp z-rotation.
+
+    .venv/bin/python benchmarks/variations_check.py [--episodes 50] [--config config/config.yaml]
+
+Reset cost: median over episodes after a warm-up that compiles every structure once (structural
+factors then reuse cached models). The ratio is against the canonical reset measured in the same
+run. Replay: the demonstrator's canonical actions, replayed from the same initial condition with
+both objects' grasp rolled by z degrees (no other offset); success under the evaluation rule.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import time
+
+import numpy as np
+import yaml
+
+from auginsert.env import Grasp, InitialCondition, make_env
+from auginsert.env.demonstrator import ScriptedDemonstrator
+from auginsert.utils.seeding import episode_rng
+from auginsert.variations.catalog import load_catalog
+
+
+def _demo(env, rng, initial):
+    env.reset(initial)
+    demo, ft, done, actions, info = ScriptedDemonstrator(rng), env.wrench(), False, [], {}
+    while not done:
+        action = demo.act(env.peg_in_hole(), env.object_rotation("hole"), ft)
+        _, _, done, info = env.step(action)
+        ft = info["ft"]
+        actions.append(action)
+    return info, actions
+
+
+def factor_table(env, catalog, episodes: int) -> list[tuple[str, float, float]]:
+    """(condition, median reset ms, demonstrator success) per evaluation condition."""
+    rows = []
+    for cond in catalog.eval_conditions:
+        varset = catalog.eval_condition(cond)
+        for k in range(3):  # warm-up: compile and cache every structure this condition draws
+            varset.apply(env, varset.sample(episode_rng(0, "check", k, 99)))
+            env.reset()
+        times, wins = [], []
+        for k in range(episodes):
+            rng = episode_rng(0, "check", k, 0)
+            values = varset.sample(rng)
+            initial = InitialCondition.sample(rng)
+            t = time.perf_counter()
+            varset.apply(env, values)
+            env.reset(initial)
+            times.append(time.perf_counter() - t)
+            wins.append(_demo(env, rng, initial)[0]["success"])
+        rows.append((cond, 1e3 * float(np.median(times)), float(np.mean(wins))))
+    env.clear_variations()
+    return rows
+
+
+def replay_table(env, episodes: int, z_rots=(0.0, 90.0, 180.0, 270.0)) -> dict[float, float]:
+    """Open-loop replay success of canonical demos per grasp z-rotation (both objects)."""
+    demos = []
+    for k in range(episodes):
+        rng = episode_rng(0, "check", k, 1)
+        initial = InitialCondition.sample(rng)
+        env.clear_variations()
+        info, actions = _demo(env, rng, initial)
+        if info["success"]:
+            demos.append((initial, actions))
+    out = {}
+    for z in z_rots:
+        wins = []
+        for initial, actions in demos:
+            env.clear_variations()
+            for obj in ("peg", "hole"):
+                env.set_grasp(obj, Grasp(z_rot_deg=z))
+            env.reset(initial)
+            info = {"success": False}
+            for action in actions:
+                _, _, done, info = env.step(action)
+                if done:
+                    break
+            wins.append(info["success"])
+        out[z] = float(np.mean(wins))
+    env.clear_variations()
+    return out
+
+
+def main() -> None:
+    """Print both tables."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--config", type=pathlib.Path, default=pathlib.Path("config/config.yaml"))
+    args = parser.parse_args()
+    catalog = load_catalog(yaml.safe_load(args.config.read_text())["variations"])
+    env = make_env(seed=0)
+    rows = factor_table(env, catalog, args.episodes)
+    base = rows[0][1]
+    print(f"{'eval condition':<18}{'reset ms':>10}{'vs canonical':>14}{'demo success':>14}")
+    for cond, ms, win in rows:
+        print(f"{cond:<18}{ms:>10.1f}{ms / base:>13.2f}x{win:>14.2f}")
+    print("\nopen-loop replay of canonical demos under a grasp z-rotation (both objects):")
+    for z, win in replay_table(env, args.episodes).items():
+        print(f"  z = {z:5.0f} deg: success {win:.2f}")
+    env.close()
+
+
+if __name__ == "__main__":
+    main()
