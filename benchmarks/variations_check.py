@@ -3,9 +3,9 @@ factor's evaluation instances, and open-loop replay of canonical demos under eac
 
     .venv/bin/python benchmarks/variations_check.py [--episodes 50] [--config config/config.yaml]
 
-Reset cost: median over episodes after a warm-up that compiles every structure once (structural
-factors then reuse cached models). The ratio is against the canonical reset measured in the same
-run. Replay: the demonstrator's canonical actions, replayed from the same initial condition with
+Reset cost (apply the values + reset): median over episodes after a pass that compiles every
+structure once (structural factors then reuse cached models), timed round-robin across
+conditions; the ratio is against the canonical reset measured in the same run. Replay: the demonstrator's canonical actions, replayed from the same initial condition with
 both objects' grasp rolled by z degrees (no other offset); success under the evaluation rule.
 """
 
@@ -36,24 +36,36 @@ def _demo(env, rng, initial):
 
 
 def factor_table(env, catalog, episodes: int) -> list[tuple[str, float, float]]:
-    """(condition, median reset ms, demonstrator success) per evaluation condition."""
-    rows = []
-    for cond in catalog.eval_conditions:
-        varset = catalog.eval_condition(cond)
-        for k in range(3):  # warm-up: compile and cache every structure this condition draws
-            varset.apply(env, varset.sample(episode_rng(0, "check", k, 99)))
-            env.reset()
-        times, wins = [], []
+    """(condition, median reset ms, demonstrator success) per evaluation condition.
+
+    Every condition's episodes are applied once untimed first (structures compile and are cached),
+    then timed round-robin across conditions so machine noise hits them alike."""
+    conditions = catalog.eval_conditions
+    plans = {}
+    for cond in conditions:
+        varset, plan = catalog.eval_condition(cond), []
         for k in range(episodes):
             rng = episode_rng(0, "check", k, 0)
-            values = varset.sample(rng)
-            initial = InitialCondition.sample(rng)
+            plan.append((varset.sample(rng), InitialCondition.sample(rng), rng))
+            varset.apply(env, plan[-1][0])
+            env.reset(plan[-1][1])
+        plans[cond] = (varset, plan)
+    times = {cond: [] for cond in conditions}
+    for k in range(episodes):
+        for cond in conditions:
+            varset, plan = plans[cond]
             t = time.perf_counter()
+            varset.apply(env, plan[k][0])
+            env.reset(plan[k][1])
+            times[cond].append(time.perf_counter() - t)
+    rows = []
+    for cond in conditions:
+        varset, plan = plans[cond]
+        wins = []
+        for values, initial, rng in plan:
             varset.apply(env, values)
-            env.reset(initial)
-            times.append(time.perf_counter() - t)
             wins.append(_demo(env, rng, initial)[0]["success"])
-        rows.append((cond, 1e3 * float(np.median(times)), float(np.mean(wins))))
+        rows.append((cond, 1e3 * float(np.median(times[cond])), float(np.mean(wins))))
     env.clear_variations()
     return rows
 

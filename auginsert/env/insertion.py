@@ -24,7 +24,6 @@ Interface (used by every later stage):
 from __future__ import annotations
 
 import copy
-import dataclasses
 from collections import OrderedDict
 from functools import lru_cache
 from typing import Any, Protocol
@@ -38,73 +37,15 @@ from robosuite.utils.binding_utils import MjSim
 
 from auginsert.env import constants as const
 from auginsert.env import kinematics
-from auginsert.env.model import GRIPPER_PREFIX, K_HOLE_AXIAL_N_M, K_PEG_N_M, UR5E_JOINTS, Structure, build_model
+from auginsert.env.ids import ElementIds
+from auginsert.env.model import K_HOLE_AXIAL_N_M, K_PEG_N_M, Structure, build_model
 from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.render import MultiCameraRenderer
+from auginsert.env.task import Grasp, InitialCondition
 
 SETTLE_STEPS = 8  # control steps with the real targets before the episode starts (in contact)
 START_GAP_M = 0.0002  # IK leaves this gap so the first contact is not an interpenetration impulse
 CONTACT_DISTANCE_M = BODY_LENGTH_M + PEG_LENGTH_M  # centre distance when the peg tip meets the hole face
-
-
-@dataclasses.dataclass(frozen=True)
-class Grasp:
-    """Offset of the object in the gripper, in the paper's grasp frame (Z = approach axis).
-
-    The gripper moves relative to the object; the object's world pose does not change.
-
-    Attributes:
-        x_m: shift along the finger pads (gripper eef y), paper "X translation".
-        z_m: object further out of the gripper along the approach axis, paper "Z translation".
-        y_rot_deg: rotation about the finger-closing axis (eef x), paper "Y rotation".
-        z_rot_deg: roll about the approach (insertion) axis, paper "Z rotation".
-    """
-
-    x_m: float = 0.0
-    z_m: float = 0.0
-    y_rot_deg: float = 0.0
-    z_rot_deg: float = 0.0
-
-    def mount(self) -> tuple[np.ndarray, np.ndarray]:
-        """Object position (3,) and rotation (3, 3) in the gripper's eef frame."""
-        rot = _axis_rot(2, self.z_rot_deg) @ _axis_rot(0, self.y_rot_deg)
-        return const.MOUNT_POS_EEF + np.array([0.0, self.x_m, self.z_m]), rot @ const.MOUNT_ROT_EEF
-
-
-def _axis_rot(axis: int, deg: float) -> np.ndarray:
-    c, s = np.cos(np.radians(deg)), np.sin(np.radians(deg))
-    i, j = [(1, 2), (2, 0), (0, 1)][axis]
-    rot = np.eye(3)
-    rot[i, i], rot[i, j], rot[j, i], rot[j, j] = c, -s, s, c
-    return rot
-
-
-@dataclasses.dataclass(frozen=True)
-class InitialCondition:
-    """Start of an episode (facts §1.5): relative peg-hole offset and its split between the arms.
-
-    Attributes:
-        offset_m: (3,) world offset of the peg relative to the hole, beyond the nominal targets.
-            x, z: +-[1.5, 3] cm (perpendicular to insertion); y: +-[0, 0.5] cm (positive = arms
-            further apart, less pre-load).
-        split: (3,) fraction of the offset carried by the peg arm; the hole arm moves the rest.
-    """
-
-    offset_m: tuple[float, float, float]
-    split: tuple[float, float, float]
-
-    @classmethod
-    def sample(cls, rng: np.random.Generator) -> InitialCondition:
-        """Draw the authors' distribution from ``rng``."""
-        mag = np.array([rng.uniform(0.015, 0.03), rng.uniform(0.0, 0.005), rng.uniform(0.015, 0.03)])
-        sign = rng.choice([-1.0, 1.0], size=3)
-        return cls(tuple((mag * sign).tolist()), tuple(rng.uniform(0.0, 1.0, size=3).tolist()))
-
-    def targets(self) -> tuple[np.ndarray, np.ndarray]:
-        """World target positions of the peg and hole centres."""
-        off, split = np.asarray(self.offset_m), np.asarray(self.split)
-        off_world = off * [1.0, -1.0, 1.0]  # +y offset = apart: peg toward -y, hole toward +y
-        return const.PEG_CENTRE + split * off_world, const.HOLE_CENTRE - (1.0 - split) * off_world
 
 
 _MASS_FIELDS = ("body_mass", "body_inertia", "body_ipos", "body_iquat")
@@ -186,14 +127,14 @@ class InsertionEnv(TwoArmEnv):
     def _activate(self, structure: Structure) -> None:
         if structure not in self._sims:
             model = copy.copy(_compiled(self._base_xml, structure))
-            ids = _Ids(model)
+            ids = ElementIds(model)
             renderer = (
                 MultiCameraRenderer(model, ids.cameras, self.image_size, self.image_size) if self.use_images else None
             )
             self._sims[structure] = (MjSim(model), renderer)
         self.sim, self.renderer_wrist = self._sims[structure]
         self.structure = structure
-        self._ids = _Ids(self.sim.model._model)
+        self._ids = ElementIds(self.sim.model._model)
 
     def close(self) -> None:
         """Free the GL contexts of every cached structure."""
@@ -434,39 +375,6 @@ def _failure(ft: np.ndarray) -> str | None:
     if np.any(torques > const.MAX_TORQUE_NM):
         return "torque_limit"
     return None
-
-
-class _Ids:
-    """Integer ids of the named model elements the env reads and writes."""
-
-    def __init__(self, m: mujoco.MjModel) -> None:
-        def idx(kind: mujoco.mjtObj, name: str) -> int:
-            i = mujoco.mj_name2id(m, kind, name)
-            if i < 0:
-                raise KeyError(f"model has no {kind.name} named {name!r}")
-            return i
-
-        obj = mujoco.mjtObj
-        self.body = {n: idx(obj.mjOBJ_BODY, n) for n in const.OBJECTS}
-        self.site = {n: idx(obj.mjOBJ_SITE, f"{n}_site") for n in const.OBJECTS}
-        self.cart_act = {
-            n: np.array([idx(obj.mjOBJ_ACTUATOR, f"{n}_cart{i}") for i in range(6)]) for n in const.OBJECTS
-        }
-        self.gripper_act = np.array([idx(obj.mjOBJ_ACTUATOR, f"{g}finger_{k}") for g in GRIPPER_PREFIX for k in (1, 2)])
-        arm_joints = [[idx(obj.mjOBJ_JOINT, f"robot{a}_{j}") for j in UR5E_JOINTS] for a in range(2)]
-        self.arm_qpos = [m.jnt_qposadr[j] for j in arm_joints]
-        self.arm_dof = [m.jnt_dofadr[j] for j in arm_joints]
-        self.adapter = [idx(obj.mjOBJ_BODY, f"{g}robotiq_85_adapter_link") for g in GRIPPER_PREFIX]
-        self.ft_site = [idx(obj.mjOBJ_SITE, f"{g}ft_frame") for g in GRIPPER_PREFIX]
-        self.eef_site = [idx(obj.mjOBJ_SITE, f"{g}grip_site") for g in GRIPPER_PREFIX]
-        self.cameras = [idx(obj.mjOBJ_CAMERA, c) for c in const.WRIST_CAMERAS]
-        self.floor_geom = idx(obj.mjOBJ_GEOM, "floor")
-        adr = []
-        for g in GRIPPER_PREFIX:
-            for kind in ("force_ee", "torque_ee"):
-                s = idx(obj.mjOBJ_SENSOR, f"{g}{kind}")
-                adr += range(m.sensor_adr[s], m.sensor_adr[s] + 3)
-        self.ft_adr = np.array(adr)
 
 
 def make_env(seed: int = 0, **options: Any) -> InsertionEnv:
