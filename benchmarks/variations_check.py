@@ -5,8 +5,9 @@ factor's evaluation instances, and open-loop replay of canonical demos under eac
 
 Reset cost (apply the values + reset): median over episodes after a pass that compiles every
 structure once (structural factors then reuse cached models), timed round-robin across
-conditions; the ratio is against the canonical reset measured in the same run. Replay: the demonstrator's canonical actions, replayed from the same initial condition with
-both objects' grasp rolled by z degrees (no other offset); success under the evaluation rule.
+conditions; the ratio is against the canonical reset measured in the same run.
+Replay: the demonstrator's canonical actions, replayed from the same initial condition with both
+objects' grasp rolled by z degrees (no other offset); success under the evaluation rule.
 """
 
 from __future__ import annotations

@@ -5,11 +5,44 @@
 # paper (the paper's hyperparameters, for a cluster). Override: snakemake --config scale=smoke
 scale: laptop
 
+# What each scale sets. Stage sections below hold the settings that do not change with scale.
+scales:
+  smoke:
+    demonstrator_episodes: 10   # episodes of the scripted-demonstrator check (results/env)
+    n_train_demos: 2            # demonstrations for training (paper: 50) ...
+    n_valid_demos: 1            # ... and for validation (paper: 7)
+    copies: 1                   # augmented replays stored per demo, T (paper: 12)
+    shards: 2                   # parallel augment jobs per training set
+  laptop:
+    demonstrator_episodes: 100
+    n_train_demos: 20
+    n_valid_demos: 4
+    copies: 6
+    shards: 2
+  paper:
+    demonstrator_episodes: 100
+    n_train_demos: 50
+    n_valid_demos: 7
+    copies: 12
+    shards: 8
+
 env:
   # Base seed of the environment checks (initial conditions and demonstrator behaviour).
   seed: 0
-  # Episodes of the scripted-demonstrator check in the canonical env, per scale.
-  demonstrator_episodes: {smoke: 10, laptop: 100, paper: 100}
+
+demos:
+  # scripted: the headless demonstrator; import: an external robomimic-format file (import_path),
+  # e.g. keyboard demos from `python -m auginsert.demos.teleop`. Demos are in the canonical env.
+  source: scripted
+  import_path: null
+  seed: 20242025   # the authors' demo-collection seed
+
+augment:
+  seed: 12345678       # the authors' cloning seed
+  # Replay attempts allowed per demo, as a multiple of the copies it needs (authors: ~1.5).
+  max_attempts_factor: 2.0
+  # Training sets (variations.train_sets) to build augmented datasets for.
+  train_sets: [none, base, visual, noise, visual_noise, base_visual_noise]
 
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented

@@ -21,4 +21,7 @@ PYTHON=${PYTHON:-$(command -v python3.11 || command -v python3)}
 .venv/bin/python -m pip install -q --upgrade pip
 # torch is pinned exactly (2.13.0, the CPU wheel): an open range would pull a multi-GB CUDA build.
 .venv/bin/python -m pip install -q -c requirements/lock.txt -e ".[dev]"
+# robomimic (tests read our datasets with its SequenceDataset): --no-deps, since its dependency list
+# pulls torchvision and a multi-GB torch; its dataset module needs only torch, h5py, numpy, tqdm.
+.venv/bin/python -m pip install -q --no-deps robomimic==0.3.0
 .venv/bin/python -c "import auginsert, mujoco, robosuite, torch; print('auginsert', auginsert.__version__, '| mujoco', mujoco.__version__, '| robosuite', robosuite.__version__, '| torch', torch.__version__)"

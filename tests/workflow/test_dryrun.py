@@ -22,7 +22,7 @@ def test_smoke_dry_run_plans_the_env_checks():
 
 def test_config_typo_fails_with_the_key_named(tmp_path):
     cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    cfg["env"]["demonstrator_episode"] = cfg["env"].pop("demonstrator_episodes")
+    cfg["scales"]["smoke"]["demonstrator_episode"] = cfg["scales"]["smoke"].pop("demonstrator_episodes")
     bad = tmp_path / "config.yaml"
     bad.write_text(yaml.safe_dump(cfg))
     out = _snakemake("--configfile", str(bad), "--directory", str(tmp_path))

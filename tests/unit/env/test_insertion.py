@@ -179,7 +179,8 @@ def test_a_shape_given_as_points_builds_and_mates(env_noimg):
     from auginsert.env.demonstrator import run_episode
 
     star = tuple(
-        (r * np.cos(a), r * np.sin(a)) for a, r in zip(np.linspace(0, 2 * np.pi, 10, endpoint=False), [16, 8] * 5)
+        (r * np.cos(a), r * np.sin(a))
+        for a, r in zip(np.linspace(0, 2 * np.pi, 10, endpoint=False), [16, 8] * 5, strict=True)
     )
     try:
         env_noimg.set_structure(Structure(shape="star", outline=star))

@@ -1,0 +1,204 @@
+"""The augment stage: online augmentation by trajectory replay (paper §IV-C, facts §5).
+
+For every demo: its canonical replay (copy 0) and ``copies`` (T) augmented replays, each under one
+sample of the training variation set, held for the whole episode, from the demo's own initial
+condition, with the demo's actions replayed open-loop and observations recorded at every step
+(``D^ = D u augmentations``). A replay counts when it reaches success under the evaluation rule
+with no F/T failure; failed replays are retried with new samples up to ``max_attempts`` per demo.
+Nothing vanishes silently: ``summary.json`` counts kept and dropped replays and demos per reason
+and per variation.
+
+Output (robomimic layout, ``auginsert.demos.io``): group ``demo_<k * (T + 1) + j>`` is copy ``j``
+of demo ``k``; its ``episode`` attribute holds the source demo, copy index, seed and variation
+values. ``mask/train`` / ``mask/valid`` list every copy of the train / valid demos.
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import json
+import logging
+import pathlib
+from collections.abc import Mapping, Sequence
+
+import h5py
+import numpy as np
+
+from auginsert.config import AugmentConfig
+from auginsert.demos import io
+from auginsert.demos.collect import mj_state
+from auginsert.env import InitialCondition, InsertionEnv
+from auginsert.utils.seeding import episode_rng
+from auginsert.variations.base import VariationSet
+
+log = logging.getLogger(__name__)
+OBS_KEYS = tuple(io.OBS_SHAPES)
+
+
+@dataclasses.dataclass
+class Tally:
+    """Kept / dropped counts (by reason)."""
+
+    kept: int = 0
+    dropped: collections.Counter = dataclasses.field(default_factory=collections.Counter)
+
+    def add(self, reason: str | None) -> None:
+        """Count one outcome (None = kept)."""
+        if reason is None:
+            self.kept += 1
+        else:
+            self.dropped[reason] += 1
+
+    def as_dict(self) -> dict:
+        """JSON-ready."""
+        return {"kept": self.kept, "dropped": dict(sorted(self.dropped.items()))}
+
+
+def replay(env: InsertionEnv, actions: np.ndarray, initial: InitialCondition) -> tuple[dict | None, str | None]:
+    """Open-loop replay from ``initial``: (episode arrays or None, drop reason or None).
+
+    Stops at the first success (the episode is over, as in evaluation); any F/T failure, or no
+    success by the last action, drops the replay.
+    """
+    obs = env.reset(initial)
+    record = {key: [] for key in OBS_KEYS}
+    states, info = [], {"success": False, "failure": None}
+    for action in actions:
+        for key in OBS_KEYS:
+            record[key].append(obs[key])
+        states.append(mj_state(env))
+        obs, _, done, info = env.step(action)
+        if done:
+            break
+    if not info["success"]:
+        return None, info["failure"] or "no_success"
+    n = len(states)
+    realized = {"structure": dataclasses.asdict(env.structure),
+                "grasps": {name: dataclasses.asdict(g) for name, g in env.grasps.items()}}  # fmt: skip
+    return {"actions": np.asarray(actions[:n]), "states": np.array(states), "realized": realized,
+            "obs": {key: np.stack(v) for key, v in record.items()}}, None  # fmt: skip
+
+
+def _demo_replays(env, cfg, varset, k, actions, spec, tallies):
+    """Copy 0 (canonical) and up to ``copies`` augmented replays of demo ``k``, or a drop reason."""
+    initial = InitialCondition(**{f: tuple(v) for f, v in spec["initial"].items()})
+    env.clear_variations()
+    canonical, reason = replay(env, actions, initial)
+    tallies["replays"].add(reason and f"canonical_{reason}")
+    if canonical is None:
+        return [], f"canonical_replay_failed_{reason}"
+    out = [(canonical, {"copy": 0, "replay_seed": None, "variations": {}})]
+    for attempt in range(1, cfg.max_attempts + 1):
+        if len(out) > cfg.copies:
+            break
+        seed = [cfg.seed, "augment", k, attempt]
+        values = varset.sample(episode_rng(cfg.seed, "augment", k, attempt))
+        varset.apply(env, values)
+        episode, reason = replay(env, actions, initial)
+        tallies["replays"].add(reason)
+        for key, _ in varset.members:
+            tallies.setdefault(key, Tally()).add(reason)
+        if episode is not None:
+            out.append((episode, {"copy": len(out), "replay_seed": seed, "variations": values, "attempt": attempt}))
+    env.clear_variations()
+    if len(out) <= cfg.copies:
+        return [], "too_few_valid_replays"
+    return out, None
+
+
+def run_shard(cfg: AugmentConfig, demos_path: pathlib.Path, shard: int, out: pathlib.Path) -> dict:
+    """Replay the demos ``k`` with ``k % shards == shard`` into ``out``; returns its tallies."""
+    from auginsert.env import make_env
+
+    varset = VariationSet.from_entries(cfg.train_set, cfg.entries)
+    copies = cfg.copies if varset.members else 0  # nothing to vary: the canonical replay only
+    cfg = dataclasses.replace(cfg, copies=copies)
+    keys = io.validate_demo_file(demos_path)
+    env = make_env(seed=cfg.seed)
+    tallies, demos, episodes = {"replays": Tally()}, Tally(), []
+    with h5py.File(demos_path, "r") as f:
+        for k, key in enumerate(keys):
+            if k % cfg.shards != shard:
+                continue
+            group = f["data"][key]
+            spec = io.read_attrs(group)["episode"]
+            replays, reason = _demo_replays(env, cfg, varset, k, group["actions"][()], spec, tallies)
+            demos.add(reason)
+            if reason:
+                log.warning("demo %s dropped: %s", key, reason)
+            for episode, meta in replays:
+                realized = episode.pop("realized")
+                attrs = {
+                    "episode": {**spec, **meta, "replay": realized, "source_demo": key, "train_set": cfg.train_set}
+                }
+                episodes.append({**episode, "key": io.demo_key(k * (cfg.copies + 1) + meta["copy"]), "attrs": attrs})
+    env.close()
+    source_masks = _source_masks(demos_path)
+    masks = {name: [ep["key"] for ep in episodes if ep["attrs"]["episode"]["source_demo"] in listed]
+             for name, listed in source_masks.items()}  # fmt: skip
+    io.write_dataset(out, episodes, _env_args(demos_path, cfg), masks)
+    summary = {"demos": demos.as_dict(), **{k: t.as_dict() for k, t in tallies.items()},
+               "steps": int(sum(len(ep["actions"]) for ep in episodes))}  # fmt: skip
+    log.info("shard %d of %s: %s", shard, cfg.train_set, json.dumps(summary, sort_keys=True))
+    return summary
+
+
+def _source_masks(demos_path: pathlib.Path) -> dict[str, list[str]]:
+    with h5py.File(demos_path, "r") as f:
+        return io.masks(f)
+
+
+def _env_args(demos_path: pathlib.Path, cfg: AugmentConfig) -> dict:
+    with h5py.File(demos_path, "r") as f:
+        env_args = json.loads(f["data"].attrs["env_args"])
+    return {**env_args, "augment": {"train_set": cfg.train_set, "entries": [dict(e) for e in cfg.entries],
+                                    "copies": cfg.copies, "seed": cfg.seed}}  # fmt: skip
+
+
+def merge(
+    shards: Sequence[pathlib.Path], summaries: Sequence[Mapping], out: pathlib.Path, summary_out: pathlib.Path
+) -> dict:
+    """Merge shard files into one dataset (groups in demo order) and their tallies into one JSON."""
+    entries = []
+    for path in shards:
+        with h5py.File(path, "r") as f:
+            entries += [(int(k[5:]), path) for k in f["data"]]
+    total, masks, env_args = 0, collections.defaultdict(list), None
+    with h5py.File(out, "w") as dst:
+        data = dst.create_group("data")
+        for index, path in sorted(entries):
+            with h5py.File(path, "r") as src:
+                key = io.demo_key(index)
+                src.copy(src["data"][key], data, name=key)
+                total += int(src["data"][key].attrs["num_samples"])
+                env_args = src["data"].attrs["env_args"]
+                for name, listed in io.masks(src).items():
+                    if key in listed:
+                        masks[name].append(key)
+        data.attrs["total"] = total
+        data.attrs["env_args"] = env_args or "{}"
+        for name in sorted(masks):
+            dst.create_dataset(f"mask/{name}", data=np.array(masks[name], dtype="S"), track_times=False)
+    summary = _sum_summaries(summaries)
+    summary_out.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
+    log.info("merged %d shards: %s", len(shards), json.dumps(summary, sort_keys=True))
+    return summary
+
+
+def _sum_summaries(summaries: Sequence[Mapping]) -> dict:
+    out: dict = {}
+    for summary in summaries:
+        for name, value in summary.items():
+            if name == "steps":
+                out["steps"] = out.get("steps", 0) + value
+                continue
+            slot = out.setdefault(name, {"kept": 0, "dropped": {}})
+            slot["kept"] += value["kept"]
+            for reason, n in value["dropped"].items():
+                slot["dropped"][reason] = slot["dropped"].get(reason, 0) + n
+    for name, value in out.items():
+        if isinstance(value, dict) and name != "steps":
+            tried = value["kept"] + sum(value["dropped"].values())
+            value["kept_rate"] = value["kept"] / tried if tried else None
+    return out

@@ -1,0 +1,102 @@
+"""Recording demonstrations in the canonical env: scripted (headless) or from any action source."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+import numpy as np
+
+from auginsert.env import InitialCondition, InsertionEnv
+from auginsert.env import constants as const
+from auginsert.env.demonstrator import DemonstratorParams, ScriptedDemonstrator
+from auginsert.utils.seeding import episode_rng
+
+MAX_ATTEMPTS_PER_DEMO = 5  # the scripted demonstrator succeeds ~always; a bound keeps failures loud
+
+
+def mj_state(env: InsertionEnv) -> np.ndarray:
+    """(1 + nq + nv,) MuJoCo time, qpos, qvel (robomimic's ``states`` row)."""
+    d = env.mj_data
+    return np.concatenate([[d.time], d.qpos, d.qvel])
+
+
+def episode_spec(env: InsertionEnv, seed: list, source: str) -> dict:
+    """Everything needed to rebuild the start of the current episode (JSON-ready)."""
+    return {
+        "initial": dataclasses.asdict(env.initial),
+        "structure": dataclasses.asdict(env.structure),
+        "grasps": {name: dataclasses.asdict(g) for name, g in env.grasps.items()},
+        "seed": seed,
+        "source": source,
+    }
+
+
+class EpisodeRecorder:
+    """Collects actions, states and the paper's measured eef-delta actions of one episode."""
+
+    def __init__(self, env: InsertionEnv) -> None:
+        self.env = env
+        self.actions, self.states, self.deltas = [], [], []
+
+    def step(self, action: np.ndarray) -> tuple[bool, dict]:
+        """Record the state, step the env, record the action; returns (done, info)."""
+        env = self.env
+        before = env.object_pose("peg")[:3]  # rigid grasp: the peg moves as the eef does
+        self.states.append(mj_state(env))
+        self.last_obs, _, done, info = env.step(action)
+        self.actions.append(np.asarray(action, dtype=np.float64))
+        self.deltas.append((env.object_pose("peg")[:3] - before) / const.ACTION_SCALE_M)
+        return done, info
+
+    def episode(self, key: str, spec: dict) -> dict:
+        """The recorded episode in the ``io.write_dataset`` form."""
+        return {
+            "key": key, "actions": np.array(self.actions), "states": np.array(self.states),
+            "eef_delta_actions": np.array(self.deltas), "attrs": {"episode": spec},
+        }  # fmt: skip
+
+
+def scripted_demo(
+    env: InsertionEnv, key: str, base_seed: int, index: int, params: DemonstratorParams | None = None
+) -> tuple[dict, dict]:
+    """One successful scripted demo in the canonical env and a record of the attempts it took.
+
+    Attempt ``a`` of demo ``index`` draws from ``episode_rng(base_seed, "demos", index, a)``.
+
+    Raises:
+        RuntimeError: no success in ``MAX_ATTEMPTS_PER_DEMO`` attempts.
+    """
+    failures = []
+    for attempt in range(MAX_ATTEMPTS_PER_DEMO):
+        rng = episode_rng(base_seed, "demos", index, attempt)
+        env.clear_variations()
+        env.reset(InitialCondition.sample(rng))
+        spec = episode_spec(env, [base_seed, "demos", index, attempt], "scripted")
+        episode, info = run_policy(env, ScriptedDemonstrator(rng, params or DemonstratorParams()).act, key, spec)
+        if info["success"]:
+            return episode, {"attempts": attempt + 1, "failures": failures}
+        failures.append(info["failure"])
+    raise RuntimeError(f"scripted demo {index}: no success in {MAX_ATTEMPTS_PER_DEMO} attempts ({failures})")
+
+
+def run_policy(env: InsertionEnv, act: Callable, key: str, spec: dict) -> tuple[dict, dict]:
+    """Roll ``act(peg_in_hole, hole_rot, ft)`` from the current (reset) state until done."""
+    recorder, done, ft, info = EpisodeRecorder(env), False, env.wrench(), {}
+    while not done:
+        done, info = recorder.step(act(env.peg_in_hole(), env.object_rotation("hole"), ft))
+        ft = info["ft"]
+    spec = {**spec, "success": bool(info["success"]), "failure": info["failure"], "steps": len(recorder.actions)}
+    return recorder.episode(key, spec), info
+
+
+def split_train_valid(keys: list[str], n_valid: int, rng: np.random.Generator) -> dict[str, list[str]]:
+    """Seeded train/valid masks (sorted, so file contents do not depend on draw order)."""
+    if not 0 <= n_valid < len(keys):
+        raise ValueError(f"n_valid must be in [0, {len(keys)}), got {n_valid}")
+    valid = set(rng.choice(keys, size=n_valid, replace=False).tolist()) if n_valid else set()
+    order = {k: i for i, k in enumerate(keys)}
+    return {
+        "train": sorted((k for k in keys if k not in valid), key=order.get),
+        "valid": sorted(valid, key=order.get),
+    }

@@ -1,0 +1,106 @@
+"""The demos stage: robomimic layout, determinism, import validation, keyboard teleoperation."""
+
+import hashlib
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from auginsert import demos
+from auginsert.config import DemosConfig
+from auginsert.demos import io
+from auginsert.demos.teleop import TeleopSession
+from auginsert.env import InitialCondition
+
+
+@pytest.fixture(scope="module")
+def demo_file(tmp_path_factory):
+    path = tmp_path_factory.mktemp("demos") / "demos.hdf5"
+    demos.run(DemosConfig(source="scripted", seed=5, n_train=3, n_valid=1), path)
+    return path
+
+
+def test_robomimic_layout(demo_file):
+    with h5py.File(demo_file, "r") as f:
+        keys = list(f["data"])
+        assert keys == [f"demo_{i}" for i in range(4)]
+        assert f["data"].attrs["total"] == sum(f["data"][k]["actions"].shape[0] for k in keys)
+        env_args = json.loads(f["data"].attrs["env_args"])
+        assert env_args["env_name"] == "auginsert.env.InsertionEnv"
+        masks = io.masks(f)
+        assert len(masks["train"]) == 3 and len(masks["valid"]) == 1 and not set(masks["train"]) & set(masks["valid"])
+        for key in keys:
+            g = f["data"][key]
+            n = g.attrs["num_samples"]
+            assert g["actions"].shape == (n, 3) and g["states"].shape[0] == n and g["eef_delta_actions"].shape == (n, 3)
+            assert g["dones"][-1] == 1 and g["dones"][:-1].sum() == 0
+            spec = io.read_attrs(g)["episode"]
+            assert spec["success"] and set(spec) >= {"initial", "structure", "grasps", "seed"}
+
+
+def test_same_seed_gives_a_byte_identical_file(demo_file, tmp_path):
+    again = tmp_path / "again.hdf5"
+    demos.run(DemosConfig(source="scripted", seed=5, n_train=3, n_valid=1), again)
+    assert hashlib.sha256(again.read_bytes()).digest() == hashlib.sha256(demo_file.read_bytes()).digest()
+
+
+def test_commanded_actions_replay_the_demo_exactly(demo_file, env_noimg):
+    with h5py.File(demo_file, "r") as f:
+        g = f["data/demo_0"]
+        actions, states = g["actions"][()], g["states"][()]
+        spec = io.read_attrs(g)["episode"]
+    env_noimg.clear_variations()
+    env_noimg.reset(InitialCondition(**{k: tuple(v) for k, v in spec["initial"].items()}))
+    for t, action in enumerate(actions):
+        np.testing.assert_array_equal(np.concatenate([[env_noimg.mj_data.time], env_noimg.mj_data.qpos,
+                                                      env_noimg.mj_data.qvel]), states[t])  # fmt: skip
+        _, _, done, info = env_noimg.step(action)
+    assert done and info["success"]
+
+
+def test_import_validates_and_names_what_is_wrong(demo_file, tmp_path):
+    ok = tmp_path / "imported.hdf5"
+    demos.run(DemosConfig(source="import", import_path=str(demo_file), seed=5, n_train=3, n_valid=1), ok)
+    with h5py.File(ok, "r") as f:
+        assert io.read_attrs(f["data/demo_2"])["episode"]["source"] == "import"
+    bad = tmp_path / "bad.hdf5"
+    with h5py.File(demo_file, "r") as src, h5py.File(bad, "w") as dst:
+        src.copy(src["data"], dst, name="data")
+        del dst["data/demo_1/actions"]
+        dst["data/demo_1/actions"] = np.zeros((5, 7))
+    with pytest.raises(io.DemoFileError, match=r"data/demo_1/actions: shape \(5, 7\), expected \(T, 3\)"):
+        demos.run(DemosConfig(source="import", import_path=str(bad), seed=5, n_train=3, n_valid=1), tmp_path / "x.h5")
+    with pytest.raises(io.DemoFileError, match="no such file"):
+        io.validate_demo_file(tmp_path / "missing.hdf5")
+    with pytest.raises(ValueError, match="import_path is required"):
+        DemosConfig(source="import", seed=0, n_train=1, n_valid=0)
+
+
+def test_keyboard_session_saves_only_successes(env_noimg, tmp_path):
+    session = TeleopSession(env_noimg, seed=3)
+    for _ in range(3):
+        session.handle_key("w")
+    assert session.handle_key("q") == "discarded" and not session.episodes
+    outcome = None
+    for t in range(150):  # a scripted "human": back off, align key by key, then tap +y gently
+        rel = env_noimg.peg_in_hole()
+        world = env_noimg.object_rotation("hole") @ np.array([-rel[0], 0.0, -rel[2]])
+        axis = int(np.argmax(np.abs(world)))
+        if t < 2:
+            key = "a"
+        elif np.abs(world).max() > 0.002:
+            key = {0: "ws", 1: "ad", 2: "fr"}[axis][int(world[axis] > 0)] if t % 2 else None
+        else:
+            key = "d" if t % 3 == 0 else None
+        outcome = session.handle_key(key)
+        if outcome:
+            break
+    assert outcome == "saved" and len(session.episodes) == 1
+    ep = session.episodes[0]
+    assert set(np.abs(ep["actions"]).ravel()) <= {0.0, 1.0}  # a key is one full-speed 3 mm step
+    session.handle_key("esc")
+    assert not session.running
+    path = tmp_path / "human.hdf5"
+    session.save(path, n_valid=0)
+    assert io.validate_demo_file(path) == ["demo_0"]

@@ -1,0 +1,33 @@
+# augment: replay every demo under sampled training variations, in shards merged into one file.
+
+
+rule augment_replay:
+    input:
+        "results/demos/demos.hdf5",
+    output:
+        data=temp("results/augment/{train_set}/shards/shard{shard}.hdf5"),
+        summary=temp("results/augment/{train_set}/shards/shard{shard}.json"),
+    log:
+        "logs/augment/augment_replay/{train_set}_{shard}.log",
+    benchmark:
+        "logs/augment/augment_replay/{train_set}_{shard}.benchmark.tsv"
+    params:
+        cfg=augment_params,
+    threads: 1
+    resources:
+        mem_mb=2000,
+    script:
+        "../scripts/augment_replay.py"
+
+
+rule augment_merge:
+    input:
+        data=expand("results/augment/{{train_set}}/shards/shard{shard}.hdf5", shard=SHARDS),
+        summaries=expand("results/augment/{{train_set}}/shards/shard{shard}.json", shard=SHARDS),
+    output:
+        data="results/augment/{train_set}/dataset.hdf5",
+        summary="results/augment/{train_set}/summary.json",
+    log:
+        "logs/augment/augment_merge/{train_set}.log",
+    script:
+        "../scripts/augment_merge.py"
