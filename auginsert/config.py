@@ -11,7 +11,7 @@ import dataclasses
 from collections.abc import Mapping
 from typing import Any
 
-from auginsert.variations.base import params_from_dict
+from auginsert.utils.params import params_from_dict
 
 
 @dataclasses.dataclass(frozen=True)

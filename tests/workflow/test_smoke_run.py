@@ -12,9 +12,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 def test_one_augmented_dataset_builds_alone(tmp_path):
     target = "results/augment/base/dataset.hdf5"
-    cmd = [sys.executable, "-m", "snakemake", "--snakefile", str(ROOT / "Snakefile"), "--configfile",
-           str(ROOT / "config/config.yaml"), "--directory", str(tmp_path), "--cores", "2", "--config", "scale=smoke",
-           target]  # fmt: skip
+    cmd = [sys.executable, "-m", "snakemake", target, "--snakefile", str(ROOT / "Snakefile")]
+    cmd += ["--configfile", str(ROOT / "config/config.yaml"), "--directory", str(tmp_path), "--cores", "2"]
+    cmd += ["--config", "scale=smoke"]
     out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     assert (tmp_path / target).is_file()

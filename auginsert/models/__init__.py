@@ -1,0 +1,34 @@
+"""Policy models. The policy interface, written once:
+
+Observations (one dict per batch, keys as the env returns them, batch first; ``InputScaling``
+maps them to model inputs and is saved in the checkpoint):
+
+* ``left_wrist_rgb``, ``right_wrist_rgb``: uint8 (B, 84, 84, 3), upright -> float32
+  (B, 3, 84, 84) in [0, 1];
+* ``ft_history``: float32 (B, 32, 12), oldest row first, [left F, left T, right F, right T] in
+  each sensor frame, N and N m -> divided by (100 N, 6 N m) and clipped to +-2;
+* ``proprio``: float32 (B, 14), [left pos (m), left quat xyzw, right pos, right quat] -> raw.
+
+Action: float32 (B, 3) in [-1, 1], world-frame delta of the peg arm's target, 3 mm per unit
+(x, y = insertion axis toward the hole, z up). Modality ablations (``modalities``): ``full``,
+``no_vision`` (F/T tokens only), ``no_touch`` (image tokens only), ``no_prop`` (no proprio MLP),
+``vision_only``; a removed modality's keys are not needed and nothing is computed for them.
+"""
+
+from auginsert.models import perceiver  # noqa: F401  (registration)
+from auginsert.models.perceiver import MODALITIES, PerceiverBC, PerceiverBCConfig, parameter_count
+from auginsert.models.registry import build_model, model_config, model_names
+from auginsert.models.scaling import InputScaling
+
+OBS_KEYS = {"vision": ("left_wrist_rgb", "right_wrist_rgb"), "touch": ("ft_history",), "prop": ("proprio",)}
+
+
+def input_keys(modalities: str) -> tuple[str, ...]:
+    """Observation keys a modality setting needs (rendering can be skipped without images)."""
+    return tuple(k for m in MODALITIES[modalities] for k in OBS_KEYS[m])
+
+
+__all__ = [
+    "MODALITIES", "OBS_KEYS", "InputScaling", "PerceiverBC", "PerceiverBCConfig", "build_model", "input_keys",
+    "model_config", "model_names", "parameter_count",
+]  # fmt: skip

@@ -1,0 +1,62 @@
+"""The authors' Perceiver-IO policy: parameter counts, ablations, scaling, torch's attention."""
+
+import numpy as np
+import pytest
+import torch
+
+from auginsert.models import InputScaling, PerceiverBC, PerceiverBCConfig, build_model, parameter_count
+
+
+def test_parameter_counts_match_the_authors():
+    # facts §6.1: ~6.87 M tied / ~18.7 M untied, of which ~89 k is an unused depth embedding
+    tied = parameter_count(PerceiverBC(PerceiverBCConfig()))
+    untied = parameter_count(PerceiverBC(PerceiverBCConfig(tie_latent_blocks=False)))
+    assert tied == pytest.approx(6.87e6 - 89e3, rel=0.01)
+    assert untied == pytest.approx(18.7e6 - 89e3, rel=0.01)
+
+
+def test_removed_modalities_are_not_built():
+    no_vision = PerceiverBC(PerceiverBCConfig(modalities="no_vision"))
+    assert not hasattr(no_vision, "patch_embed") and hasattr(no_vision, "ft_embed")
+    no_touch = PerceiverBC(PerceiverBCConfig(modalities="no_touch"))
+    assert not hasattr(no_touch, "ft_embed")
+    no_prop = PerceiverBC(PerceiverBCConfig(modalities="no_prop"))
+    assert not hasattr(no_prop, "prop") and no_prop.actor[0].in_features == 288
+    assert PerceiverBC(PerceiverBCConfig()).actor[0].in_features == 320
+
+
+def test_tied_blocks_share_weights():
+    model = PerceiverBC(PerceiverBCConfig())
+    assert len(model.latent_blocks) == 1
+    assert len(PerceiverBC(PerceiverBCConfig(tie_latent_blocks=False)).latent_blocks) == 6
+
+
+def test_scaling_keeps_the_failure_range_visible():
+    ft = np.zeros((1, 32, 12), dtype=np.float32)
+    ft[0, -1, 3] = 4.0  # 4 N m: saturated by the authors' /2 and clip 1, visible here
+    ft[0, -1, 0] = 150.0
+    scaled = InputScaling()({"ft_history": ft}, ("ft_history",))["ft_history"]
+    assert scaled[0, -1, 3] == pytest.approx(4.0 / 6.0) and scaled[0, -1, 0] == pytest.approx(1.5)
+    img = InputScaling()({"left_wrist_rgb": np.full((2, 84, 84, 3), 255, np.uint8)}, ("left_wrist_rgb",))
+    assert img["left_wrist_rgb"].shape == (2, 3, 84, 84) and float(img["left_wrist_rgb"].max()) == 1.0
+
+
+def test_config_errors_name_the_field():
+    with pytest.raises(ValueError, match="modalities must be one of"):
+        PerceiverBCConfig(modalities="no_sight")
+    with pytest.raises(ValueError, match=r"unknown key\(s\) \['depth'\]"):
+        build_model({"type": "perceiver_bc", "depth": 6})
+    with pytest.raises(KeyError, match="unknown model type"):
+        build_model({"type": "transformer"})
+
+
+def test_attention_uses_torchs_kernel(monkeypatch):
+    calls = []
+    real = torch.nn.functional.scaled_dot_product_attention
+    monkeypatch.setattr(
+        torch.nn.functional, "scaled_dot_product_attention", lambda *a, **k: calls.append(1) or real(*a, **k)
+    )
+    model = PerceiverBC(PerceiverBCConfig(modalities="no_vision"))
+    model(InputScaling()({"ft_history": np.zeros((1, 32, 12), np.float32), "proprio": np.zeros((1, 14), np.float32)},
+                         ("ft_history", "proprio")))  # fmt: skip
+    assert len(calls) == 1 + 6  # one cross-attention + six latent self-attentions
