@@ -1,0 +1,82 @@
+"""Training data: an augmented dataset held in memory and the authors' copy sampling (facts §5).
+
+An index entry is a (demo, timestep) of a *canonical* replay; for every batch element the copy is
+drawn uniformly from {canonical, the first k augmented copies} of that demo (so the canonical
+trajectory has weight 1 / (k + 1)), and the timestep is clipped to that copy's length (a replay
+may finish a few steps earlier or later than its demo).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+
+import h5py
+import numpy as np
+
+from auginsert.demos import io
+
+
+@dataclasses.dataclass
+class Trajectory:
+    """One replay: observations (T, ...) per key and actions (T, 3)."""
+
+    obs: dict[str, np.ndarray]
+    actions: np.ndarray
+
+
+class ReplayData:
+    """Copies 0..k of every demo in ``split`` (``train`` or ``valid``), loaded into memory.
+
+    Args:
+        path: an augmented dataset (``results/augment/<set>/dataset.hdf5``).
+        split: mask name.
+        k: augmented copies per demo to use (0 = canonical only).
+        keys: observation keys to load (a removed modality is never read).
+
+    Raises:
+        ValueError: ``k`` exceeds the copies stored for some demo, naming it.
+    """
+
+    def __init__(self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...]) -> None:
+        self.keys, self.k = keys, k
+        self.demos: list[list[Trajectory]] = []
+        with h5py.File(path, "r") as f:
+            masks = io.masks(f)
+            if split not in masks:
+                raise ValueError(f"{path}: no mask/{split}; masks: {sorted(masks)}")
+            by_demo: dict[str, dict[int, str]] = {}
+            for key in masks[split]:
+                spec = io.read_attrs(f["data"][key])["episode"]
+                by_demo.setdefault(spec["source_demo"], {})[spec["copy"]] = key
+            for source in sorted(by_demo, key=lambda s: int(s[5:])):
+                copies = by_demo[source]
+                if max(copies) < k:
+                    raise ValueError(f"{path}: demo {source} has {max(copies)} augmented copies, k = {k} requested")
+                self.demos.append([self._load(f["data"][copies[j]]) for j in range(k + 1)])
+        self.index = np.array([(d, t) for d, copies in enumerate(self.demos) for t in range(len(copies[0].actions))])
+
+    def _load(self, group: h5py.Group) -> Trajectory:
+        return Trajectory({key: group[f"obs/{key}"][()] for key in self.keys}, group["actions"][()])
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def batch(self, rng: np.random.Generator, size: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        """A random batch: observations (B, ...) per key and actions (B, 3)."""
+        rows = self.index[rng.integers(len(self.index), size=size)]
+        copies = rng.integers(self.k + 1, size=size)
+        return self._gather(rows, copies)
+
+    def ordered(self, size: int):
+        """Deterministic batches over every canonical (demo, t) (validation loss)."""
+        for start in range(0, len(self.index), size):
+            rows = self.index[start : start + size]
+            yield self._gather(rows, np.zeros(len(rows), dtype=int))
+
+    def _gather(self, rows: np.ndarray, copies: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+        trajs = [self.demos[d][j] for (d, _), j in zip(rows, copies, strict=True)]
+        steps = [min(t, len(tr.actions) - 1) for (_, t), tr in zip(rows, trajs, strict=True)]
+        obs = {key: np.stack([tr.obs[key][t] for tr, t in zip(trajs, steps, strict=True)]) for key in self.keys}
+        actions = np.stack([tr.actions[t] for tr, t in zip(trajs, steps, strict=True)]).astype(np.float32)
+        return obs, actions

@@ -1,0 +1,228 @@
+"""Behaviour cloning with rollout-based checkpoint selection (paper §V-A, facts §6.2).
+
+L2 loss between the tanh output and the recorded action, AdamW (constant lr, fused), bf16
+autocast on CPUs with AMX/AVX512-bf16. Every ``eval_every`` steps: validation loss on
+``mask/valid`` and ``rollout_episodes`` rollouts on the *training* variation set with fixed seeds;
+the best checkpoint by rollout success (earliest on ties) is kept. A resume checkpoint (model,
+optimizer, RNG states, metrics so far) is written atomically at every round, so a killed run
+rerun with the same arguments continues and ends with the same weights as an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import json
+import logging
+import os
+import pathlib
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+import torch
+
+from auginsert.models import InputScaling, build_model, input_keys, parameter_count
+from auginsert.train.data import ReplayData
+from auginsert.train.rollout import RolloutRunner, plan_episodes
+from auginsert.utils.params import params_from_dict
+from auginsert.utils.provenance import provenance
+from auginsert.variations.base import VariationSet
+
+log = logging.getLogger(__name__)
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    """One training run (the resolved slice of a train rule).
+
+    Attributes:
+        modalities: modality setting (``auginsert.models.MODALITIES``).
+        k: augmented copies per demo sampled besides the canonical replay.
+        seed: training seed (weights, batches).
+        steps: gradient steps (paper: 25,000).
+        batch_size: samples per step (paper: 128).
+        lr: AdamW learning rate (paper: 1e-4, constant, no weight decay).
+        eval_every: steps between rollout rounds (paper: 1,250).
+        rollout_episodes: rollouts per round (paper: 50).
+        rollout_seed: seed of the rollout episodes, the same every round (authors: 20252025).
+        rollout_envs: envs stepped in lockstep; rollout_workers: processes holding them.
+        model: model entry ``{type: ..., fields}`` (modalities is set from ``modalities``).
+        precision: ``auto`` (bf16 where the CPU supports it), ``bf16`` or ``fp32``.
+        threads: torch intra-op threads.
+    """
+
+    modalities: str
+    k: int
+    seed: int
+    steps: int
+    batch_size: int
+    lr: float
+    eval_every: int
+    rollout_episodes: int
+    rollout_seed: int
+    rollout_envs: int
+    rollout_workers: int
+    model: Mapping
+    precision: str = "auto"
+    threads: int = 2
+
+    def __post_init__(self) -> None:
+        if self.precision not in ("auto", "bf16", "fp32"):
+            raise ValueError(f"train.precision must be auto, bf16 or fp32, got {self.precision!r}")
+        if min(self.steps, self.batch_size, self.eval_every, self.rollout_envs) < 1 or self.k < 0:
+            raise ValueError("train: steps, batch_size, eval_every, rollout_envs must be >= 1 and k >= 0")
+
+    @classmethod
+    def from_dict(cls, values: Mapping) -> TrainConfig:
+        """Strict construction (unknown keys raise)."""
+        return params_from_dict(cls, values, where="train")
+
+
+def bf16_supported() -> bool:
+    """AMX or AVX512-bf16 on this CPU (bf16 autocast then runs ~1.7x faster, performance facts)."""
+    try:
+        flags = pathlib.Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return False
+    return "amx_bf16" in flags or "avx512_bf16" in flags
+
+
+class Trainer:
+    """State of one run: model, optimizer, sampler RNG, metrics, best checkpoint."""
+
+    def __init__(self, cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping]) -> None:
+        self.cfg = cfg
+        torch.set_num_threads(cfg.threads)
+        torch.manual_seed(cfg.seed)
+        self.keys = input_keys(cfg.modalities)
+        self.data = ReplayData(dataset, "train", cfg.k, self.keys)
+        self.valid = ReplayData(dataset, "valid", 0, self.keys)
+        self.model = build_model({**cfg.model, "modalities": cfg.modalities})
+        self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.lr, weight_decay=0.0, fused=True)
+        self.rng = np.random.default_rng([cfg.seed, 3])
+        self.scaling = InputScaling()
+        self.bf16 = cfg.precision == "bf16" or (cfg.precision == "auto" and bf16_supported())
+        self.entries = list(train_entries)
+        self.step, self.metrics, self.best = 0, [], {"success": -1.0, "step": 0, "model": None}
+        self._runner: RolloutRunner | None = None
+
+    # ------------------------------------------------------------------ one step
+    def _autocast(self):
+        return torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.bf16)
+
+    def train_step(self) -> float:
+        """One AdamW step on a fresh batch; returns the L2 loss."""
+        obs, actions = self.data.batch(self.rng, self.cfg.batch_size)
+        self.model.train()
+        with self._autocast():
+            pred = self.model(self.scaling(obs, self.keys))
+        loss = torch.nn.functional.mse_loss(pred.float(), torch.from_numpy(actions))
+        self.opt.zero_grad(set_to_none=True)
+        loss.backward()
+        self.opt.step()
+        self.step += 1
+        return float(loss.detach())
+
+    @torch.no_grad()
+    def policy(self, batch: dict[str, np.ndarray]) -> np.ndarray:
+        """Batched actions for rollouts."""
+        self.model.eval()
+        with self._autocast():
+            return self.model(self.scaling(batch, self.keys)).float().numpy()
+
+    @torch.no_grad()
+    def validation_loss(self) -> float | None:
+        """Mean L2 over every canonical step of the validation demos."""
+        if len(self.valid) == 0:
+            return None
+        self.model.eval()
+        total, n = 0.0, 0
+        for obs, actions in self.valid.ordered(256):
+            with self._autocast():
+                pred = self.model(self.scaling(obs, self.keys)).float()
+            total += float(torch.nn.functional.mse_loss(pred, torch.from_numpy(actions), reduction="sum")) / 3
+            n += len(actions)
+        return total / n
+
+    def rollout_success(self) -> tuple[float, list[dict]]:
+        """Success rate over the fixed rollout episodes of the training variation set."""
+        if self._runner is None:
+            self._runner = RolloutRunner(self.entries, self.cfg.rollout_envs, self.cfg.rollout_workers,
+                                         use_images="vision" in self.model.cfg.uses)  # fmt: skip
+        varset = VariationSet.from_entries("train", self.entries)
+        plan = plan_episodes(varset, self.cfg.rollout_seed, "train", self.cfg.rollout_episodes)
+        results = self._runner.run(self.policy, plan)
+        return float(np.mean([r["success"] for r in results])), results
+
+    # ------------------------------------------------------------------ checkpoints
+    def state(self) -> dict:
+        """The resume checkpoint (explicit dict, no pickled objects beyond tensors and plain data)."""
+        return {
+            "model": self.model.state_dict(), "optimizer": self.opt.state_dict(), "step": self.step,
+            "rng": {"numpy": self.rng.bit_generator.state, "torch": torch.get_rng_state()},
+            "metrics": self.metrics, "best": self.best, "config": _plain(dataclasses.asdict(self.cfg)),
+            "scaling": self.scaling.as_dict(), "model_config": _plain(dataclasses.asdict(self.model.cfg)),
+            "provenance": provenance(seed=self.cfg.seed, rollout_seed=self.cfg.rollout_seed),
+        }  # fmt: skip
+
+    def load(self, state: dict) -> None:
+        """Continue from a resume checkpoint."""
+        self.model.load_state_dict(state["model"])
+        self.opt.load_state_dict(state["optimizer"])
+        self.step, self.metrics, self.best = state["step"], state["metrics"], state["best"]
+        self.rng.bit_generator.state = state["rng"]["numpy"]
+        torch.set_rng_state(state["rng"]["torch"])
+
+    def close(self) -> None:
+        """Stop the rollout workers."""
+        if self._runner is not None:
+            self._runner.close()
+
+
+def _plain(value):
+    return json.loads(json.dumps(value, default=list))
+
+
+def _save(obj: dict, path: pathlib.Path) -> None:
+    tmp = path.with_suffix(".tmp")
+    torch.save(obj, tmp)
+    os.replace(tmp, path)  # atomic: a kill never leaves a half-written checkpoint
+
+
+def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping], out_dir: pathlib.Path) -> dict:
+    """Train, select, and write ``checkpoint.pt`` (best by rollout success) and ``metrics.jsonl``."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    resume = out_dir / "resume.pt"
+    trainer = Trainer(cfg, dataset, train_entries)
+    if resume.exists():
+        trainer.load(torch.load(resume, weights_only=False))
+        log.info("resumed at step %d", trainer.step)
+    log.info("model %s: %d parameters, bf16=%s", cfg.model.get("type"), parameter_count(trainer.model), trainer.bf16)
+    try:
+        losses = []
+        while trainer.step < cfg.steps:
+            losses.append(trainer.train_step())
+            if trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps:
+                _round(trainer, losses)
+                losses = []
+                _save(trainer.state(), resume)
+    finally:
+        trainer.close()
+    final = trainer.state()
+    final["model"] = trainer.best["model"]
+    final["selected"] = {"step": trainer.best["step"], "success": trainer.best["success"]}
+    final.pop("optimizer")
+    final["best"] = {k: v for k, v in trainer.best.items() if k != "model"}
+    _save(final, out_dir / "checkpoint.pt")
+    (out_dir / "metrics.jsonl").write_text("".join(json.dumps(m) + "\n" for m in trainer.metrics))
+    return final["selected"]
+
+
+def _round(trainer: Trainer, losses: list[float]) -> None:
+    success, _ = trainer.rollout_success()
+    row = {"step": trainer.step, "loss": float(np.mean(losses)), "valid_loss": trainer.validation_loss(),
+           "rollout_success": success}  # fmt: skip
+    trainer.metrics.append(row)
+    if success > trainer.best["success"]:  # strictly better: the earliest best wins ties
+        trainer.best = {"success": success, "step": trainer.step, "model": copy.deepcopy(trainer.model.state_dict())}
+    log.info("round %s", json.dumps(row))

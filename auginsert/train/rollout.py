@@ -1,0 +1,150 @@
+"""Batched policy rollouts: several envs stepped in lockstep, one batched forward per step.
+
+Used for checkpoint selection (training variation set) and held-out evaluation. Episode ``i``
+draws its variation values and initial condition from ``episode_rng(seed, stage, i)``, so every
+policy sees the same episodes. Envs live in worker processes when ``workers > 0`` (one llvmpipe
+renderer per process); a finished env takes the next pending episode so the batch stays full.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from auginsert.env import InitialCondition
+from auginsert.utils.seeding import episode_rng
+from auginsert.variations.base import VariationSet
+
+Policy = Callable[[dict[str, np.ndarray]], np.ndarray]  # batched obs -> (B, 3) actions
+
+
+def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) -> list[tuple[dict, InitialCondition]]:
+    """(variation values, initial condition) of every episode, independent of scheduling."""
+    plan = []
+    for i in range(episodes):
+        rng = episode_rng(seed, stage, i, 0)
+        plan.append((varset.sample(rng), InitialCondition.sample(rng)))
+    return plan
+
+
+class _EnvGroup:
+    """Envs of one process: start episodes and step them."""
+
+    def __init__(self, n: int, entries: Sequence[Mapping], use_images: bool, seed: int) -> None:
+        from auginsert.env import make_env
+
+        self.envs = [make_env(seed=seed, use_images=use_images) for _ in range(n)]
+        self.varset = VariationSet.from_entries("rollout", entries)
+
+    def start(self, slot: int, values: dict, initial: InitialCondition) -> dict:
+        self.varset.apply(self.envs[slot], values)
+        return self.envs[slot].reset(initial)
+
+    def step(self, slot: int, action: np.ndarray) -> tuple[dict, bool, dict]:
+        obs, _, done, info = self.envs[slot].step(action)
+        return obs, done, {"success": info["success"], "failure": info["failure"]}
+
+    def close(self) -> None:
+        for env in self.envs:
+            env.close()
+
+
+def _worker(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
+    group = _EnvGroup(n, entries, use_images, seed)
+    while True:
+        cmd, args = conn.recv()
+        if cmd == "close":
+            group.close()
+            conn.close()
+            return
+        conn.send([getattr(group, cmd)(*a) for a in args])
+
+
+class RolloutRunner:
+    """A pool of ``n_envs`` envs (split over ``workers`` processes, or in-process if 0).
+
+    Args:
+        entries: the variation set's config entries (re-built in each worker).
+        n_envs: envs stepped in lockstep (the policy's batch size).
+        workers: processes holding the envs; 0 keeps them in this process.
+        use_images: render the wrist cameras (False when the policy uses no image).
+    """
+
+    def __init__(self, entries: Sequence[Mapping], n_envs: int, workers: int, use_images: bool, seed: int = 0) -> None:
+        self.n_envs, self.workers = n_envs, workers
+        if workers == 0:
+            self._local = _EnvGroup(n_envs, entries, use_images, seed)
+            self._slots = [(None, i) for i in range(n_envs)]
+            return
+        ctx = mp.get_context("spawn")
+        sizes = [n_envs // workers + (w < n_envs % workers) for w in range(workers)]
+        self._pipes, self._procs, self._slots = [], [], []
+        for w, size in enumerate(sizes):
+            parent, child = ctx.Pipe()
+            proc = ctx.Process(target=_worker, args=(child, size, list(entries), use_images, seed), daemon=True)
+            proc.start()
+            self._pipes.append(parent)
+            self._procs.append(proc)
+            self._slots += [(w, i) for i in range(size)]
+
+    def _call(self, cmd: str, calls: dict[int, list]) -> list:
+        """calls: slot -> args; returns results per slot, running every worker's share concurrently."""
+        if self.workers == 0:
+            return {s: getattr(self._local, cmd)(self._slots[s][1], *a) for s, a in calls.items()}
+        per_worker: dict[int, list] = {}
+        for s, a in calls.items():
+            per_worker.setdefault(self._slots[s][0], []).append((s, a))
+        for w, items in per_worker.items():
+            self._pipes[w].send((cmd, [(self._slots[s][1], *a) for s, a in items]))
+        out = {}
+        for w, items in per_worker.items():
+            for (s, _), result in zip(items, self._pipes[w].recv(), strict=True):
+                out[s] = result
+        return out
+
+    def run(self, policy: Policy, plan: Sequence[tuple[dict, InitialCondition]]) -> list[dict]:
+        """Roll ``policy`` over every planned episode; one result dict per episode, in plan order."""
+        pending = list(range(len(plan)))
+        active: dict[int, dict] = {}  # slot -> {"episode", "obs", "steps"}
+        results: dict[int, dict] = {}
+
+        def refill(free: list[int]) -> None:
+            starts = {}
+            for s in free:
+                if pending:
+                    i = pending.pop(0)
+                    active[s] = {"episode": i, "steps": 0}
+                    starts[s] = plan[i]
+            for s, obs in self._call("start", starts).items():
+                active[s]["obs"] = obs
+
+        refill(list(range(self.n_envs)))
+        while active:
+            slots = sorted(active)
+            batch = {key: np.stack([active[s]["obs"][key] for s in slots]) for key in active[slots[0]]["obs"]}
+            actions = np.asarray(policy(batch), dtype=np.float64)
+            stepped = self._call("step", {s: (actions[n],) for n, s in enumerate(slots)})
+            free = []
+            for s, (obs, done, info) in stepped.items():
+                slot = active[s]
+                slot["steps"] += 1
+                slot["obs"] = obs
+                if done:
+                    del active[s]
+                    i = slot["episode"]
+                    results[i] = {"episode": i, "steps": slot["steps"], **info, "variations": plan[i][0]}
+                    free.append(s)
+            refill(free)
+        return [results[i] for i in range(len(plan))]
+
+    def close(self) -> None:
+        """Stop the workers / free the renderers."""
+        if self.workers == 0:
+            self._local.close()
+            return
+        for pipe in self._pipes:
+            pipe.send(("close", None))
+        for proc in self._procs:
+            proc.join(timeout=30)

@@ -1,0 +1,87 @@
+"""The train stage on a tiny model: sampling of k copies, determinism, selection and resume."""
+
+import pathlib
+
+import numpy as np
+import pytest
+import torch
+import yaml
+
+from auginsert import augment, demos
+from auginsert.config import AugmentConfig, DemosConfig
+from auginsert.train import TrainConfig, loop
+from auginsert.train.data import ReplayData
+from auginsert.variations.catalog import load_catalog
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+CATALOG = load_catalog(yaml.safe_load((ROOT / "config/config.yaml").read_text())["variations"])
+TINY = {"type": "perceiver_bc", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 2,
+        "head_hidden": [16, 8, 32, 16], "actor_hidden": [32, 32]}  # fmt: skip
+ENTRIES = [e for f in CATALOG.train_sets["noise"] for e in CATALOG.factors[f].entries("train")]
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory):
+    out = tmp_path_factory.mktemp("train")
+    demos.run(DemosConfig(source="scripted", seed=2, n_train=2, n_valid=1), out / "demos.hdf5")
+    cfg = AugmentConfig(train_set="noise", entries=tuple(ENTRIES), copies=2, seed=3, max_attempts=4, shards=1)
+    summary = augment.run_shard(cfg, out / "demos.hdf5", 0, out / "shard.hdf5")
+    augment.merge([out / "shard.hdf5"], [summary], out / "dataset.hdf5", out / "summary.json")
+    return out / "dataset.hdf5"
+
+
+def _cfg(**over):
+    base = {"modalities": "no_vision", "k": 1, "seed": 0, "steps": 6, "batch_size": 8, "lr": 1e-3, "eval_every": 2,
+            "rollout_episodes": 2, "rollout_seed": 5, "rollout_envs": 2, "rollout_workers": 0, "model": TINY,
+            "precision": "fp32", "threads": 1}  # fmt: skip
+    return TrainConfig.from_dict({**base, **over})
+
+
+def test_sampler_draws_the_first_k_copies(dataset):
+    data = ReplayData(dataset, "train", 1, ("proprio",))
+    assert len(data.demos) == 2 and all(len(copies) == 2 for copies in data.demos)
+    with pytest.raises(ValueError, match="has 2 augmented copies, k = 3 requested"):
+        ReplayData(dataset, "train", 3, ("proprio",))
+    obs, actions = data.batch(np.random.default_rng(0), 16)
+    assert obs["proprio"].shape == (16, 14) and actions.shape == (16, 3) and set(obs) == {"proprio"}
+
+
+def _weights(path):
+    return torch.load(path, weights_only=False)["model"]
+
+
+def test_same_seed_same_weights_and_resume_after_a_kill(dataset, tmp_path, monkeypatch):
+    first = loop.run(_cfg(), dataset, ENTRIES, tmp_path / "a")
+    loop.run(_cfg(), dataset, ENTRIES, tmp_path / "b")
+    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "b/checkpoint.pt")[name], value, rtol=0, atol=0)
+
+    real_step = loop.Trainer.train_step
+
+    def dying_step(self):
+        if self.step == 4:
+            raise KeyboardInterrupt("killed")  # after the step-4 resume checkpoint, mid-round
+        return real_step(self)
+
+    monkeypatch.setattr(loop.Trainer, "train_step", dying_step)
+    with pytest.raises(KeyboardInterrupt):
+        loop.run(_cfg(), dataset, ENTRIES, tmp_path / "c")
+    assert (tmp_path / "c/resume.pt").exists() and not (tmp_path / "c/checkpoint.pt").exists()
+    monkeypatch.setattr(loop.Trainer, "train_step", real_step)
+    resumed = loop.run(_cfg(), dataset, ENTRIES, tmp_path / "c")
+    assert resumed == first
+    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
+    assert (tmp_path / "a/metrics.jsonl").read_text() == (tmp_path / "c/metrics.jsonl").read_text()
+
+
+def test_checkpoint_is_an_explicit_dict(dataset, tmp_path):
+    selected = loop.run(_cfg(steps=4), dataset, ENTRIES, tmp_path)
+    ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    assert set(ckpt) >= {"model", "config", "scaling", "model_config", "provenance", "metrics", "selected", "rng"}
+    assert ckpt["scaling"]["torque_nm"] == 6.0 and ckpt["provenance"]["seed"] == 0
+    assert ckpt["selected"] == selected and ckpt["selected"]["step"] in (2, 4)
+    rows = [line for line in (tmp_path / "metrics.jsonl").read_text().splitlines() if line]
+    assert len(rows) == 2 and all(
+        {"loss", "valid_loss", "rollout_success"} <= set(eval(r.replace("null", "None"))) for r in rows
+    )
