@@ -13,18 +13,36 @@ scales:
     n_valid_demos: 1            # ... and for validation (paper: 7)
     copies: 1                   # augmented replays stored per demo, T (paper: 12)
     shards: 2                   # parallel augment jobs per training set
+    train_steps: 20             # gradient steps per training run (paper: 25,000)
+    batch_size: 16              # (paper: 128)
+    eval_every: 10              # steps between checkpoint-selection rollout rounds (paper: 1,250)
+    rollout_episodes: 2         # rollouts per round (paper: 50)
+    train_seeds: [0]            # seeds per configuration (paper: 2024-2029)
+    model: {dim: 64, heads: 4, latents: 4, latent_depth: 2, head_hidden: [32, 8, 64, 32], actor_hidden: [64, 64]}
   laptop:
     demonstrator_episodes: 100
     n_train_demos: 20
     n_valid_demos: 4
     copies: 6
     shards: 2
+    train_steps: 3000
+    batch_size: 64
+    eval_every: 500
+    rollout_episodes: 20
+    train_seeds: [0]
+    model: {}                   # the paper's architecture
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
     n_valid_demos: 7
     copies: 12
     shards: 8
+    train_steps: 25000
+    batch_size: 128
+    eval_every: 1250
+    rollout_episodes: 50
+    train_seeds: [2024, 2025, 2026, 2027, 2028, 2029]
+    model: {}
 
 env:
   # Base seed of the environment checks (initial conditions and demonstrator behaviour).
@@ -43,6 +61,18 @@ augment:
   max_attempts_factor: 2.0
   # Training sets (variations.train_sets) to build augmented datasets for.
   train_sets: [none, base, visual, noise, visual_noise, base_visual_noise]
+
+train:
+  model: {type: perceiver_bc}   # the authors' Perceiver-IO + BC-MLP; a scale's `model` overrides fields
+  lr: 1.0e-4
+  rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
+  rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
+  rollout_workers: 2            # processes holding them (0: in the training process)
+  precision: auto               # bf16 autocast where the CPU has AMX / AVX512-bf16
+  threads: 2
+  # (training set, augmentations per demo k, modalities) trained for every seed of the scale.
+  runs:
+    - {train_set: none, k: 0, modalities: full}
 
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented

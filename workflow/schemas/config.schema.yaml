@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: auginsert workflow configuration (config/config.yaml)
 type: object
 additionalProperties: false
-required: [scale, scales, env, demos, augment, variations]
+required: [scale, scales, env, demos, augment, train, variations]
 properties:
   scale:
     description: size preset of every stage
@@ -37,6 +37,28 @@ properties:
       seed: {type: integer, minimum: 0}
       max_attempts_factor: {type: number, minimum: 1.0}
       train_sets: {type: array, items: {type: string}, minItems: 1}
+  train:
+    type: object
+    additionalProperties: false
+    required: [model, lr, rollout_seed, rollout_envs, rollout_workers, precision, threads, runs]
+    properties:
+      model: {type: object, required: [type]}
+      lr: {type: number, exclusiveMinimum: 0}
+      rollout_seed: {type: integer, minimum: 0}
+      rollout_envs: {type: integer, minimum: 1}
+      rollout_workers: {type: integer, minimum: 0}
+      precision: {enum: [auto, bf16, fp32]}
+      threads: {type: integer, minimum: 1}
+      runs:
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [train_set, k, modalities]
+          properties:
+            train_set: {type: string}
+            k: {type: integer, minimum: 0}
+            modalities: {enum: [full, no_vision, no_touch, no_prop, vision_only]}
   variations:
     type: object
     additionalProperties: false
@@ -61,8 +83,15 @@ $defs:
   scale:
     type: object
     additionalProperties: false
-    required: [demonstrator_episodes, n_train_demos, n_valid_demos, copies, shards]
+    required: [demonstrator_episodes, n_train_demos, n_valid_demos, copies, shards, train_steps, batch_size,
+               eval_every, rollout_episodes, train_seeds, model]
     properties:
+      train_steps: {type: integer, minimum: 1}
+      batch_size: {type: integer, minimum: 1}
+      eval_every: {type: integer, minimum: 1}
+      rollout_episodes: {type: integer, minimum: 1}
+      train_seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
+      model: {type: object}
       demonstrator_episodes: {type: integer, minimum: 1}
       n_train_demos: {type: integer, minimum: 1}
       n_valid_demos: {type: integer, minimum: 0}

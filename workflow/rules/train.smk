@@ -1,0 +1,21 @@
+# train: behaviour cloning per (training set, k, modalities, seed), checkpoint chosen by rollouts.
+
+
+rule train_policy:
+    input:
+        "results/augment/{train_set}/dataset.hdf5",
+    output:
+        checkpoint="results/train/{train_set}/k{k}/{modalities}/seed{seed}/checkpoint.pt",
+        metrics="results/train/{train_set}/k{k}/{modalities}/seed{seed}/metrics.jsonl",
+    log:
+        "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.log",
+    benchmark:
+        "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.benchmark.tsv"
+    params:
+        cfg=train_params,
+        entries=train_entries,
+    threads: 2
+    resources:
+        mem_mb=6000,
+    script:
+        "../scripts/train_policy.py"
