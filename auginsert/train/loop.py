@@ -10,6 +10,7 @@ rerun with the same arguments continues and ends with the same weights as an uni
 
 from __future__ import annotations
 
+import collections
 import copy
 import dataclasses
 import json
@@ -20,6 +21,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import torch
+from tqdm import tqdm
 
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
 from auginsert.train.data import ReplayData
@@ -198,15 +200,18 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
         trainer.load(torch.load(resume, weights_only=False))
         log.info("resumed at step %d", trainer.step)
     log.info("model %s: %d parameters, bf16=%s", cfg.model.get("type"), parameter_count(trainer.model), trainer.bf16)
+    bar = tqdm(total=cfg.steps, initial=trainer.step, desc="train", unit="step", mininterval=10, disable=None)
     try:
         losses = []
         while trainer.step < cfg.steps:
             losses.append(trainer.train_step())
+            bar.update(1)
             if trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps:
                 _round(trainer, losses)
                 losses = []
                 _save(trainer.state(), resume)
     finally:
+        bar.close()
         trainer.close()
     final = trainer.state()
     final["model"] = trainer.best["model"]
@@ -219,9 +224,10 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
 
 
 def _round(trainer: Trainer, losses: list[float]) -> None:
-    success, _ = trainer.rollout_success()
+    success, results = trainer.rollout_success()
+    failures = collections.Counter(r["failure"] for r in results if not r["success"])
     row = {"step": trainer.step, "loss": float(np.mean(losses)), "valid_loss": trainer.validation_loss(),
-           "rollout_success": success}  # fmt: skip
+           "rollout_success": success, "rollout_failures": dict(sorted(failures.items()))}  # fmt: skip
     trainer.metrics.append(row)
     if success > trainer.best["success"]:  # strictly better: the earliest best wins ties
         trainer.best = {"success": success, "step": trainer.step, "model": copy.deepcopy(trainer.model.state_dict())}

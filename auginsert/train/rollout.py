@@ -8,8 +8,11 @@ renderer per process); a finished env takes the next pending episode so the batc
 
 from __future__ import annotations
 
-import multiprocessing as mp
+import secrets
+import subprocess
+import sys
 from collections.abc import Callable, Mapping, Sequence
+from multiprocessing.connection import Client, Listener
 
 import numpy as np
 
@@ -17,6 +20,7 @@ from auginsert.env import InitialCondition
 from auginsert.utils.seeding import episode_rng
 from auginsert.variations.base import VariationSet
 
+WORKER_START_TIMEOUT_S = 300
 Policy = Callable[[dict[str, np.ndarray]], np.ndarray]  # batched obs -> (B, 3) actions
 
 
@@ -51,7 +55,7 @@ class _EnvGroup:
             env.close()
 
 
-def _worker(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
+def _serve(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
     group = _EnvGroup(n, entries, use_images, seed)
     while True:
         cmd, args = conn.recv()
@@ -60,6 +64,20 @@ def _worker(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
             conn.close()
             return
         conn.send([getattr(group, cmd)(*a) for a in args])
+
+
+def _start_worker(n: int, entries: list, use_images: bool, seed: int):
+    """A worker as a fresh interpreter (``python -m auginsert.train.rollout_worker``) connected over a
+    local socket: unlike multiprocessing's spawn it never re-runs the parent's main script (a
+    Snakemake script), and unlike fork it does not inherit torch's thread pools."""
+    authkey = secrets.token_bytes(16)
+    with Listener(family="AF_UNIX", authkey=authkey) as listener:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "auginsert.train.rollout_worker", listener.address, authkey.hex()]
+        )
+        conn = listener.accept()
+    conn.send((n, entries, use_images, seed))
+    return proc, conn
 
 
 class RolloutRunner:
@@ -78,14 +96,11 @@ class RolloutRunner:
             self._local = _EnvGroup(n_envs, entries, use_images, seed)
             self._slots = [(None, i) for i in range(n_envs)]
             return
-        ctx = mp.get_context("spawn")
         sizes = [n_envs // workers + (w < n_envs % workers) for w in range(workers)]
         self._pipes, self._procs, self._slots = [], [], []
         for w, size in enumerate(sizes):
-            parent, child = ctx.Pipe()
-            proc = ctx.Process(target=_worker, args=(child, size, list(entries), use_images, seed), daemon=True)
-            proc.start()
-            self._pipes.append(parent)
+            proc, conn = _start_worker(size, list(entries), use_images, seed)
+            self._pipes.append(conn)
             self._procs.append(proc)
             self._slots += [(w, i) for i in range(size)]
 
@@ -147,4 +162,10 @@ class RolloutRunner:
         for pipe in self._pipes:
             pipe.send(("close", None))
         for proc in self._procs:
-            proc.join(timeout=30)
+            proc.wait(timeout=60)
+
+
+def worker_main(argv: list[str]) -> None:
+    """Entry of a worker process: connect back to the runner and serve env commands."""
+    conn = Client(argv[1], family="AF_UNIX", authkey=bytes.fromhex(argv[2]))
+    _serve(conn, *conn.recv())
