@@ -32,9 +32,17 @@ def _object_close_up(env: InsertionEnv, size: tuple[int, int]) -> np.ndarray:
     env.shift_target("hole", [0.0, 0.01, 0.0])
     for _ in range(15):
         mujoco.mj_step(env.mj_model, env.mj_data, nstep=const.SUBSTEPS)
+    # from the front, facing the hole's opening
+    return free_view(env, size, const.INSERTION_POINT + [0.0, 0.01, 0.0], 0.27, 155.0, -22.0)
+
+
+def free_view(
+    env: InsertionEnv, size: tuple[int, int], lookat: np.ndarray, distance: float, azimuth: float, elevation: float
+) -> np.ndarray:
+    """(H, W, 3) uint8 image of the visual geoms from a free camera (degrees, metres)."""
     cam = mujoco.MjvCamera()
-    cam.lookat[:] = const.INSERTION_POINT + [0.0, 0.01, 0.0]
-    cam.distance, cam.azimuth, cam.elevation = 0.27, 155.0, -22.0  # from the front, facing the hole
+    cam.lookat[:] = lookat
+    cam.distance, cam.azimuth, cam.elevation = distance, azimuth, elevation
     renderer = mujoco.Renderer(env.mj_model, *size)
     opt = mujoco.MjvOption()
     opt.geomgroup[:] = 0

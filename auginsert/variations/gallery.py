@@ -9,11 +9,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 
 from auginsert.env import InitialCondition, InsertionEnv  # noqa: E402
 from auginsert.env import constants as const  # noqa: E402
+from auginsert.env.gallery import free_view  # noqa: E402
 from auginsert.utils.seeding import episode_rng  # noqa: E402
 from auginsert.variations.catalog import Catalog  # noqa: E402
 
@@ -21,18 +21,7 @@ START = InitialCondition((0.02, 0.0, -0.02), (0.5, 0.5, 0.5))
 
 
 def _third_person(env: InsertionEnv, size: tuple[int, int] = (84, 112)) -> np.ndarray:
-    cam = mujoco.MjvCamera()
-    cam.lookat[:] = const.INSERTION_POINT
-    cam.distance, cam.azimuth, cam.elevation = 0.55, 150.0, -25.0
-    renderer = mujoco.Renderer(env.mj_model, *size)
-    opt = mujoco.MjvOption()
-    opt.geomgroup[:] = 0
-    opt.geomgroup[1] = 1
-    opt.sitegroup[:] = 0
-    renderer.update_scene(env.mj_data, cam, opt)
-    image = renderer.render()
-    renderer.close()
-    return image
+    return free_view(env, size, const.INSERTION_POINT, 0.55, 150.0, -25.0)
 
 
 def instance_views(env: InsertionEnv, catalog: Catalog, factor: str, split: str, index: int, seed: int) -> list:
