@@ -20,20 +20,9 @@ import numpy as np
 import yaml
 
 from auginsert.env import Grasp, InitialCondition, make_env
-from auginsert.env.demonstrator import ScriptedDemonstrator
+from auginsert.env.demonstrator import run_episode
 from auginsert.utils.seeding import episode_rng
 from auginsert.variations.catalog import load_catalog
-
-
-def _demo(env, rng, initial):
-    env.reset(initial)
-    demo, ft, done, actions, info = ScriptedDemonstrator(rng), env.wrench(), False, [], {}
-    while not done:
-        action = demo.act(env.peg_in_hole(), env.object_rotation("hole"), ft)
-        _, _, done, info = env.step(action)
-        ft = info["ft"]
-        actions.append(action)
-    return info, actions
 
 
 def factor_table(env, catalog, episodes: int) -> list[tuple[str, float, float]]:
@@ -65,7 +54,7 @@ def factor_table(env, catalog, episodes: int) -> list[tuple[str, float, float]]:
         wins = []
         for values, initial, rng in plan:
             varset.apply(env, values)
-            wins.append(_demo(env, rng, initial)[0]["success"])
+            wins.append(run_episode(env, rng, initial=initial)["success"])
         rows.append((cond, 1e3 * float(np.median(times[cond])), float(np.mean(wins))))
     env.clear_variations()
     return rows
@@ -78,9 +67,9 @@ def replay_table(env, episodes: int, z_rots=(0.0, 90.0, 180.0, 270.0)) -> dict[f
         rng = episode_rng(0, "check", k, 1)
         initial = InitialCondition.sample(rng)
         env.clear_variations()
-        info, actions = _demo(env, rng, initial)
-        if info["success"]:
-            demos.append((initial, actions))
+        result = run_episode(env, rng, initial=initial)
+        if result["success"]:
+            demos.append((initial, result["actions"]))
     out = {}
     for z in z_rots:
         wins = []

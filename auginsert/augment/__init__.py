@@ -118,6 +118,8 @@ def run_shard(cfg: AugmentConfig, demos_path: pathlib.Path, shard: int, out: pat
     env = make_env(seed=cfg.seed)
     tallies, demos, episodes = {"replays": Tally()}, Tally(), []
     with h5py.File(demos_path, "r") as f:
+        source_masks = io.masks(f)
+        env_args = {**json.loads(f["data"].attrs["env_args"]), "augment": _augment_args(cfg)}
         for k, key in enumerate(keys):
             if k % cfg.shards != shard:
                 continue
@@ -134,26 +136,18 @@ def run_shard(cfg: AugmentConfig, demos_path: pathlib.Path, shard: int, out: pat
                 }
                 episodes.append({**episode, "key": io.demo_key(k * (cfg.copies + 1) + meta["copy"]), "attrs": attrs})
     env.close()
-    source_masks = _source_masks(demos_path)
     masks = {name: [ep["key"] for ep in episodes if ep["attrs"]["episode"]["source_demo"] in listed]
              for name, listed in source_masks.items()}  # fmt: skip
-    io.write_dataset(out, episodes, _env_args(demos_path, cfg), masks)
+    io.write_dataset(out, episodes, env_args, masks)
     summary = {"demos": demos.as_dict(), **{k: t.as_dict() for k, t in tallies.items()},
                "steps": int(sum(len(ep["actions"]) for ep in episodes))}  # fmt: skip
     log.info("shard %d of %s: %s", shard, cfg.train_set, json.dumps(summary, sort_keys=True))
     return summary
 
 
-def _source_masks(demos_path: pathlib.Path) -> dict[str, list[str]]:
-    with h5py.File(demos_path, "r") as f:
-        return io.masks(f)
-
-
-def _env_args(demos_path: pathlib.Path, cfg: AugmentConfig) -> dict:
-    with h5py.File(demos_path, "r") as f:
-        env_args = json.loads(f["data"].attrs["env_args"])
-    return {**env_args, "augment": {"train_set": cfg.train_set, "entries": [dict(e) for e in cfg.entries],
-                                    "copies": cfg.copies, "seed": cfg.seed}}  # fmt: skip
+def _augment_args(cfg: AugmentConfig) -> dict:
+    return {"train_set": cfg.train_set, "entries": [dict(e) for e in cfg.entries], "copies": cfg.copies,
+            "seed": cfg.seed}  # fmt: skip
 
 
 def merge(

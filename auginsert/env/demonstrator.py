@@ -114,15 +114,20 @@ class ScriptedDemonstrator:
         return np.clip(action, -1.0, 1.0)
 
 
-def run_episode(env: InsertionEnv, rng: np.random.Generator, params: DemonstratorParams = DemonstratorParams()) -> dict:
-    """Roll the demonstrator out in ``env`` (already configured) from an initial condition drawn
-    from ``rng``.
+def run_episode(
+    env: InsertionEnv,
+    rng: np.random.Generator,
+    params: DemonstratorParams = DemonstratorParams(),
+    initial: InitialCondition | None = None,
+) -> dict:
+    """Roll the demonstrator out in ``env`` (already configured) from ``initial``, by default an
+    initial condition drawn from ``rng``.
 
     Returns:
         dict with ``success`` (bool), ``failure`` (str or None), ``steps`` (int), ``actions``
         ((T, 3) float64 commanded actions).
     """
-    env.reset(InitialCondition.sample(rng))
+    env.reset(initial if initial is not None else InitialCondition.sample(rng))
     demo = ScriptedDemonstrator(rng, params)
     actions, info = [], {"success": False, "failure": None}
     done, ft = False, env.wrench()

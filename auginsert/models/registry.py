@@ -39,5 +39,5 @@ def model_config(entry: Mapping) -> Any:
 
 def build_model(entry: Mapping) -> nn.Module:
     """A model from its config entry."""
-    _, builder = _MODELS[entry["type"]] if entry.get("type") in _MODELS else (None, None)
-    return builder(model_config(entry)) if builder else model_config(entry)
+    cfg = model_config(entry)  # raises for an unknown type, naming the known ones
+    return _MODELS[entry["type"]][1](cfg)
