@@ -7,9 +7,17 @@
 #   results/demos/demos.hdf5        demonstrations (robomimic layout)
 #   results/augment/{train_set}/dataset.hdf5, summary.json   canonical + augmented replays
 #   results/train/{train_set}/k{k}/{modalities}/seed{seed}/checkpoint.pt, metrics.jsonl
+#   results/evaluate/{train_set}/k{k}/{modalities}/seed{seed}/{condition}.csv, .json   one row per episode
+#   results/aggregate/{experiment}/success.csv, summary.csv; results/aggregate/success.csv, summary.csv
+#   results/figures/{experiment}.png, .pdf
+# Targets: all (default: every figure), one per experiment (e.g. `snakemake --cores 2 modality_ablation`),
+# and the stages: demos, augment, train, evaluate, aggregate, figures.
 # Logs: logs/<stage>/<rule>.log. Scale: --config scale=smoke|laptop|paper (default laptop).
 
 configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
@@ -17,6 +25,9 @@ include: "workflow/rules/env.smk"
 include: "workflow/rules/demos.smk"
 include: "workflow/rules/augment.smk"
 include: "workflow/rules/train.smk"
+include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/aggregate.smk"
+include: "workflow/rules/figures.smk"
 
 
 rule all:
@@ -24,9 +35,55 @@ rule all:
         "results/env/demonstrator.json",
         "results/env/gallery.png",
         "results/env/variations.png",
-        expand("results/augment/{train_set}/dataset.hdf5", train_set=TRAIN_SETS),
-        [
-            f"results/train/{r['train_set']}/k{r['k']}/{r['modalities']}/seed{r['seed']}/checkpoint.pt"
-            for r in TRAIN_RUNS
-        ],
+        "results/aggregate/success.csv",
+        "results/aggregate/summary.csv",
+        expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
     default_target: True
+
+
+for _name in EXPERIMENTS:
+
+    rule:
+        name:
+            _name
+        input:
+            f"results/figures/{_name}.png",
+            f"results/figures/{_name}.pdf",
+        localrule: True
+
+
+rule demos:
+    input:
+        "results/demos/demos.hdf5",
+    localrule: True
+
+
+rule augment:
+    input:
+        expand("results/augment/{train_set}/dataset.hdf5", train_set=TRAIN_SETS),
+    localrule: True
+
+
+rule train:
+    input:
+        [f"results/train/{r.path}/checkpoint.pt" for r in TRAIN_RUNS],
+    localrule: True
+
+
+rule evaluate:
+    input:
+        sorted({evaluation_table(m.run, c) for e in EXPERIMENTS.values() for m in e.members for c in e.conditions}),
+    localrule: True
+
+
+rule aggregate:
+    input:
+        "results/aggregate/success.csv",
+        "results/aggregate/summary.csv",
+    localrule: True
+
+
+rule figures:
+    input:
+        expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
+    localrule: True

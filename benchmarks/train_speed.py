@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from auginsert.models import InputScaling, build_model, input_keys
-from auginsert.train.loop import bf16_supported
+from auginsert.models.policy import bf16_supported
 
 
 def _batch(n: int) -> dict[str, np.ndarray]:

@@ -18,7 +18,12 @@ scales:
     eval_every: 10              # steps between checkpoint-selection rollout rounds (paper: 1,250)
     rollout_episodes: 2         # rollouts per round (paper: 50)
     train_seeds: [0]            # seeds per configuration (paper: 2024-2029)
+    eval_episodes: 2            # held-out rollouts per (model, condition) (paper: 50)
     model: {dim: 64, heads: 4, latents: 4, latent_depth: 2, head_hidden: [32, 8, 64, 32], actor_hidden: [64, 64]}
+    experiments:                # fewer models, every figure
+      train_sets: {train_sets: [none, visual, base], k: [1]}
+      n_aug: {k: [0, 1]}
+      modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
   laptop:
     demonstrator_episodes: 100
     n_train_demos: 20
@@ -30,7 +35,10 @@ scales:
     eval_every: 500
     rollout_episodes: 20
     train_seeds: [0]
+    eval_episodes: 20
     model: {}                   # the paper's architecture
+    experiments:
+      n_aug: {k: [0, 2, 4, 6]}
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
@@ -42,7 +50,9 @@ scales:
     eval_every: 1250
     rollout_episodes: 50
     train_seeds: [2024, 2025, 2026, 2027, 2028, 2029]
+    eval_episodes: 50
     model: {}
+    experiments: {}
 
 env:
   # Base seed of the environment checks (initial conditions and demonstrator behaviour).
@@ -59,8 +69,6 @@ augment:
   seed: 12345678       # the authors' cloning seed
   # Replay attempts allowed per demo, as a multiple of the copies it needs (authors: ~1.5).
   max_attempts_factor: 2.0
-  # Training sets (variations.train_sets) to build augmented datasets for.
-  train_sets: [none, base, visual, noise, visual_noise, base_visual_noise]
 
 train:
   model: {type: perceiver_bc}   # the authors' Perceiver-IO + BC-MLP; a scale's `model` overrides fields
@@ -70,9 +78,63 @@ train:
   rollout_workers: 2            # processes holding them (0: in the training process)
   precision: auto               # bf16 autocast where the CPU has AMX / AVX512-bf16
   threads: 2
-  # (training set, augmentations per demo k, modalities) trained for every seed of the scale.
-  runs:
-    - {train_set: none, k: 0, modalities: full}
+
+evaluate:
+  seed: 20262027     # the authors' evaluation seed: every model meets the same episodes
+  envs: 10           # envs stepped in lockstep (the policy's batch)
+  workers: 0         # env processes per job (0: in the job's process; jobs run side by side instead)
+  threads: 1         # torch threads per job
+  precision: auto
+  videos: 0          # episodes per (model, condition) recorded as GIFs and shown in the report
+
+# The experiments behind the figures (paper Figs. 3-6). Each is the cross product of its training
+# sets x augmentations per demo (k) x modality settings x the scale's seeds, evaluated under its
+# conditions (default: canonical, every factor alone, all_variations). A training run shared by
+# several experiments is trained once; k = 0 always means the canonical-data run (training set
+# `none`), and a training set without variations ignores k. `plot` says how its figure is drawn
+# (auginsert.figures); `caption` goes into the report. A scale may override fields
+# (scales.<scale>.experiments.<name>).
+experiments:
+  canonical:
+    title: Success rate without augmentation (Fig. 3)
+    caption: >-
+      Success rate per evaluation condition of the full model trained on canonical demonstrations
+      only; error bars are +-1 std over seeds. The paper finds Grasp Pose the hardest variation.
+    train_sets: [none]
+    k: [0]
+    modalities: [full]
+    plot: {x: eval_condition, y: success}
+  train_sets:
+    title: Training variation sets (Fig. 4)
+    caption: >-
+      Percent success-rate change from canonical per evaluation condition for models trained with
+      different training variation sets (k augmentations per demo); +-1 std over seeds. The paper
+      finds base augmentation (grasp + shape + body) shrinks the drops the most, while visual and
+      noise augmentation alone do not.
+    train_sets: [none, visual, noise, visual_noise, base, base_visual_noise]
+    k: [6]
+    modalities: [full]
+    plot: {x: eval_condition, y: pct_change, hue: train_set}
+  n_aug:
+    title: Augmentations per demonstration (Fig. 5)
+    caption: >-
+      Success rate per evaluation condition versus augmented replays per demonstration (base
+      training set; k = 0 is the canonical-data model); +-1 std over seeds. The paper finds
+      success under Grasp Pose rising with k.
+    train_sets: [base]
+    k: [0, 2, 4, 6, 8, 10, 12]
+    modalities: [full]
+    plot: {x: n_aug, y: success, hue: eval_condition, kind: line}
+  modality_ablation:
+    title: Modality ablation (Fig. 6)
+    caption: >-
+      Percent success-rate change from canonical per evaluation condition for each modality
+      setting, without augmentation (left) and with base augmentation (right); +-1 std over seeds.
+      The paper finds No Touch the worst and No Vision close to the full model.
+    train_sets: [none, base]
+    k: [6]
+    modalities: [full, no_vision, no_touch, no_prop, vision_only]
+    plot: {x: eval_condition, y: pct_change, hue: modalities, col: train_set}
 
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented

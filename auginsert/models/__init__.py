@@ -17,6 +17,7 @@ Action: float32 (B, 3) in [-1, 1], world-frame delta of the peg arm's target, 3 
 
 from auginsert.models import perceiver  # noqa: F401  (registration)
 from auginsert.models.perceiver import MODALITIES, PerceiverBC, PerceiverBCConfig, parameter_count
+from auginsert.models.policy import TorchPolicy, load_checkpoint, load_policy  # noqa: E402  (after registration)
 from auginsert.models.registry import build_model, model_config, model_names
 from auginsert.models.scaling import InputScaling
 
@@ -30,5 +31,5 @@ def input_keys(modalities: str) -> tuple[str, ...]:
 
 __all__ = [
     "MODALITIES", "OBS_KEYS", "InputScaling", "PerceiverBC", "PerceiverBCConfig", "build_model", "input_keys",
-    "model_config", "model_names", "parameter_count",
+    "TorchPolicy", "load_checkpoint", "load_policy", "model_config", "model_names", "parameter_count",
 ]  # fmt: skip

@@ -24,6 +24,7 @@ import torch
 from tqdm import tqdm
 
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
+from auginsert.models.policy import TorchPolicy, bf16_supported
 from auginsert.train.data import ReplayData
 from auginsert.train.rollout import RolloutRunner, plan_episodes
 from auginsert.utils.params import params_from_dict
@@ -80,15 +81,6 @@ class TrainConfig:
         return params_from_dict(cls, values, where="train")
 
 
-def bf16_supported() -> bool:
-    """AMX or AVX512-bf16 on this CPU (bf16 autocast then runs ~1.7x faster, performance facts)."""
-    try:
-        flags = pathlib.Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return False
-    return "amx_bf16" in flags or "avx512_bf16" in flags
-
-
 class Trainer:
     """State of one run: model, optimizer, sampler RNG, metrics, best checkpoint."""
 
@@ -125,12 +117,9 @@ class Trainer:
         self.step += 1
         return float(loss.detach())
 
-    @torch.no_grad()
     def policy(self, batch: dict[str, np.ndarray]) -> np.ndarray:
         """Batched actions for rollouts."""
-        self.model.eval()
-        with self._autocast():
-            return self.model(self.scaling(batch, self.keys)).float().numpy()
+        return TorchPolicy(self.model, self.scaling, self.keys, self.bf16)(batch)
 
     @torch.no_grad()
     def validation_loss(self) -> float | None:

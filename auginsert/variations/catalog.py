@@ -63,15 +63,19 @@ class Catalog:
         """``canonical``, every factor, then ``all_variations``."""
         return [CANONICAL, *self.factors, ALL_VARIATIONS]
 
-    def eval_condition(self, name: str) -> VariationSet:
-        """The held-out evaluation condition ``name``."""
+    def eval_entries(self, name: str) -> list[dict]:
+        """The variation entries of held-out evaluation condition ``name`` (none for canonical)."""
         if name == CANONICAL:
-            return VariationSet(CANONICAL, ())
+            return []
         if name == ALL_VARIATIONS:
-            return VariationSet.from_entries(name, [e for f in self.factors.values() for e in f.entries("eval")])
+            return [e for f in self.factors.values() for e in f.entries("eval")]
         if name not in self.factors:
             raise KeyError(f"unknown evaluation condition {name!r}; configured: {self.eval_conditions}")
-        return VariationSet.from_entries(name, self.factors[name].entries("eval"))
+        return self.factors[name].entries("eval")
+
+    def eval_condition(self, name: str) -> VariationSet:
+        """The held-out evaluation condition ``name``."""
+        return VariationSet.from_entries(name, self.eval_entries(name))
 
 
 def load_catalog(section: Mapping) -> Catalog:

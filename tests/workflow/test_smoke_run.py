@@ -1,4 +1,6 @@
-"""A real smoke-scale run of the demos -> augment part of the DAG, in a scratch directory."""
+"""The whole smoke-scale DAG for real, in a scratch directory: every stage, every figure, the report;
+then a new variation factor and a new training set added only in the config reach the tables and
+figures, and only the new work runs."""
 
 import json
 import pathlib
@@ -6,25 +8,93 @@ import subprocess
 import sys
 
 import h5py
+import pandas as pd
+import pytest
+import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
 
 
-def test_one_augmented_dataset_and_one_policy_build_alone(tmp_path):
-    target = "results/augment/base/dataset.hdf5"
-    policy = "results/train/none/k0/full/seed0/checkpoint.pt"
-    cmd = [sys.executable, "-m", "snakemake", target, policy, "--snakefile", str(ROOT / "Snakefile")]
-    cmd += ["--configfile", str(ROOT / "config/config.yaml"), "--directory", str(tmp_path), "--cores", "2"]
-    cmd += ["--config", "scale=smoke"]
-    out = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+def _snakemake(workdir: pathlib.Path, *args: str, config: pathlib.Path = ROOT / "config/config.yaml"):
+    cmd = [
+        sys.executable,
+        "-m",
+        "snakemake",
+        *args,
+        "--snakefile",
+        str(ROOT / "Snakefile"),
+        "--configfile",
+        str(config),
+    ]
+    cmd += ["--directory", str(workdir), "--cores", "2", "--config", "scale=smoke"]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=1200)
+
+
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    workdir = tmp_path_factory.mktemp("smoke")
+    out = _snakemake(workdir)
+    assert out.returncode == 0, out.stderr[-4000:]
+    return workdir
+
+
+def test_one_dataset_and_one_policy_build_alone(tmp_path):
+    target, policy = "results/augment/base/dataset.hdf5", "results/train/none/k0/full/seed0/checkpoint.pt"
+    out = _snakemake(tmp_path, target, policy)
     assert out.returncode == 0, out.stderr[-3000:]
-    assert (tmp_path / target).is_file()
-    assert not (tmp_path / "results/augment/visual").exists()  # only what the target needs
+    assert not (tmp_path / "results/augment/visual").exists()  # only what the targets need
+    assert not (tmp_path / "results/evaluate").exists()
     assert not list((tmp_path / "results/augment/base/shards").glob("*.hdf5"))  # shards are temporary
     summary = json.loads((tmp_path / "results/augment/base/summary.json").read_text())
     assert summary["demos"]["kept"] + sum(summary["demos"]["dropped"].values()) == 3
     with h5py.File(tmp_path / target, "r") as f:
         assert len(f["data"]) == 2 * summary["demos"]["kept"]  # canonical + 1 copy at smoke scale
-    assert (tmp_path / "logs/augment/augment_merge/base.log").is_file()
     rounds = (tmp_path / "results/train/none/k0/full/seed0/metrics.jsonl").read_text().splitlines()
     assert len(rounds) == 2 and all("rollout_success" in json.loads(r) for r in rounds)  # smoke: 20 steps, every 10
+
+
+def test_whole_dag_tables_and_figures(smoke):
+    success = pd.read_csv(smoke / "results/aggregate/success.csv")
+    conditions = ["canonical", *CONFIG["variations"]["factors"], "all_variations"]
+    assert set(success.eval_condition) == set(conditions)
+    assert set(success.experiment) == set(CONFIG["experiments"])
+    assert (success.n_episodes == CONFIG["scales"]["smoke"]["eval_episodes"]).all()
+    assert ((success.successes / success.n_episodes) == success.success_rate).all()
+    summary = pd.read_csv(smoke / "results/aggregate/summary.csv")
+    assert {"pct_change_mean", "pct_change_std", "success_std"} <= set(summary.columns)
+    for name in CONFIG["experiments"]:
+        assert (smoke / f"results/figures/{name}.png").stat().st_size > 5000
+        assert (smoke / f"results/figures/{name}.pdf").read_bytes()[:4] == b"%PDF"
+    table = pd.read_csv(smoke / "results/evaluate/none/k0/full/seed0/grasp_pose.csv")
+    assert len(table) == CONFIG["scales"]["smoke"]["eval_episodes"] and table.variations.str.contains("grasp").all()
+    report = _snakemake(smoke, "--report", str(smoke / "report.html"))
+    assert report.returncode == 0, report.stderr[-3000:]
+    html = (smoke / "report.html").read_text()
+    assert "modality_ablation" in html and "Grasp Pose" in CONFIG["experiments"]["canonical"]["caption"]
+
+
+def test_a_new_factor_and_training_set_from_config_alone(smoke, tmp_path):
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    entry = {"type": "model_attribute", "element": "geom", "names": ["peg_col*", "hole_col*"],
+             "attribute": "friction", "component": 0}  # fmt: skip
+    cfg["variations"]["factors"]["object_friction"] = {
+        "disjoint": True,
+        "train": [{**entry, "range": [0.005, 0.02]}],
+        "eval": [{**entry, "range": [0.2, 0.4]}],
+    }
+    cfg["variations"]["train_sets"]["friction"] = ["object_friction"]
+    cfg["experiments"]["train_sets"]["train_sets"].append("friction")
+    cfg["scales"]["smoke"]["experiments"]["train_sets"]["train_sets"].append("friction")
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    plan = _snakemake(smoke, "-n", "--quiet", "rules", config=path)
+    assert plan.returncode == 0, plan.stderr[-3000:]
+    # No demo, no existing dataset and no existing policy is rebuilt: the new set trains once.
+    jobs = dict(line.split()[:2] for line in plan.stdout.splitlines() if len(line.split()) == 2)
+    assert "demos_collect" not in jobs and jobs["train_policy"] == "1" and jobs["augment_merge"] == "1"
+    out = _snakemake(smoke, config=path)
+    assert out.returncode == 0, out.stderr[-4000:]
+    success = pd.read_csv(smoke / "results/aggregate/success.csv")
+    assert "object_friction" in set(success.eval_condition)
+    assert "friction" in set(success[success.experiment == "train_sets"].train_set)

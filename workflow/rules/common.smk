@@ -2,6 +2,7 @@
 
 from snakemake.utils import validate
 
+from auginsert import experiments
 from auginsert.variations.catalog import load_catalog
 
 validate(config, "../schemas/config.schema.yaml")
@@ -11,26 +12,25 @@ SIZES = config["scales"][SCALE]
 # Fail at `snakemake -n` on a bad variations section (unknown kind, wrong parameter, overlapping
 # train/eval instances, unknown training set), naming the factor and entry.
 CATALOG = load_catalog(config["variations"])
-TRAIN_SETS = config["augment"]["train_sets"]
-_unknown = sorted(set(TRAIN_SETS) - set(CATALOG.train_sets))
-if _unknown:
-    raise ValueError(f"augment.train_sets: unknown training set(s) {_unknown}; configured: {sorted(CATALOG.train_sets)}")
 SHARDS = list(range(SIZES["shards"]))
-for _i, _run in enumerate(config["train"]["runs"]):
-    if _run["train_set"] not in TRAIN_SETS:
-        raise ValueError(f"train.runs[{_i}].train_set {_run['train_set']!r} is not in augment.train_sets {TRAIN_SETS}")
-    if _run["k"] > (SIZES["copies"] if CATALOG.train_sets[_run["train_set"]] else 0):
-        raise ValueError(f"train.runs[{_i}].k = {_run['k']} exceeds the {SIZES['copies']} copies stored at scale {SCALE}"
-                         " (or the training set has no variations)")  # fmt: skip
-TRAIN_RUNS = [dict(r, seed=s) for r in config["train"]["runs"] for s in SIZES["train_seeds"]]
-
+# Experiments -> training runs -> datasets (a config error names the experiment and field).
+EXPERIMENTS = experiments.resolve(config["experiments"], SIZES["experiments"], CATALOG, SIZES["copies"],
+                                  SIZES["train_seeds"])  # fmt: skip
+_clash = sorted(set(EXPERIMENTS) & {"all", "demos", "augment", "train", "evaluate", "aggregate", "figures"})
+if _clash:
+    raise ValueError(f"experiments: {_clash} is the name of a stage target; rename the experiment")
+TRAIN_RUNS = experiments.all_runs(EXPERIMENTS)
+TRAIN_SETS = experiments.datasets(EXPERIMENTS)
+CONDITIONS = CATALOG.eval_conditions
 
 wildcard_constraints:
-    train_set="|".join(TRAIN_SETS),
+    train_set="|".join(CATALOG.train_sets),
     shard=r"\d+",
     k=r"\d+",
     seed=r"\d+",
     modalities="full|no_vision|no_touch|no_prop|vision_only",
+    condition="|".join(CONDITIONS),
+    experiment="|".join(EXPERIMENTS),
 
 
 def env_params():
@@ -68,3 +68,45 @@ def train_params(wildcards):
 def train_entries(wildcards):
     """The training set's variation entries (the rollout condition of checkpoint selection)."""
     return [e for f in CATALOG.train_sets[wildcards.train_set] for e in CATALOG.factors[f].entries("train")]
+
+
+def evaluate_params(wildcards):
+    """The slice of one evaluation job (an EvaluateConfig)."""
+    e = config["evaluate"]
+    return {"condition": wildcards.condition, "episodes": SIZES["eval_episodes"], "seed": e["seed"], "envs": e["envs"],
+            "workers": e["workers"], "threads": e["threads"], "precision": e["precision"], "videos": e["videos"]}  # fmt: skip
+
+
+def evaluate_variations(wildcards):
+    """The factors an evaluation needs: its condition's (eval entries) and their training entries for the check."""
+    factors = config["variations"]["factors"]
+    names = list(factors) if wildcards.condition == "all_variations" else [wildcards.condition]
+    return {"factors": {n: factors[n] for n in names if n in factors}, "train_sets": {}}
+
+
+def model_id(wildcards):
+    return {"train_set": wildcards.train_set, "k": int(wildcards.k), "modalities": wildcards.modalities,
+            "seed": int(wildcards.seed)}  # fmt: skip
+
+
+def evaluation_table(run, condition):
+    return f"results/evaluate/{run.path}/{condition}.csv"
+
+
+def experiment_tables(wildcards):
+    """Every evaluation table of one experiment."""
+    exp = EXPERIMENTS[wildcards.experiment]
+    return sorted({evaluation_table(m.run, c) for m in exp.members for c in exp.conditions})
+
+
+def experiment_members(wildcards):
+    """The aggregate slice: each member with its tables (no plot or caption, so restyling reruns nothing)."""
+    exp = EXPERIMENTS[wildcards.experiment]
+    return [{"experiment": m.experiment, "train_set": m.train_set, "n_aug": m.n_aug, "modalities": m.modalities,
+             "seed": m.seed, "tables": [evaluation_table(m.run, c) for c in exp.conditions]} for m in exp.members]  # fmt: skip
+
+
+def figure_params(wildcards):
+    exp = EXPERIMENTS[wildcards.experiment]
+    order = [*CONDITIONS, *CATALOG.train_sets, "full", "no_vision", "no_touch", "no_prop", "vision_only"]
+    return {"plot": exp.plot, "title": exp.title, "caption": exp.caption, "order": order}

@@ -27,7 +27,8 @@ rule env_gallery:
 
 rule env_variation_gallery:
     output:
-        "results/env/variations.png",
+        report("results/env/variations.png", caption="../report/gallery.rst", category="Figures",
+               labels={"experiment": "variation gallery"}),
     log:
         "logs/env/env_variation_gallery.log",
     params:

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: auginsert workflow configuration (config/config.yaml)
 type: object
 additionalProperties: false
-required: [scale, scales, env, demos, augment, train, variations]
+required: [scale, scales, env, demos, augment, train, evaluate, experiments, variations]
 properties:
   scale:
     description: size preset of every stage
@@ -32,15 +32,14 @@ properties:
   augment:
     type: object
     additionalProperties: false
-    required: [seed, max_attempts_factor, train_sets]
+    required: [seed, max_attempts_factor]
     properties:
       seed: {type: integer, minimum: 0}
       max_attempts_factor: {type: number, minimum: 1.0}
-      train_sets: {type: array, items: {type: string}, minItems: 1}
   train:
     type: object
     additionalProperties: false
-    required: [model, lr, rollout_seed, rollout_envs, rollout_workers, precision, threads, runs]
+    required: [model, lr, rollout_seed, rollout_envs, rollout_workers, precision, threads]
     properties:
       model: {type: object, required: [type]}
       lr: {type: number, exclusiveMinimum: 0}
@@ -49,16 +48,22 @@ properties:
       rollout_workers: {type: integer, minimum: 0}
       precision: {enum: [auto, bf16, fp32]}
       threads: {type: integer, minimum: 1}
-      runs:
-        type: array
-        items:
-          type: object
-          additionalProperties: false
-          required: [train_set, k, modalities]
-          properties:
-            train_set: {type: string}
-            k: {type: integer, minimum: 0}
-            modalities: {enum: [full, no_vision, no_touch, no_prop, vision_only]}
+  evaluate:
+    type: object
+    additionalProperties: false
+    required: [seed, envs, workers, threads, precision, videos]
+    properties:
+      seed: {type: integer, minimum: 0}
+      envs: {type: integer, minimum: 1}
+      workers: {type: integer, minimum: 0}
+      threads: {type: integer, minimum: 1}
+      precision: {enum: [auto, bf16, fp32]}
+      videos: {type: integer, minimum: 0}
+  experiments:
+    type: object
+    minProperties: 1
+    propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
+    additionalProperties: {$ref: "#/$defs/experiment"}
   variations:
     type: object
     additionalProperties: false
@@ -84,7 +89,7 @@ $defs:
     type: object
     additionalProperties: false
     required: [demonstrator_episodes, n_train_demos, n_valid_demos, copies, shards, train_steps, batch_size,
-               eval_every, rollout_episodes, train_seeds, model]
+               eval_every, rollout_episodes, train_seeds, eval_episodes, model, experiments]
     properties:
       train_steps: {type: integer, minimum: 1}
       batch_size: {type: integer, minimum: 1}
@@ -92,11 +97,50 @@ $defs:
       rollout_episodes: {type: integer, minimum: 1}
       train_seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
       model: {type: object}
+      eval_episodes: {type: integer, minimum: 1}
+      experiments:
+        description: per-experiment overrides of the experiments section's fields
+        type: object
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          properties:
+            train_sets: {$ref: "#/$defs/names"}
+            k: {$ref: "#/$defs/ks"}
+            modalities: {$ref: "#/$defs/modalities"}
+            conditions: {$ref: "#/$defs/names"}
       demonstrator_episodes: {type: integer, minimum: 1}
       n_train_demos: {type: integer, minimum: 1}
       n_valid_demos: {type: integer, minimum: 0}
       copies: {type: integer, minimum: 0}
       shards: {type: integer, minimum: 1}
+  names: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
+  ks: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
+  modalities:
+    type: array
+    items: {enum: [full, no_vision, no_touch, no_prop, vision_only]}
+    minItems: 1
+    uniqueItems: true
+  experiment:
+    type: object
+    additionalProperties: false
+    required: [title, caption, train_sets, k, modalities, plot]
+    properties:
+      title: {type: string}
+      caption: {type: string}
+      train_sets: {$ref: "#/$defs/names"}
+      k: {$ref: "#/$defs/ks"}
+      modalities: {$ref: "#/$defs/modalities"}
+      conditions: {$ref: "#/$defs/names", description: "default: every evaluation condition"}
+      plot:
+        type: object
+        additionalProperties: false
+        properties:
+          x: {enum: [eval_condition, n_aug, train_set, modalities]}
+          y: {enum: [success, pct_change]}
+          hue: {enum: [eval_condition, n_aug, train_set, modalities, null]}
+          col: {enum: [eval_condition, n_aug, train_set, modalities, null]}
+          kind: {enum: [bar, line]}
   instances:
     description: variation entries; each kind's own parameters are checked by auginsert.variations
     type: array

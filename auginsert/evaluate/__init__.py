@@ -1,0 +1,183 @@
+"""evaluate: held-out rollouts of one trained policy under one evaluation condition (paper §V-B).
+
+Interface (one job = one model x one condition):
+
+* input: a training checkpoint (``results/train/.../checkpoint.pt``; its *selected* weights) and
+  the ``variations`` config section (the condition's evaluation entries and, for the check, the
+  factors' training entries);
+* episodes: episode ``i`` draws its variation values and initial condition from
+  ``episode_rng(seed, "evaluate", i)`` with the evaluation seed shared by all models (authors:
+  20262027), so every model meets the same starts; horizon 200 (the env's);
+* output: ``{condition}.csv``, one row per episode with the columns :data:`COLUMNS`
+  (``variations`` and ``initial`` are JSON; ``failure`` is empty on success, else
+  ``force_limit``, ``torque_limit`` or ``horizon``), and ``{condition}.json`` beside it (config
+  slice, model identity, selected checkpoint step, provenance);
+* check: after the rollouts the stored variation values are read back from the CSV and no
+  episode may hold a training instance of a factor declared disjoint (``AssertionError``).
+
+Optional videos: the first ``videos`` episodes as animated GIFs (left wrist view | front view,
+every ``video_every``-th step, the last frame tinted green on success, red on failure).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import os
+import pathlib
+from collections.abc import Mapping
+
+import numpy as np
+
+from auginsert.utils.params import params_from_dict
+from auginsert.utils.provenance import provenance
+from auginsert.utils.seeding import STAGE_IDS
+from auginsert.variations.catalog import check_no_training_instance, load_catalog
+
+STAGE = "evaluate"
+COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "episode", "episode_seed", "success", "steps",
+           "failure", "variations", "initial")  # fmt: skip
+MODEL_ID = ("train_set", "k", "modalities", "seed")
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluateConfig:
+    """One evaluation job (the resolved slice of an evaluate rule).
+
+    Attributes:
+        condition: ``canonical``, a factor name or ``all_variations``.
+        episodes: rollouts (paper: 50).
+        seed: evaluation seed shared by every model (authors: 20262027).
+        envs: envs stepped in lockstep (the policy's batch).
+        workers: processes holding them (0: in this process).
+        threads: torch intra-op threads.
+        precision: ``auto``, ``bf16`` or ``fp32`` inference.
+        videos: episodes recorded as GIFs (0: none).
+        video_every: keep every n-th step in a video.
+    """
+
+    condition: str
+    episodes: int
+    seed: int
+    envs: int = 10
+    workers: int = 0
+    threads: int = 1
+    precision: str = "auto"
+    videos: int = 0
+    video_every: int = 2
+
+    def __post_init__(self) -> None:
+        if min(self.episodes, self.envs, self.threads, self.video_every) < 1 or min(self.workers, self.videos) < 0:
+            raise ValueError("evaluate: episodes, envs, threads, video_every must be >= 1; workers, videos >= 0")
+        if self.precision not in ("auto", "bf16", "fp32"):
+            raise ValueError(f"evaluate.precision must be auto, bf16 or fp32, got {self.precision!r}")
+
+    @classmethod
+    def from_dict(cls, values: Mapping) -> EvaluateConfig:
+        """Strict construction (unknown keys raise)."""
+        return params_from_dict(cls, values, where="evaluate")
+
+
+def episode_rows(model_id: Mapping, cfg: EvaluateConfig, plan: list, results: list[dict]) -> list[dict]:
+    """One CSV row per episode."""
+    rows = []
+    for (values, initial), r in zip(plan, results, strict=True):
+        rows.append({
+            **{k: model_id[k] for k in MODEL_ID}, "condition": cfg.condition, "episode": r["episode"],
+            "episode_seed": json.dumps([cfg.seed, STAGE_IDS[STAGE], r["episode"], 0]),
+            "success": int(bool(r["success"])), "steps": r["steps"], "failure": r["failure"] or "",
+            "variations": json.dumps(values, sort_keys=True, default=_plain),
+            "initial": json.dumps(dataclasses.asdict(initial), default=_plain),
+        })  # fmt: skip
+    return rows
+
+
+def read_rows(path: pathlib.Path) -> list[dict]:
+    """The rows of an evaluation CSV, with ``variations`` decoded; a wrong header raises naming the file."""
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        if tuple(reader.fieldnames or ()) != COLUMNS:
+            raise ValueError(f"{path}: columns {reader.fieldnames} are not an evaluation table's {list(COLUMNS)}")
+        rows = list(reader)
+    for row in rows:
+        row["variations"] = json.loads(row["variations"])
+    return rows
+
+
+def check_rows(catalog, rows: list[dict]) -> None:
+    """No stored episode of an evaluation condition may hold a training instance."""
+    for row in rows:
+        check_no_training_instance(catalog, row["condition"], row["variations"])
+
+
+def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, model_id: Mapping,
+        out_csv: pathlib.Path, video_dir: pathlib.Path | None = None) -> dict:  # fmt: skip
+    """Roll the checkpoint's policy over the condition's episodes; write the table and its sidecar.
+
+    Returns ``{"episodes", "success_rate"}``. Nothing is written until every episode has run and
+    passed the training-instance check (an interrupted job leaves no partial table).
+    """
+    import torch
+
+    from auginsert.models import load_policy
+    from auginsert.train.rollout import RolloutRunner, plan_episodes
+
+    missing = [k for k in MODEL_ID if k not in model_id]
+    if missing:
+        raise ValueError(f"evaluate: model identity lacks {missing}")
+    torch.set_num_threads(cfg.threads)
+    catalog = load_catalog(variations)
+    entries = catalog.eval_entries(cfg.condition)
+    varset = catalog.eval_condition(cfg.condition)
+    plan = plan_episodes(varset, cfg.seed, STAGE, cfg.episodes)
+    for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
+        check_no_training_instance(catalog, cfg.condition, values)
+    policy, state = load_policy(checkpoint, cfg.precision)
+    use_images = any(k.endswith("_rgb") for k in policy.keys)
+    runner = RolloutRunner(entries, min(cfg.envs, cfg.episodes), cfg.workers, use_images)
+    try:
+        results = runner.run(policy, plan)
+    finally:
+        runner.close()
+    rows = episode_rows(model_id, cfg, plan, results)
+    out_csv = pathlib.Path(out_csv)
+    out_csv.parent.mkdir(parents=True, exist_ok=True)
+    tmp = out_csv.with_suffix(".csv.tmp")
+    with open(tmp, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        writer.writerows(rows)
+    check_rows(catalog, read_rows(tmp))  # from the stored values, as they will be aggregated
+    success = float(np.mean([r["success"] for r in rows]))
+    meta = {
+        "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
+        "selected": state.get("selected"), "success_rate": success, "episodes": len(rows),
+        "checkpoint_provenance": state["provenance"], "provenance": provenance(seed=cfg.seed),
+    }  # fmt: skip
+    _write_text(out_csv.with_suffix(".json"), json.dumps(meta, indent=1, default=_plain) + "\n")
+    os.replace(tmp, out_csv)
+    if cfg.videos and video_dir is not None:
+        from auginsert.evaluate.video import record
+
+        record(policy, entries, plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
+    return {"episodes": len(rows), "success_rate": success}
+
+
+def _write_text(path: pathlib.Path, text: str) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
+def _plain(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, (tuple, set)):
+        return list(value)
+    raise TypeError(f"cannot store {type(value).__name__} in an evaluation table")
+
+
+__all__ = ["COLUMNS", "EvaluateConfig", "check_rows", "episode_rows", "read_rows", "run"]

@@ -1,0 +1,108 @@
+"""The ``experiments`` config section -> the training runs, evaluations and figures of the DAG.
+
+An experiment is the cross product training sets x k x modalities x seeds, evaluated under its
+conditions. Each member is a :class:`Member` (the experiment's view: its declared training set
+and ``n_aug``) backed by a :class:`Run` (what is trained). Runs are shared: every k = 0 member,
+and every member of a training set without variations, is the canonical-data run
+``Run("none", 0, modalities, seed)``, trained once whichever experiments use it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+
+from auginsert.variations.catalog import Catalog
+
+CANONICAL_SET = "none"
+
+
+@dataclasses.dataclass(frozen=True, order=True)
+class Run:
+    """One training run (a train_policy job): training set, k, modalities, seed."""
+
+    train_set: str
+    k: int
+    modalities: str
+    seed: int
+
+    @property
+    def path(self) -> str:
+        """Its folder below ``results/train`` and ``results/evaluate``."""
+        return f"{self.train_set}/k{self.k}/{self.modalities}/seed{self.seed}"
+
+
+@dataclasses.dataclass(frozen=True)
+class Member:
+    """A model as an experiment reports it."""
+
+    experiment: str
+    train_set: str
+    n_aug: int
+    modalities: str
+    seed: int
+    run: Run
+
+
+@dataclasses.dataclass(frozen=True)
+class Experiment:
+    """A resolved experiment: members, conditions and how it is drawn."""
+
+    name: str
+    title: str
+    caption: str
+    members: tuple[Member, ...]
+    conditions: tuple[str, ...]
+    plot: Mapping
+
+    @property
+    def runs(self) -> list[Run]:
+        """Distinct training runs, sorted."""
+        return sorted({m.run for m in self.members})
+
+
+def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int, seeds: Sequence[int]) -> dict:
+    """Experiments by name, with the scale's ``overrides`` applied; errors name the field."""
+    unknown = sorted(set(overrides) - set(section))
+    if unknown:
+        raise ValueError(
+            f"scales.*.experiments: override(s) for unknown experiment(s) {unknown}; known: {sorted(section)}"
+        )
+    out = {}
+    for name, spec in section.items():
+        spec = {**spec, **overrides.get(name, {})}
+        where = f"experiments.{name}"
+        bad = sorted(set(spec["train_sets"]) - set(catalog.train_sets))
+        if bad:
+            raise ValueError(
+                f"{where}.train_sets: unknown training set(s) {bad}; configured: {sorted(catalog.train_sets)}"
+            )
+        conditions = tuple(spec.get("conditions") or catalog.eval_conditions)
+        bad = sorted(set(conditions) - set(catalog.eval_conditions))
+        if bad:
+            raise ValueError(f"{where}.conditions: unknown condition(s) {bad}; derived: {catalog.eval_conditions}")
+        too_big = [k for k in spec["k"] if k > copies]
+        if too_big:
+            raise ValueError(f"{where}.k: {too_big} exceed the {copies} augmented copies stored per demo at this scale")
+        members = []
+        for train_set in spec["train_sets"]:
+            varied = bool(catalog.train_sets[train_set])
+            for k in dict.fromkeys(spec["k"] if varied else [0]):
+                for modalities in spec["modalities"]:
+                    for seed in seeds:
+                        run = Run(train_set, k, modalities, seed) if k > 0 else Run(CANONICAL_SET, 0, modalities, seed)
+                        members.append(Member(name, train_set, k, modalities, seed, run))
+        if any(m.run.train_set == CANONICAL_SET for m in members) and catalog.train_sets.get(CANONICAL_SET) != ():
+            raise ValueError(f"{where}: k = 0 needs variations.train_sets.{CANONICAL_SET}: [] (the canonical data)")
+        out[name] = Experiment(name, spec["title"], spec["caption"], tuple(members), conditions, dict(spec["plot"]))
+    return out
+
+
+def all_runs(experiments: Mapping[str, Experiment]) -> list[Run]:
+    """Every distinct training run of the experiments."""
+    return sorted({r for e in experiments.values() for r in e.runs})
+
+
+def datasets(experiments: Mapping[str, Experiment]) -> list[str]:
+    """Training sets whose augmented datasets the runs need (``none`` for canonical-only runs)."""
+    return sorted({r.train_set for r in all_runs(experiments)})

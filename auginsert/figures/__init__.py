@@ -1,0 +1,150 @@
+"""figures: the result figures (paper Figs. 3-6) from an experiment's ``summary.csv``.
+
+Imports neither torch nor MuJoCo. One figure per experiment, drawn from its plot spec
+(config ``experiments.<name>.plot``):
+
+* ``x``: ``eval_condition`` or ``n_aug``;
+* ``y``: ``success`` (success-rate mean, error bars +-1 std over seeds) or ``pct_change``
+  (the paper's % success-rate change from canonical; canonical itself is left out);
+* ``hue``: none or a column (``train_set``, ``modalities``, ``n_aug``, ``eval_condition``) whose
+  values get one colour each; ``col``: none or a column split into side-by-side panels;
+* ``kind``: ``bar`` or ``line``.
+
+Written as PDF (vector, for the paper) and PNG (200 dpi, for the report), sized for an IEEE
+column (3.5 in) or, with many bars, the full text width (7.16 in).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import pathlib
+from collections.abc import Mapping, Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+import seaborn as sns  # noqa: E402
+
+from auginsert.utils.params import params_from_dict  # noqa: E402
+
+COLUMN_IN, TEXT_IN = 3.5, 7.16
+AXES = {"eval_condition", "n_aug", "train_set", "modalities"}
+Y_LABEL = {"success": "Success rate", "pct_change": "% success-rate change"}
+Y_COLUMNS = {"success": ("success_mean", "success_std"), "pct_change": ("pct_change_mean", "pct_change_std")}
+LABELS = {
+    "canonical": "Canonical", "all_variations": "All Variations", "grasp_pose": "Grasp Pose",
+    "peg_hole_shape": "Peg/Hole Shape", "body_shape": "Object Body Shape", "scene_appearance": "Scene Appearance",
+    "camera_pose": "Camera Pose", "sensor_noise": "Sensor Noise", "none": "None", "base": "Base",
+    "visual": "Visual", "noise": "Noise", "visual_noise": "Visual+Noise", "base_visual_noise": "Base+Visual+Noise",
+    "full": "Full", "no_vision": "No Vision", "no_touch": "No Touch", "no_prop": "No Prop",
+    "vision_only": "Vision Only", "n_aug": "Augmentations per demo", "eval_condition": "Evaluation condition",
+    "train_set": "Training set", "modalities": "Modalities",
+}  # fmt: skip
+
+
+def label(value) -> str:
+    """Display name of a condition, training set, modality setting or column."""
+    return LABELS.get(str(value), str(value).replace("_", " ").title())
+
+
+@dataclasses.dataclass(frozen=True)
+class PlotSpec:
+    """How an experiment is drawn (see the module docstring)."""
+
+    x: str = "eval_condition"
+    y: str = "success"
+    hue: str | None = None
+    col: str | None = None
+    kind: str = "bar"
+
+    def __post_init__(self) -> None:
+        for field in ("x", "hue", "col"):
+            value = getattr(self, field)
+            if value is not None and value not in AXES:
+                raise ValueError(f"plot.{field} must be one of {sorted(AXES)}, got {value!r}")
+        if self.y not in Y_LABEL:
+            raise ValueError(f"plot.y must be one of {sorted(Y_LABEL)}, got {self.y!r}")
+        if self.kind not in ("bar", "line"):
+            raise ValueError(f"plot.kind must be bar or line, got {self.kind!r}")
+
+    @classmethod
+    def from_dict(cls, values: Mapping) -> PlotSpec:
+        """Strict construction (unknown keys raise)."""
+        return params_from_dict(cls, values, where="plot")
+
+
+def _ordered(values: Sequence, order: Sequence) -> list:
+    """Values in config order (conditions, training sets...), numbers ascending, the rest after."""
+    values = list(dict.fromkeys(values))
+    if all(isinstance(v, (int, np.integer)) for v in values):
+        return sorted(values)
+    rank = {v: i for i, v in enumerate(order)}
+    return sorted(values, key=lambda v: (rank.get(v, len(rank)), str(v)))
+
+
+def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str] = ()) -> plt.Figure:
+    """The figure of one experiment's summary (not saved)."""
+    data = summary.copy()
+    if spec.y == "pct_change":
+        data = data[data["eval_condition"] != "canonical"]
+    if data.empty:
+        raise ValueError(f"figure {title!r}: nothing to plot (no rows for y={spec.y})")
+    mean_col, std_col = Y_COLUMNS[spec.y]
+    used = [c for c in (spec.x, spec.hue, spec.col) if c]
+    if data.duplicated(used).any():
+        varying = [c for c in ("train_set", "n_aug", "modalities", "eval_condition") if c not in used
+                   and data[c].nunique() > 1]  # fmt: skip
+        raise ValueError(f"figure {title!r}: several rows per ({', '.join(used)}); {varying} vary but are not drawn")
+    panels = _ordered(data[spec.col], order) if spec.col else [None]
+    hues = _ordered(data[spec.hue], order) if spec.hue else [None]
+    xs = _ordered(data[spec.x], order)
+    bars = len(xs) * len(hues) * len(panels)
+    width = COLUMN_IN if bars <= 24 else TEXT_IN
+    sns.set_theme(context="paper", style="whitegrid", font_scale=0.8)
+    palette = sns.color_palette("colorblind", len(hues))
+    fig, axes = plt.subplots(1, len(panels), figsize=(width, 2.4), sharey=True, squeeze=False, layout="constrained")
+    for ax, panel in zip(axes[0], panels, strict=True):
+        sub = data if panel is None else data[data[spec.col] == panel]
+        for h, (hue, colour) in enumerate(zip(hues, palette, strict=True)):
+            rows = sub if hue is None else sub[sub[spec.hue] == hue]
+            rows = rows.set_index(spec.x).reindex(xs)
+            mean, std = rows[mean_col].to_numpy(float), np.nan_to_num(rows[std_col].to_numpy(float))
+            pos = np.arange(len(xs), dtype=float)
+            name = None if hue is None else label(hue)
+            if spec.kind == "bar":
+                step = 0.8 / len(hues)
+                at = pos - 0.4 + step * (h + 0.5)
+                ax.bar(at, mean, step * 0.95, yerr=std, color=colour, label=name, error_kw={"lw": 0.6, "capsize": 1})
+            else:
+                ax.errorbar(pos, mean, yerr=std, color=colour, label=name, marker="o", ms=3, lw=1, capsize=2)
+        ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "n_aug" else 0,
+                      ha="right" if spec.x != "n_aug" else "center")  # fmt: skip
+        ax.set_xlabel(label(spec.x) if spec.x == "n_aug" else "")
+        ax.set_title("" if panel is None else f"{label(spec.col)}: {label(panel)}", fontsize=7)
+        if spec.y == "success":
+            ax.set_ylim(0, 1.05)
+        else:
+            ax.axhline(0, color="0.3", lw=0.6)
+    axes[0][0].set_ylabel(Y_LABEL[spec.y])
+    if spec.hue:
+        axes[0][-1].legend(title=label(spec.hue), fontsize=6, title_fontsize=6, loc="best", frameon=True)
+    fig.suptitle(title, fontsize=8)
+    return fig
+
+
+def run(summary_csv: pathlib.Path, spec: Mapping, title: str, png: pathlib.Path, pdf: pathlib.Path,
+        order: Sequence[str] = ()) -> None:  # fmt: skip
+    """Draw one experiment's figure to PNG and PDF."""
+    summary = pd.read_csv(summary_csv, keep_default_na=False, na_values=[""])
+    fig = draw(summary, PlotSpec.from_dict(spec), title, order)
+    for path, kwargs in ((png, {"dpi": 200}), (pdf, {})):
+        path = pathlib.Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+        fig.savefig(tmp, **kwargs)
+        os.replace(tmp, path)
+    plt.close(fig)

@@ -1,0 +1,90 @@
+"""aggregate: tidy success rows, seed statistics and % change, without torch or MuJoCo."""
+
+import csv
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from auginsert import aggregate, evaluate
+
+
+def _table(path, model, condition, successes):
+    """An evaluation table as the evaluate stage writes it."""
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=evaluate.COLUMNS, lineterminator="\n")
+        writer.writeheader()
+        for i, s in enumerate(successes):
+            writer.writerow({**model, "condition": condition, "episode": i, "episode_seed": json.dumps([1, 4, i, 0]),
+                             "success": s, "steps": 10, "failure": "" if s else "horizon", "variations": "{}",
+                             "initial": "{}"})  # fmt: skip
+    return path
+
+
+@pytest.fixture
+def runs(tmp_path):
+    """Two seeds of one model: canonical 4/4 and 2/4, grasp 1/4 and 0/4."""
+    out = []
+    for seed, (canon, grasp) in {0: ([1, 1, 1, 1], [1, 0, 0, 0]), 1: ([1, 1, 0, 0], [0, 0, 0, 0])}.items():
+        model = {"train_set": "none", "k": 0, "modalities": "full", "seed": seed}
+        tables = [_table(tmp_path / f"c{seed}.csv", model, "canonical", canon),
+                  _table(tmp_path / f"g{seed}.csv", model, "grasp_pose", grasp)]  # fmt: skip
+        out.append({"experiment": "n_aug", "train_set": "base", "n_aug": 0, "modalities": "full", "seed": seed,
+                    "tables": tables})  # fmt: skip
+    return out
+
+
+def test_success_rows_and_seed_summary(runs, tmp_path):
+    summary = aggregate.run(runs, tmp_path / "success.csv", tmp_path / "summary.csv")
+    success = pd.read_csv(tmp_path / "success.csv")
+    assert list(success.columns) == list(aggregate.SUCCESS_COLUMNS) and len(success) == 4
+    row = success[(success.seed == 1) & (success.eval_condition == "canonical")].iloc[0]
+    assert (row.n_episodes, row.successes, row.success_rate, row.model) == (4, 2, 0.5, "none/k0/full/seed1")
+    assert row.train_set == "base" and row.n_aug == 0  # the experiment's view of the canonical-data run
+    grasp = summary.set_index("eval_condition").loc["grasp_pose"]
+    assert grasp.n_seeds == 2 and grasp.success_mean == pytest.approx(0.125)
+    assert grasp.success_std == pytest.approx(0.125)  # population std over seeds
+    assert grasp.pct_change_mean == pytest.approx((-75.0 - 100.0) / 2)  # per seed: (0.25-1)/1, (0-0.5)/0.5
+    assert grasp.pct_change_std == pytest.approx(12.5)
+    canon = summary.set_index("eval_condition").loc["canonical"]
+    assert canon.pct_change_mean == 0 and canon.success_mean == pytest.approx(0.75)
+
+
+def test_zero_canonical_success_gives_no_percent_change(tmp_path):
+    model = {"train_set": "none", "k": 0, "modalities": "full", "seed": 0}
+    run = {"experiment": "e", "train_set": "none", "n_aug": 0, "modalities": "full", "seed": 0,
+           "tables": [_table(tmp_path / "c.csv", model, "canonical", [0, 0]),
+                      _table(tmp_path / "g.csv", model, "grasp_pose", [1, 0])]}  # fmt: skip
+    summary = aggregate.summary_table(aggregate.success_table([run]))
+    assert np.isnan(summary.set_index("eval_condition").loc["grasp_pose", "pct_change_mean"])
+
+
+def test_combine_concatenates_experiments(runs, tmp_path):
+    aggregate.run(runs, tmp_path / "a/success.csv", tmp_path / "a/summary.csv")
+    other = [{**r, "experiment": "canonical", "train_set": "none"} for r in runs]
+    aggregate.run(other, tmp_path / "b/success.csv", tmp_path / "b/summary.csv")
+    aggregate.combine([tmp_path / "a/success.csv", tmp_path / "b/success.csv"], tmp_path / "s.csv", tmp_path / "m.csv")
+    assert set(pd.read_csv(tmp_path / "m.csv").experiment) == {"canonical", "n_aug"}
+    assert len(pd.read_csv(tmp_path / "s.csv")) == 8
+
+
+def test_bad_tables_are_named(runs, tmp_path):
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(ValueError, match="empty.csv"):
+        aggregate.read_table(tmp_path / "empty.csv")
+    (tmp_path / "cols.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="lacks columns"):
+        aggregate.read_table(tmp_path / "cols.csv")
+    runs[0]["seed"] = 5  # a table that belongs to another model
+    with pytest.raises(ValueError, match="expected"):
+        aggregate.success_table(runs)
+
+
+def test_aggregate_and_figures_import_neither_torch_nor_mujoco():
+    code = ("import sys, auginsert.aggregate, auginsert.figures; "
+            "print(sorted(m for m in ('torch', 'mujoco', 'robosuite') if m in sys.modules))")  # fmt: skip
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"

@@ -1,0 +1,105 @@
+"""The evaluate stage on a tiny trained model: one row per episode, same seed same rows, checks."""
+
+import csv
+import json
+import pathlib
+
+import pytest
+import torch
+import yaml
+
+from auginsert import augment, demos, evaluate
+from auginsert.config import AugmentConfig, DemosConfig
+from auginsert.models import load_checkpoint
+from auginsert.train import TrainConfig, loop
+from auginsert.variations.catalog import load_catalog
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+VARIATIONS = yaml.safe_load((ROOT / "config/config.yaml").read_text())["variations"]
+TINY = {"type": "perceiver_bc", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 2,
+        "head_hidden": [16, 8, 32, 16], "actor_hidden": [32, 32]}  # fmt: skip
+MODEL = {"train_set": "none", "k": 0, "modalities": "no_vision", "seed": 0}
+
+
+@pytest.fixture(scope="module")
+def checkpoint(tmp_path_factory):
+    """A tiny no-vision policy trained for 4 steps on two canonical demos."""
+    out = tmp_path_factory.mktemp("evaluate")
+    demos.run(DemosConfig(source="scripted", seed=2, n_train=2, n_valid=1), out / "demos.hdf5")
+    aug = AugmentConfig(train_set="none", entries=(), copies=0, seed=3, max_attempts=1, shards=1)
+    summary = augment.run_shard(aug, out / "demos.hdf5", 0, out / "shard.hdf5")
+    augment.merge([out / "shard.hdf5"], [summary], out / "dataset.hdf5", out / "summary.json")
+    cfg = TrainConfig.from_dict({
+        "modalities": "no_vision", "k": 0, "seed": 0, "steps": 4, "batch_size": 8, "lr": 1e-3, "eval_every": 4,
+        "rollout_episodes": 1, "rollout_seed": 5, "rollout_envs": 1, "rollout_workers": 0, "model": TINY,
+        "precision": "fp32", "threads": 1})  # fmt: skip
+    loop.run(cfg, out / "dataset.hdf5", [], out / "train")
+    return out / "train/checkpoint.pt"
+
+
+def _cfg(condition, **over):
+    return evaluate.EvaluateConfig.from_dict({"condition": condition, "episodes": 3, "seed": 7, "envs": 2,
+                                              "precision": "fp32", **over})  # fmt: skip
+
+
+def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path):
+    result = evaluate.run(_cfg("grasp_pose"), checkpoint, VARIATIONS, MODEL, tmp_path / "grasp_pose.csv")
+    rows = evaluate.read_rows(tmp_path / "grasp_pose.csv")
+    assert len(rows) == 3 == result["episodes"]
+    assert [int(r["episode"]) for r in rows] == [0, 1, 2]
+    for row in rows:
+        assert row["condition"] == "grasp_pose" and row["modalities"] == "no_vision" and row["train_set"] == "none"
+        assert int(row["steps"]) >= 1 and row["success"] in ("0", "1")
+        assert (row["failure"] == "") == (row["success"] == "1")
+        assert json.loads(row["episode_seed"]) == [7, 4, int(row["episode"]), 0]
+        (key,) = row["variations"]  # the grasp factor's one entry, named <factor>/<entry>
+        assert key.startswith("grasp_pose/") and set(row["variations"][key]) >= {"peg", "hole"}
+    meta = json.loads((tmp_path / "grasp_pose.json").read_text())
+    assert meta["model"] == MODEL and meta["episodes"] == 3 and meta["provenance"]["seed"] == 7
+    assert meta["selected"]["step"] == 4
+
+
+def test_same_seed_same_table_and_every_model_meets_the_same_episodes(checkpoint, tmp_path):
+    evaluate.run(_cfg("all_variations"), checkpoint, VARIATIONS, MODEL, tmp_path / "a.csv")
+    evaluate.run(_cfg("all_variations", envs=3), checkpoint, VARIATIONS, {**MODEL, "seed": 1}, tmp_path / "b.csv")
+    evaluate.run(_cfg("all_variations"), checkpoint, VARIATIONS, MODEL, tmp_path / "c.csv")
+    a, b = evaluate.read_rows(tmp_path / "a.csv"), evaluate.read_rows(tmp_path / "b.csv")
+    assert [r["variations"] for r in a] == [r["variations"] for r in b]  # the batch does not change episodes
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "c.csv").read_bytes()  # same config, same bytes
+    assert len({json.dumps(r["variations"], sort_keys=True) for r in a}) == 3
+
+
+def test_a_training_instance_in_a_stored_table_is_caught():
+    catalog = load_catalog(VARIATIONS)
+    train_value = {"peg_hole_shape/peg_hole_shape": {"shape": "key"}}
+    with pytest.raises(AssertionError, match="peg_hole_shape"):
+        evaluate.check_rows(catalog, [{"condition": "peg_hole_shape", "variations": train_value}])
+    evaluate.check_rows(catalog, [{"condition": "peg_hole_shape",
+                                   "variations": {"peg_hole_shape/peg_hole_shape": {"shape": "arrow"}}}])  # fmt: skip
+
+
+def test_bad_checkpoints_are_refused_by_name(tmp_path):
+    with pytest.raises(FileNotFoundError, match="missing.pt"):
+        load_checkpoint(tmp_path / "missing.pt")
+    (tmp_path / "junk.pt").write_bytes(b"not a checkpoint")
+    with pytest.raises(ValueError, match="junk.pt"):
+        load_checkpoint(tmp_path / "junk.pt")
+    torch.save({"model": {}}, tmp_path / "partial.pt")
+    with pytest.raises(ValueError, match="lacks"):
+        load_checkpoint(tmp_path / "partial.pt")
+
+
+def test_an_unknown_condition_or_bad_config_is_refused(checkpoint, tmp_path):
+    with pytest.raises(KeyError, match="unknown evaluation condition"):
+        evaluate.run(_cfg("grasp"), checkpoint, VARIATIONS, MODEL, tmp_path / "x.csv")
+    with pytest.raises(ValueError, match="unknown key"):
+        evaluate.EvaluateConfig.from_dict({"condition": "canonical", "episode": 3, "seed": 0})
+    assert not (tmp_path / "x.csv").exists()
+
+
+def test_a_table_with_foreign_columns_is_refused(tmp_path):
+    path = tmp_path / "t.csv"
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerows([["a", "b"], [1, 2]])
+    with pytest.raises(ValueError, match="not an evaluation table"):
+        evaluate.read_rows(path)

@@ -1,0 +1,58 @@
+"""figures: every plot spec of the config draws from a summary table, to PNG and PDF."""
+
+import pathlib
+
+import matplotlib.pyplot as plt
+import pandas as pd
+import pytest
+import yaml
+
+from auginsert import aggregate, experiments, figures
+from auginsert.variations.catalog import load_catalog
+
+ROOT = pathlib.Path(__file__).resolve().parents[3]
+CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+CONDITIONS = ["canonical", "grasp_pose", "camera_pose", "all_variations"]
+
+
+def _summary(name: str | None = None) -> pd.DataFrame:
+    """A summary shaped like the experiment's (its members x conditions), or a generic one."""
+    if name is None:
+        members = [(t, k, m) for t, k in (("none", 0), ("base", 6)) for m in ("full", "no_touch")]
+    else:
+        exps = experiments.resolve(CONFIG["experiments"], {}, load_catalog(CONFIG["variations"]), 12, [0])
+        members = sorted({(m.train_set, m.n_aug, m.modalities) for m in exps[name].members})
+    rows = []
+    for j, (train_set, n_aug, modalities) in enumerate(members):
+        for i, condition in enumerate(CONDITIONS):
+            rows.append({"experiment": "e", "train_set": train_set, "n_aug": n_aug, "modalities": modalities,
+                         "eval_condition": condition, "n_seeds": 2, "success_mean": 0.9 - 0.2 * i + 0.01 * j,
+                         "success_std": 0.05, "pct_change_mean": -20.0 * i, "pct_change_std": 3.0})  # fmt: skip
+    return pd.DataFrame(rows, columns=aggregate.SUMMARY_COLUMNS)
+
+
+@pytest.mark.parametrize("name", sorted(CONFIG["experiments"]))
+def test_every_configured_figure_draws(name, tmp_path):
+    exp = CONFIG["experiments"][name]
+    _summary(name).to_csv(tmp_path / "summary.csv", index=False)
+    figures.run(tmp_path / "summary.csv", exp["plot"], exp["title"], tmp_path / "f.png", tmp_path / "f.pdf", CONDITIONS)
+    assert (tmp_path / "f.png").stat().st_size > 5000 and (tmp_path / "f.pdf").read_bytes()[:4] == b"%PDF"
+
+
+def test_bars_follow_the_summary_and_leave_canonical_out_of_changes():
+    data = _summary()
+    data = data[(data.train_set == "none") & (data.modalities == "full")]
+    with pytest.raises(ValueError, match="modalities"):  # rows the spec cannot tell apart
+        figures.draw(_summary(), figures.PlotSpec(y="pct_change"), "t", CONDITIONS)
+    fig = figures.draw(data, figures.PlotSpec(y="pct_change"), "t", CONDITIONS)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["Grasp Pose", "Camera Pose", "All Variations"]
+    assert [p.get_height() for p in ax.patches] == pytest.approx([-20.0, -40.0, -60.0])
+    plt.close(fig)
+
+
+def test_a_bad_plot_spec_is_named():
+    with pytest.raises(ValueError, match="plot.hue"):
+        figures.PlotSpec.from_dict({"hue": "colour"})
+    with pytest.raises(ValueError, match="unknown key"):
+        figures.PlotSpec.from_dict({"colour": "red"})

@@ -1,0 +1,46 @@
+"""experiments: the config's cross products, shared runs and the errors that name a field."""
+
+import pathlib
+
+import pytest
+import yaml
+
+from auginsert import experiments
+from auginsert.variations.catalog import load_catalog
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+CATALOG = load_catalog(CONFIG["variations"])
+
+
+def _resolve(section=None, overrides=None, copies=12, seeds=(0, 1)):
+    return experiments.resolve(section or CONFIG["experiments"], overrides or {}, CATALOG, copies, seeds)
+
+
+def test_paper_grid_and_shared_runs():
+    exps = _resolve()
+    assert len(exps["n_aug"].members) == 7 * 2 and len(exps["modality_ablation"].members) == 2 * 5 * 2
+    runs = experiments.all_runs(exps)
+    # none x 5 modalities, base k6 x 5, 4 other sets at k6, base k 2..12 except 6: 5; x 2 seeds
+    assert len(runs) == (5 + 5 + 4 + 5) * 2
+    k0 = [m for m in exps["n_aug"].members if m.n_aug == 0]
+    assert all(m.run == experiments.Run("none", 0, "full", m.seed) and m.train_set == "base" for m in k0)
+    none_k6 = [m for m in exps["train_sets"].members if m.train_set == "none"]
+    assert {m.n_aug for m in none_k6} == {0}  # a set without variations ignores k
+    assert experiments.datasets(exps) == ["base", "base_visual_noise", "noise", "none", "visual", "visual_noise"]
+    assert exps["canonical"].conditions == tuple(CATALOG.eval_conditions)
+
+
+def test_scale_overrides_and_errors_name_the_field():
+    exps = _resolve(
+        overrides={"n_aug": {"k": [0, 3]}, "train_sets": {"k": [3]}, "modality_ablation": {"k": [3]}}, copies=3
+    )
+    assert sorted({m.n_aug for m in exps["n_aug"].members}) == [0, 3]
+    with pytest.raises(ValueError, match=r"experiments.n_aug.k: \[12\] exceed the 6"):
+        _resolve(overrides={"n_aug": {"k": [0, 12]}}, copies=6)
+    with pytest.raises(ValueError, match="experiments.canonical.train_sets: unknown training set"):
+        _resolve(overrides={"canonical": {"train_sets": ["bsae"]}})
+    with pytest.raises(ValueError, match="unknown experiment"):
+        _resolve(overrides={"fig9": {"k": [1]}})
+    with pytest.raises(ValueError, match="conditions: unknown condition"):
+        _resolve(overrides={"canonical": {"conditions": ["canonical", "gravity"]}})

@@ -1,0 +1,29 @@
+# aggregate: evaluation tables -> tidy success table + seed summary, per experiment and overall.
+
+
+rule aggregate_experiment:
+    input:
+        experiment_tables,
+    output:
+        success="results/aggregate/{experiment}/success.csv",
+        summary="results/aggregate/{experiment}/summary.csv",
+    log:
+        "logs/aggregate/aggregate_experiment/{experiment}.log",
+    params:
+        members=experiment_members,
+    localrule: True
+    script:
+        "../scripts/aggregate_experiment.py"
+
+
+rule aggregate_all:
+    input:
+        expand("results/aggregate/{experiment}/success.csv", experiment=EXPERIMENTS),
+    output:
+        success=report("results/aggregate/success.csv", caption="../report/success.rst", category="Tables"),
+        summary=report("results/aggregate/summary.csv", caption="../report/summary.rst", category="Tables"),
+    log:
+        "logs/aggregate/aggregate_all.log",
+    localrule: True
+    script:
+        "../scripts/aggregate_all.py"

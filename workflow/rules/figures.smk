@@ -1,0 +1,21 @@
+# figures: one figure per experiment (paper Figs. 3-6), PNG for the report and PDF for papers.
+
+
+rule figures_experiment:
+    input:
+        "results/aggregate/{experiment}/summary.csv",
+    output:
+        png=report(
+            "results/figures/{experiment}.png",
+            caption="../report/figure.rst",
+            category="Figures",
+            labels={"experiment": "{experiment}"},
+        ),
+        pdf="results/figures/{experiment}.pdf",
+    log:
+        "logs/figures/figures_experiment/{experiment}.log",
+    params:
+        fig=figure_params,
+    localrule: True
+    script:
+        "../scripts/figures_experiment.py"

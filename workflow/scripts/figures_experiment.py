@@ -1,0 +1,9 @@
+"""Snakemake adapter: one experiment's figure (PNG + PDF)."""
+
+import logging
+
+from auginsert import figures
+
+logging.basicConfig(filename=snakemake.log[0], level=logging.INFO)  # noqa: F821
+fig = snakemake.params.fig  # noqa: F821
+figures.run(snakemake.input[0], fig["plot"], fig["title"], snakemake.output.png, snakemake.output.pdf, fig["order"])  # noqa: F821
