@@ -128,9 +128,8 @@ class InsertionEnv(TwoArmEnv):
         if structure not in self._sims:
             model = copy.copy(_compiled(self._base_xml, structure))
             ids = ElementIds(model)
-            renderer = (
-                MultiCameraRenderer(model, ids.cameras, self.image_size, self.image_size) if self.use_images else None
-            )
+            size, key = self.image_size, (structure, hash(self._base_xml))  # same key: same meshes and textures
+            renderer = MultiCameraRenderer(model, ids.cameras, size, size, share=key) if self.use_images else None
             self._sims[structure] = (MjSim(model), renderer)
         self.sim, self.renderer_wrist = self._sims[structure]
         self.structure = structure

@@ -17,6 +17,24 @@ import numpy as np
 
 HIDDEN_GROUP = 5
 VISIBLE_GROUPS = (1,)  # robosuite visual meshes, our object visuals and the floor
+# Shared by the renderers of a process: one GL context per framebuffer size ((w, h) -> [gl, users]; the
+# first MuJoCo context made in a GL context costs ~0.35 s under llvmpipe, later ones ~0.06 s), and one
+# MjrContext (uploaded meshes and textures) per share key, i.e. per compiled model (key -> [con, users]).
+_GL: dict[tuple[int, int], list] = {}
+_SHARED: dict[tuple, list] = {}
+
+
+def _acquire(table: dict, key, make):
+    if key not in table:
+        table[key] = [make(), 0]
+    table[key][1] += 1
+    return table[key][0]
+
+
+def _release(table: dict, key, free) -> None:
+    table[key][1] -= 1
+    if table[key][1] == 0:
+        free(table.pop(key)[0])
 
 
 class MultiCameraRenderer:
@@ -26,15 +44,26 @@ class MultiCameraRenderer:
         model: the compiled model (``vis.global_.offwidth`` must be >= ``width * len(cameras)``).
         cameras: camera ids, rendered in this order.
         height, width: image size in pixels.
+        share: a key (e.g. the id of the compiled model ``model`` was copied from): renderers of this
+            process with the same key and size share one GL and MuJoCo render context.
     """
 
-    def __init__(self, model: mujoco.MjModel, cameras: Sequence[int], height: int, width: int) -> None:
+    def __init__(
+        self, model: mujoco.MjModel, cameras: Sequence[int], height: int, width: int, share: object = None
+    ) -> None:
         self.model = model
         self.cameras = list(cameras)
         self.height, self.width = height, width
-        self._gl = mujoco.GLContext(width * len(self.cameras), height)
+        self._size = (width * len(self.cameras), height)
+        self._gl = _acquire(_GL, self._size, lambda: mujoco.GLContext(*self._size))
         self._gl.make_current()
-        self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        self._key = None if share is None else (share, *self._size)
+        if self._key is None:
+            self._con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        else:
+            self._con = _acquire(
+                _SHARED, self._key, lambda: mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+            )
         mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         self._opt = mujoco.MjvOption()
         self._opt.geomgroup[:] = 0
@@ -82,8 +111,13 @@ class MultiCameraRenderer:
         return ok
 
     def close(self) -> None:
-        """Free the GL context."""
-        if self._gl is not None:
+        """Release the contexts (shared ones are freed with their last user)."""
+        if self._gl is None:
+            return
+        self._gl.make_current()
+        if self._key is None:
             self._con.free()
-            self._gl.free()
-            self._gl = None
+        else:
+            _release(_SHARED, self._key, lambda con: con.free())
+        _release(_GL, self._size, lambda gl: gl.free())
+        self._gl = None
