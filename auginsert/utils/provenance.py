@@ -24,3 +24,23 @@ def git_commit() -> str:
 def provenance(**seeds: int) -> dict:
     """``{"version", "git_commit", **seeds}`` for a checkpoint or a results folder."""
     return {"version": __version__, "git_commit": git_commit(), **seeds}
+
+
+def write_job_meta(output: str | pathlib.Path, rule: str, wildcards: dict, params: dict, scale: str) -> pathlib.Path:
+    """``<output>.meta.json`` beside a Snakemake job's first output: its rule, wildcards, resolved config
+    slice (the params, seeds included), scale and provenance, so every results folder says how it was made."""
+    import json
+
+    path = pathlib.Path(output)
+    meta = path.with_name(path.name + ".meta.json")
+    record = {"rule": rule, "scale": scale, "wildcards": dict(wildcards), "config": params, **provenance()}
+    tmp = meta.with_name(meta.name + ".tmp")
+    tmp.write_text(json.dumps(record, indent=1, sort_keys=True, default=str) + "\n")
+    tmp.replace(meta)
+    return meta
+
+
+def record_snakemake_job(smk) -> pathlib.Path:
+    """:func:`write_job_meta` for the ``snakemake`` object of a workflow script."""
+    params = {k: v for k, v in smk.params.items()}
+    return write_job_meta(smk.output[0], smk.rule, dict(smk.wildcards.items()), params, smk.config.get("scale", ""))

@@ -12,6 +12,8 @@ rule aggregate_experiment:
     params:
         members=experiment_members,
     localrule: True
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/aggregate_experiment.py"
 
@@ -25,5 +27,7 @@ rule aggregate_all:
     log:
         "logs/aggregate/aggregate_all.log",
     localrule: True
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/aggregate_all.py"

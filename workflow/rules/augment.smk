@@ -16,6 +16,8 @@ rule augment_replay:
     threads: 1
     resources:
         mem_mb=2000,
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/augment_replay.py"
 
@@ -29,5 +31,7 @@ rule augment_merge:
         summary="results/augment/{train_set}/summary.json",
     log:
         "logs/augment/augment_merge/{train_set}.log",
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/augment_merge.py"

@@ -10,5 +10,7 @@ rule demos_collect:
         "logs/demos/demos_collect.benchmark.tsv"
     params:
         cfg=demos_params(),
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/demos_collect.py"

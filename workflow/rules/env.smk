@@ -10,6 +10,8 @@ rule env_demonstrator:
         "logs/env/env_demonstrator.benchmark.tsv"
     params:
         cfg=env_params(),
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/env_demonstrator.py"
 
@@ -21,6 +23,8 @@ rule env_gallery:
         "logs/env/env_gallery.log",
     params:
         seed=config["env"]["seed"],
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/env_gallery.py"
 
@@ -33,5 +37,7 @@ rule env_variation_gallery:
         "logs/env/env_variation_gallery.log",
     params:
         variations=config["variations"],
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/env_variation_gallery.py"

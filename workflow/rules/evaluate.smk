@@ -32,5 +32,7 @@ rule evaluate_policy:
     threads: config["evaluate"]["threads"]
     resources:
         mem_mb=3000,
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/evaluate_policy.py"

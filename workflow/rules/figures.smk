@@ -17,5 +17,7 @@ rule figures_experiment:
     params:
         fig=figure_params,
     localrule: True
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/figures_experiment.py"

@@ -17,5 +17,7 @@ rule train_policy:
     threads: 2
     resources:
         mem_mb=6000,
+    conda:
+        "../envs/auginsert.yaml"
     script:
         "../scripts/train_policy.py"
