@@ -15,6 +15,7 @@ scales:
     shards: 2                   # parallel augment jobs per training set
     train_steps: 20             # gradient steps per training run (paper: 25,000)
     batch_size: 16              # (paper: 128)
+    lr: 1.0e-4                  # AdamW learning rate, constant (paper: 1e-4)
     eval_every: 10              # steps between checkpoint-selection rollout rounds (paper: 1,250)
     rollout_episodes: 2         # rollouts per round (paper: 50)
     train_seeds: [0]            # seeds per configuration (paper: 2024-2029)
@@ -24,7 +25,7 @@ scales:
       train_sets: {train_sets: [none, visual, base], k: [1]}
       n_aug: {k: [0, 1]}
       modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
-  laptop:
+  laptop:                       # every figure on 2 cores (README: choices and measured time)
     demonstrator_episodes: 100
     n_train_demos: 20
     n_valid_demos: 4
@@ -32,13 +33,14 @@ scales:
     shards: 2
     train_steps: 3000
     batch_size: 64
+    lr: 1.0e-4
     eval_every: 500
     rollout_episodes: 20
     train_seeds: [0]
     eval_episodes: 20
-    model: {}                   # the paper's architecture
+    model: {}                   # the paper's architecture (narrower ones learned slower per step)
     experiments:
-      n_aug: {k: [0, 2, 4, 6]}
+      n_aug: {k: [0, 3, 6]}
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
@@ -47,6 +49,7 @@ scales:
     shards: 8
     train_steps: 25000
     batch_size: 128
+    lr: 1.0e-4
     eval_every: 1250
     rollout_episodes: 50
     train_seeds: [2024, 2025, 2026, 2027, 2028, 2029]
@@ -72,7 +75,6 @@ augment:
 
 train:
   model: {type: perceiver_bc}   # the authors' Perceiver-IO + BC-MLP; a scale's `model` overrides fields
-  lr: 1.0e-4
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
   rollout_workers: 2            # processes holding them (0: in the training process)

@@ -138,8 +138,9 @@ class Trainer:
     def rollout_success(self) -> tuple[float, list[dict]]:
         """Success rate over the fixed rollout episodes of the training variation set."""
         if self._runner is None:
-            self._runner = RolloutRunner(self.entries, self.cfg.rollout_envs, self.cfg.rollout_workers,
-                                         use_images="vision" in self.model.cfg.uses)  # fmt: skip
+            envs = min(self.cfg.rollout_envs, self.cfg.rollout_episodes)
+            use_images = "vision" in self.model.cfg.uses
+            self._runner = RolloutRunner(self.entries, envs, self.cfg.rollout_workers, use_images=use_images)
         varset = VariationSet.from_entries("train", self.entries)
         plan = plan_episodes(varset, self.cfg.rollout_seed, "train", self.cfg.rollout_episodes)
         results = self._runner.run(self.policy, plan)

@@ -91,7 +91,8 @@ class RolloutRunner:
     """
 
     def __init__(self, entries: Sequence[Mapping], n_envs: int, workers: int, use_images: bool, seed: int = 0) -> None:
-        self.n_envs, self.workers = n_envs, workers
+        self.n_envs, self.workers = n_envs, min(workers, n_envs)  # no idle worker processes
+        workers = self.workers
         if workers == 0:
             self._local = _EnvGroup(n_envs, entries, use_images, seed)
             self._slots = [(None, i) for i in range(n_envs)]

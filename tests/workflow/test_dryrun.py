@@ -43,3 +43,42 @@ def test_overlapping_variation_instances_fail_the_dry_run(tmp_path):
     out = _snakemake("--configfile", str(bad), "--directory", str(tmp_path))
     assert out.returncode != 0
     assert "body_shape: training and evaluation instances overlap" in out.stderr + out.stdout
+
+
+def _broken(tmp_path, edit) -> str:
+    """Dry-run a config changed by ``edit``; returns its output (the run must fail, nothing written)."""
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    edit(cfg)
+    bad = tmp_path / "config.yaml"
+    bad.write_text(yaml.safe_dump(cfg))
+    out = _snakemake("--configfile", str(bad), "--directory", str(tmp_path))
+    assert out.returncode != 0
+    assert not (tmp_path / "results").exists()
+    return out.stderr + out.stdout
+
+
+def test_wrong_type_unknown_kind_and_too_large_k_are_named(tmp_path):
+    def wrong_type(cfg):
+        cfg["scales"]["laptop"]["train_steps"] = "many"
+
+    def unknown_kind(cfg):
+        cfg["variations"]["factors"]["camera_pose"]["eval"][0]["type"] = "camera_wobble"
+
+    def large_k(cfg):
+        cfg["experiments"]["n_aug"]["k"] = [0, 40]
+        cfg["scales"]["laptop"]["experiments"]["n_aug"]["k"] = [0, 40]
+
+    def unknown_set(cfg):
+        cfg["experiments"]["canonical"]["train_sets"] = ["nothing"]
+
+    assert "many" in _broken(tmp_path, wrong_type) and "train_steps" in _broken(tmp_path, wrong_type)
+    assert "camera_pose.eval[0]" in _broken(tmp_path, unknown_kind)
+    assert "experiments.n_aug.k: [40] exceed the 6" in _broken(tmp_path, large_k)
+    assert "experiments.canonical.train_sets: unknown training set" in _broken(tmp_path, unknown_set)
+
+
+def test_each_experiment_is_a_target_that_plans_only_its_runs():
+    out = _snakemake("canonical", "--config", "scale=smoke", "--forceall", "--quiet", "rules")
+    assert out.returncode == 0, out.stderr
+    jobs = dict(line.split()[:2] for line in out.stdout.splitlines() if len(line.split()) == 2)
+    assert jobs["train_policy"] == "1" and jobs["evaluate_policy"] == "8" and jobs["figures_experiment"] == "1"

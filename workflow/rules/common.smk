@@ -59,7 +59,7 @@ def train_params(wildcards):
     """The slice of one training run (a TrainConfig)."""
     t = config["train"]
     return {"modalities": wildcards.modalities, "k": int(wildcards.k), "seed": int(wildcards.seed),
-            "steps": SIZES["train_steps"], "batch_size": SIZES["batch_size"], "lr": t["lr"],
+            "steps": SIZES["train_steps"], "batch_size": SIZES["batch_size"], "lr": SIZES["lr"],
             "eval_every": SIZES["eval_every"], "rollout_episodes": SIZES["rollout_episodes"],
             "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"], "rollout_workers": t["rollout_workers"],
             "model": {**t["model"], **SIZES["model"]}, "precision": t["precision"], "threads": t["threads"]}  # fmt: skip

@@ -39,10 +39,9 @@ properties:
   train:
     type: object
     additionalProperties: false
-    required: [model, lr, rollout_seed, rollout_envs, rollout_workers, precision, threads]
+    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, threads]
     properties:
       model: {type: object, required: [type]}
-      lr: {type: number, exclusiveMinimum: 0}
       rollout_seed: {type: integer, minimum: 0}
       rollout_envs: {type: integer, minimum: 1}
       rollout_workers: {type: integer, minimum: 0}
@@ -89,10 +88,11 @@ $defs:
     type: object
     additionalProperties: false
     required: [demonstrator_episodes, n_train_demos, n_valid_demos, copies, shards, train_steps, batch_size,
-               eval_every, rollout_episodes, train_seeds, eval_episodes, model, experiments]
+               eval_every, rollout_episodes, train_seeds, eval_episodes, model, experiments, lr]
     properties:
       train_steps: {type: integer, minimum: 1}
       batch_size: {type: integer, minimum: 1}
+      lr: {type: number, exclusiveMinimum: 0}
       eval_every: {type: integer, minimum: 1}
       rollout_episodes: {type: integer, minimum: 1}
       train_seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
