@@ -14,6 +14,7 @@
 # and the stages: demos, augment, train, evaluate, aggregate, figures.
 # Logs: logs/<stage>/<rule>.log. Scale: --config scale=smoke|laptop|paper (default laptop).
 
+
 configfile: "config/config.yaml"
 
 
@@ -31,6 +32,7 @@ include: "workflow/rules/figures.smk"
 
 
 rule all:
+    default_target: True
     input:
         "results/env/demonstrator.json",
         "results/env/gallery.png",
@@ -38,7 +40,6 @@ rule all:
         "results/aggregate/success.csv",
         "results/aggregate/summary.csv",
         expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
-    default_target: True
 
 
 for _name in EXPERIMENTS:

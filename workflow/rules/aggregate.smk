@@ -9,11 +9,11 @@ rule aggregate_experiment:
         summary="results/aggregate/{experiment}/summary.csv",
     log:
         "logs/aggregate/aggregate_experiment/{experiment}.log",
-    params:
-        members=experiment_members,
     localrule: True
     conda:
         "../envs/auginsert.yaml"
+    params:
+        members=experiment_members,
     script:
         "../scripts/aggregate_experiment.py"
 

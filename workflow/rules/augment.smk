@@ -11,13 +11,13 @@ rule augment_replay:
         "logs/augment/augment_replay/{train_set}_{shard}.log",
     benchmark:
         "logs/augment/augment_replay/{train_set}_{shard}.benchmark.tsv"
-    params:
-        cfg=augment_params,
+    conda:
+        "../envs/auginsert.yaml"
     threads: 1
     resources:
         mem_mb=2000,
-    conda:
-        "../envs/auginsert.yaml"
+    params:
+        cfg=augment_params,
     script:
         "../scripts/augment_replay.py"
 

@@ -23,6 +23,7 @@ TRAIN_RUNS = experiments.all_runs(EXPERIMENTS)
 TRAIN_SETS = experiments.datasets(EXPERIMENTS)
 CONDITIONS = CATALOG.eval_conditions
 
+
 wildcard_constraints:
     train_set="|".join(CATALOG.train_sets),
     shard=r"\d+",
@@ -41,8 +42,13 @@ def env_params():
 def demos_params():
     """The demos stage's slice (a DemosConfig)."""
     d = config["demos"]
-    return {"source": d["source"], "seed": d["seed"], "import_path": d.get("import_path"),
-            "n_train": SIZES["n_train_demos"], "n_valid": SIZES["n_valid_demos"]}
+    return {
+        "source": d["source"],
+        "seed": d["seed"],
+        "import_path": d.get("import_path"),
+        "n_train": SIZES["n_train_demos"],
+        "n_valid": SIZES["n_valid_demos"],
+    }
 
 
 def augment_params(wildcards):
@@ -51,8 +57,14 @@ def augment_params(wildcards):
 
     entries = [e for f in CATALOG.train_sets[wildcards.train_set] for e in CATALOG.factors[f].entries("train")]
     copies = SIZES["copies"]
-    return {"train_set": wildcards.train_set, "entries": entries, "copies": copies, "seed": config["augment"]["seed"],
-            "max_attempts": math.ceil(config["augment"]["max_attempts_factor"] * copies), "shards": SIZES["shards"]}
+    return {
+        "train_set": wildcards.train_set,
+        "entries": entries,
+        "copies": copies,
+        "seed": config["augment"]["seed"],
+        "max_attempts": math.ceil(config["augment"]["max_attempts_factor"] * copies),
+        "shards": SIZES["shards"],
+    }
 
 
 def train_params(wildcards):

@@ -8,9 +8,9 @@ rule demos_collect:
         "logs/demos/demos_collect.log",
     benchmark:
         "logs/demos/demos_collect.benchmark.tsv"
-    params:
-        cfg=demos_params(),
     conda:
         "../envs/auginsert.yaml"
+    params:
+        cfg=demos_params(),
     script:
         "../scripts/demos_collect.py"

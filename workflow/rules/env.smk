@@ -8,10 +8,10 @@ rule env_demonstrator:
         "logs/env/env_demonstrator.log",
     benchmark:
         "logs/env/env_demonstrator.benchmark.tsv"
-    params:
-        cfg=env_params(),
     conda:
         "../envs/auginsert.yaml"
+    params:
+        cfg=env_params(),
     script:
         "../scripts/env_demonstrator.py"
 
@@ -21,23 +21,27 @@ rule env_gallery:
         "results/env/gallery.png",
     log:
         "logs/env/env_gallery.log",
-    params:
-        seed=config["env"]["seed"],
     conda:
         "../envs/auginsert.yaml"
+    params:
+        seed=config["env"]["seed"],
     script:
         "../scripts/env_gallery.py"
 
 
 rule env_variation_gallery:
     output:
-        report("results/env/variations.png", caption="../report/gallery.rst", category="Figures",
-               labels={"experiment": "variation gallery"}),
+        report(
+            "results/env/variations.png",
+            caption="../report/gallery.rst",
+            category="Figures",
+            labels={"experiment": "variation gallery"},
+        ),
     log:
         "logs/env/env_variation_gallery.log",
-    params:
-        variations=config["variations"],
     conda:
         "../envs/auginsert.yaml"
+    params:
+        variations=config["variations"],
     script:
         "../scripts/env_variation_gallery.py"

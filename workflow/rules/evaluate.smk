@@ -25,14 +25,14 @@ rule evaluate_policy:
         "logs/evaluate/evaluate_policy/{train_set}_k{k}_{modalities}_seed{seed}_{condition}.log",
     benchmark:
         "logs/evaluate/evaluate_policy/{train_set}_k{k}_{modalities}_seed{seed}_{condition}.benchmark.tsv"
+    conda:
+        "../envs/auginsert.yaml"
+    threads: config["evaluate"]["threads"]
+    resources:
+        mem_mb=3000,
     params:
         cfg=evaluate_params,
         variations=evaluate_variations,
         model=model_id,
-    threads: config["evaluate"]["threads"]
-    resources:
-        mem_mb=3000,
-    conda:
-        "../envs/auginsert.yaml"
     script:
         "../scripts/evaluate_policy.py"

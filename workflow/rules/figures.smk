@@ -14,10 +14,10 @@ rule figures_experiment:
         pdf="results/figures/{experiment}.pdf",
     log:
         "logs/figures/figures_experiment/{experiment}.log",
-    params:
-        fig=figure_params,
     localrule: True
     conda:
         "../envs/auginsert.yaml"
+    params:
+        fig=figure_params,
     script:
         "../scripts/figures_experiment.py"

@@ -11,13 +11,13 @@ rule train_policy:
         "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.log",
     benchmark:
         "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.benchmark.tsv"
-    params:
-        cfg=train_params,
-        entries=train_entries,
+    conda:
+        "../envs/auginsert.yaml"
     threads: 2
     resources:
         mem_mb=6000,
-    conda:
-        "../envs/auginsert.yaml"
+    params:
+        cfg=train_params,
+        entries=train_entries,
     script:
         "../scripts/train_policy.py"
