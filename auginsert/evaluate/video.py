@@ -9,13 +9,22 @@ import mujoco
 import numpy as np
 from PIL import Image
 
+from auginsert.env import constants as const
 from auginsert.env import make_env
-from auginsert.env.render import MultiCameraRenderer
 from auginsert.variations.base import VariationSet
 
 FRONT_SIZE = (240, 320)  # (H, W)
 FPS = 20
 TINT = {True: np.array([0, 200, 0]), False: np.array([220, 0, 0])}
+# A free camera in front of the insertion point, close enough to see the peg enter the hole.
+FRONT_CAMERA = {"distance": 0.45, "azimuth": 180.0, "elevation": -20.0}
+
+
+def _front_camera() -> mujoco.MjvCamera:
+    cam = mujoco.MjvCamera()
+    cam.lookat[:] = const.INSERTION_POINT
+    cam.distance, cam.azimuth, cam.elevation = (FRONT_CAMERA[k] for k in ("distance", "azimuth", "elevation"))
+    return cam
 
 
 def _frame(wrist: np.ndarray, front: np.ndarray) -> np.ndarray:
@@ -34,16 +43,20 @@ def record(policy, entries: Sequence[Mapping], plan: Sequence, out_dir: pathlib.
     for i, (values, initial) in enumerate(plan):
         varset.apply(env, values)
         obs = env.reset(initial)
-        front = mujoco.mj_name2id(env.mj_model, mujoco.mjtObj.mjOBJ_CAMERA, "frontview")
-        renderer = MultiCameraRenderer(env.mj_model, [front], *FRONT_SIZE)
+        renderer, cam = mujoco.Renderer(env.mj_model, *FRONT_SIZE), _front_camera()
+
+        def front(renderer=renderer, cam=cam) -> np.ndarray:
+            renderer.update_scene(env.mj_data, cam)
+            return renderer.render()
+
         frames, done, t, info = [], False, 0, {"success": False}
         while not done:
             if t % every == 0:
-                frames.append(_frame(obs["left_wrist_rgb"], renderer.render(env.mj_data)[0]))
+                frames.append(_frame(obs["left_wrist_rgb"], front()))
             action = policy({k: v[None] for k, v in obs.items()})[0]
             obs, _, done, info = env.step(action)
             t += 1
-        last = _frame(obs["left_wrist_rgb"], renderer.render(env.mj_data)[0]).astype(np.float32)
+        last = _frame(obs["left_wrist_rgb"], front()).astype(np.float32)
         frames.append((0.6 * last + 0.4 * TINT[bool(info["success"])]).astype(np.uint8))
         renderer.close()
         path = out_dir / f"episode{i:03d}.gif"

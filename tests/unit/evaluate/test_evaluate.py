@@ -103,3 +103,13 @@ def test_a_table_with_foreign_columns_is_refused(tmp_path):
         csv.writer(f).writerows([["a", "b"], [1, 2]])
     with pytest.raises(ValueError, match="not an evaluation table"):
         evaluate.read_rows(path)
+
+
+def test_videos_on_a_switch(checkpoint, tmp_path):
+    from PIL import Image
+
+    evaluate.run(_cfg("camera_pose", episodes=1, videos=1, video_every=10), checkpoint, VARIATIONS, MODEL,
+                 tmp_path / "camera_pose.csv", tmp_path / "videos")  # fmt: skip
+    (gif,) = (tmp_path / "videos").glob("*.gif")
+    with Image.open(gif) as clip:
+        assert clip.n_frames >= 2 and clip.size == (320 + 252, 240)  # wrist view scaled x3 | front view
