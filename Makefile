@@ -16,6 +16,8 @@ bench:  ## env speed against robosuite's TwoArmPegInHole
 gallery:  ## README picture
 	.venv/bin/python scripts/render_gallery.py docs/gallery.png
 
-lint:
+lint:  ## ruff, snakefmt and snakemake --lint (also run by make test: tests/test_lint.py)
 	.venv/bin/ruff check auginsert tests benchmarks scripts workflow
 	.venv/bin/ruff format --check auginsert tests benchmarks scripts workflow
+	.venv/bin/snakefmt --check Snakefile workflow/rules
+	.venv/bin/snakemake --lint
