@@ -9,6 +9,8 @@ rule aggregate_experiment:
         summary="results/aggregate/{experiment}/summary.csv",
     log:
         "logs/aggregate/aggregate_experiment/{experiment}.log",
+    benchmark:
+        "logs/aggregate/aggregate_experiment/{experiment}.benchmark.tsv"
     localrule: True
     conda:
         "../envs/auginsert.yaml"

@@ -31,6 +31,8 @@ rule augment_merge:
         summary="results/augment/{train_set}/summary.json",
     log:
         "logs/augment/augment_merge/{train_set}.log",
+    benchmark:
+        "logs/augment/augment_merge/{train_set}.benchmark.tsv"
     conda:
         "../envs/auginsert.yaml"
     script:

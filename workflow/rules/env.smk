@@ -21,6 +21,8 @@ rule env_gallery:
         "results/env/gallery.png",
     log:
         "logs/env/env_gallery.log",
+    benchmark:
+        "logs/env/env_gallery.benchmark.tsv"
     conda:
         "../envs/auginsert.yaml"
     params:
@@ -39,6 +41,8 @@ rule env_variation_gallery:
         ),
     log:
         "logs/env/env_variation_gallery.log",
+    benchmark:
+        "logs/env/env_variation_gallery.benchmark.tsv"
     conda:
         "../envs/auginsert.yaml"
     params:

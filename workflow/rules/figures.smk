@@ -14,6 +14,8 @@ rule figures_experiment:
         pdf="results/figures/{experiment}.pdf",
     log:
         "logs/figures/figures_experiment/{experiment}.log",
+    benchmark:
+        "logs/figures/figures_experiment/{experiment}.benchmark.tsv"
     localrule: True
     conda:
         "../envs/auginsert.yaml"
