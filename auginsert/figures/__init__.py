@@ -118,7 +118,11 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
             if spec.kind == "bar":
                 step = 0.8 / len(hues)
                 at = pos - 0.4 + step * (h + 0.5)
-                ax.bar(at, mean, step * 0.95, yerr=std, color=colour, label=name, error_kw={"lw": 0.6, "capsize": 1})
+                bars = ax.bar(at, mean, step * 0.95, yerr=std, color=colour, label=name,
+                              error_kw={"lw": 0.6, "capsize": 1})  # fmt: skip
+                if len(hues) <= 2:  # few bars: print the values, so a zero is not mistaken for a gap
+                    fmt = "%.2f" if spec.y == "success" else "%.0f"
+                    ax.bar_label(bars, fmt=fmt, fontsize=5, padding=1)
             else:
                 ax.errorbar(pos, mean, yerr=std, color=colour, label=name, marker="o", ms=3, lw=1, capsize=2)
         ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "n_aug" else 0,
