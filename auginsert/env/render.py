@@ -84,6 +84,8 @@ class MultiCameraRenderer:
     def render(self, data: mujoco.MjData) -> list[np.ndarray]:
         """One image per camera, in the order of ``cameras``."""
         self._gl.make_current()
+        # The GL context may hold several MuJoCo contexts (one per structure): draw into this one's buffer.
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self._con)
         for i, (cam, scn) in enumerate(zip(self.cameras, self._scenes, strict=True)):
             culled = self._drawn[~self._in_view(data, cam)]
             self.model.geom_group[culled] = HIDDEN_GROUP

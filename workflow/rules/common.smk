@@ -1,5 +1,8 @@
 # Load and validate the configuration once; helpers hand each rule only its config slice.
 
+import functools
+import json
+
 from snakemake.utils import validate
 
 from auginsert import experiments
@@ -34,11 +37,29 @@ wildcard_constraints:
     experiment="|".join(EXPERIMENTS),
 
 
+def canonical(value):
+    """``value`` as plain JSON data with sorted keys: params then do not change (and trigger reruns)
+    when only the key order of the config file does."""
+    return json.loads(json.dumps(value, sort_keys=True))
+
+
+def sorted_params(fn):
+    """Decorate a params function so that what it returns is :func:`canonical`."""
+
+    @functools.wraps(fn)
+    def wrapped(*args, **kwargs):
+        return canonical(fn(*args, **kwargs))
+
+    return wrapped
+
+
+@sorted_params
 def env_params():
     """The env checks' slice."""
     return {"seed": config["env"]["seed"], "episodes": SIZES["demonstrator_episodes"]}
 
 
+@sorted_params
 def demos_params():
     """The demos stage's slice (a DemosConfig)."""
     d = config["demos"]
@@ -51,6 +72,7 @@ def demos_params():
     }
 
 
+@sorted_params
 def augment_params(wildcards):
     """The augment slice of one training set (an AugmentConfig): its entries, not the whole catalog."""
     import math
@@ -67,6 +89,7 @@ def augment_params(wildcards):
     }
 
 
+@sorted_params
 def train_params(wildcards):
     """The slice of one training run (a TrainConfig)."""
     t = config["train"]
@@ -77,11 +100,13 @@ def train_params(wildcards):
             "model": {**t["model"], **SIZES["model"]}, "precision": t["precision"], "threads": t["threads"]}  # fmt: skip
 
 
+@sorted_params
 def train_entries(wildcards):
     """The training set's variation entries (the rollout condition of checkpoint selection)."""
     return [e for f in CATALOG.train_sets[wildcards.train_set] for e in CATALOG.factors[f].entries("train")]
 
 
+@sorted_params
 def evaluate_params(wildcards):
     """The slice of one evaluation job (an EvaluateConfig)."""
     e = config["evaluate"]
@@ -89,6 +114,7 @@ def evaluate_params(wildcards):
             "workers": e["workers"], "threads": e["threads"], "precision": e["precision"], "videos": e["videos"]}  # fmt: skip
 
 
+@sorted_params
 def evaluate_variations(wildcards):
     """The factors an evaluation needs: its condition's (eval entries) and their training entries for the check."""
     factors = config["variations"]["factors"]
@@ -96,6 +122,7 @@ def evaluate_variations(wildcards):
     return {"factors": {n: factors[n] for n in names if n in factors}, "train_sets": {}}
 
 
+@sorted_params
 def model_id(wildcards):
     return {"train_set": wildcards.train_set, "k": int(wildcards.k), "modalities": wildcards.modalities,
             "seed": int(wildcards.seed)}  # fmt: skip
@@ -111,6 +138,7 @@ def experiment_tables(wildcards):
     return sorted({evaluation_table(m.run, c) for m in exp.members for c in exp.conditions})
 
 
+@sorted_params
 def experiment_members(wildcards):
     """The aggregate slice: each member with its tables (no plot or caption, so restyling reruns nothing)."""
     exp = EXPERIMENTS[wildcards.experiment]
@@ -118,6 +146,7 @@ def experiment_members(wildcards):
              "seed": m.seed, "tables": [evaluation_table(m.run, c) for c in exp.conditions]} for m in exp.members]  # fmt: skip
 
 
+@sorted_params
 def figure_params(wildcards):
     exp = EXPERIMENTS[wildcards.experiment]
     order = [*CONDITIONS, *CATALOG.train_sets, "full", "no_vision", "no_touch", "no_prop", "vision_only"]

@@ -46,6 +46,6 @@ rule env_variation_gallery:
     conda:
         "../envs/auginsert.yaml"
     params:
-        variations=config["variations"],
+        variations=canonical(config["variations"]),
     script:
         "../scripts/env_variation_gallery.py"

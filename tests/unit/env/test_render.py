@@ -29,3 +29,19 @@ def test_shared_context_renders_like_an_own_one():
         assert _SHARED[key][1] == users - 1
         b.close()
     assert _SHARED[key][1] == users - 2 if users > 2 else key not in _SHARED  # freed with its last user
+
+
+def test_switching_structures_in_one_gl_context_keeps_pictures():
+    from auginsert.env.model import Structure
+
+    env = make_env(seed=0)
+    try:
+        first = env.reset(START)["left_wrist_rgb"]
+        env.set_structure(Structure(shape="cross", peg_body="cylinder", hole_body="cylinder"))
+        other = env.reset(START)["left_wrist_rgb"]
+        env.set_structure(Structure())
+        again = env.reset(START)["left_wrist_rgb"]
+    finally:
+        env.close()
+    np.testing.assert_array_equal(first, again)
+    assert not np.array_equal(first, other)
