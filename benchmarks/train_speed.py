@@ -13,6 +13,7 @@ Targets (issue 5): >= 300 samples/s and >= 1.7x the reference at batch 128; >= 1
 from __future__ import annotations
 
 import argparse
+import json
 import time
 
 import numpy as np
@@ -32,10 +33,10 @@ def _batch(n: int) -> dict[str, np.ndarray]:
     }
 
 
-def samples_per_s(batch: int, steps: int, bf16: bool, fused: bool) -> float:
-    """Training throughput of the full model."""
+def samples_per_s(batch: int, steps: int, bf16: bool, fused: bool, model_fields: dict | None = None) -> float:
+    """Training throughput of the full model (``model_fields`` override the paper's architecture)."""
     torch.manual_seed(0)
-    model = build_model({"type": "perceiver_bc"})
+    model = build_model({"type": "perceiver_bc", **(model_fields or {})})
     opt = (
         torch.optim.AdamW(model.parameters(), lr=1e-4, fused=fused)
         if fused
@@ -92,12 +93,18 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=16)
     parser.add_argument("--envs", type=int, default=16)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--variant", action="append", default=[], metavar="JSON",
+                        help='also time a variant of the model, e.g. \'{"latent_depth": 2}\' (repeatable)')  # fmt: skip
     args = parser.parse_args()
     torch.set_num_threads(2)
     ours = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True)
     ref = samples_per_s(args.batch, args.steps, bf16=False, fused=False)
     print(f"training, batch {args.batch}, 2 threads: ours {ours:.0f} samples/s (bf16={bf16_supported()}, fused AdamW), "
           f"fp32 reference {ref:.0f} samples/s, ratio {ours / ref:.2f}x")  # fmt: skip
+    for variant in args.variant:
+        fields = json.loads(variant)
+        rate = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=fields)
+        print(f"variant {fields}: {rate:.0f} samples/s ({rate / ours:.2f}x the paper's model, same run)")
     rate = rollout_steps_per_s(args.envs, args.workers, args.episodes)
     print(f"rollouts: {rate:.0f} policy steps/s ({args.envs} envs in lockstep, {args.workers} worker processes)")
 
