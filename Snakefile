@@ -73,7 +73,7 @@ rule train:
 
 rule evaluate:
     input:
-        sorted({evaluation_table(m.run, c) for e in EXPERIMENTS.values() for m in e.members for c in e.conditions}),
+        sorted({table for exp in EXPERIMENTS.values() for table in tables_of(exp)}),
     localrule: True
 
 

@@ -20,12 +20,13 @@ Interface:
 
 from __future__ import annotations
 
-import os
 import pathlib
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
+
+from auginsert.utils.atomic import atomic_path
 
 KEYS = ("experiment", "train_set", "n_aug", "modalities", "seed", "eval_condition")
 SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "model")
@@ -76,13 +77,12 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
 
 def summary_table(success: pd.DataFrame) -> pd.DataFrame:
     """Mean and std over seeds of the success rate and of the % change from canonical."""
-    per_seed = success.copy()
     model_keys = ["experiment", "train_set", "n_aug", "modalities", "seed"]
-    canonical = per_seed[per_seed["eval_condition"] == CANONICAL].set_index(model_keys)["success_rate"]
-    base = per_seed.set_index(model_keys).index.map(canonical.to_dict().get)
-    base = np.asarray([np.nan if b is None else b for b in base], dtype=float)
+    canonical = success[success["eval_condition"] == CANONICAL][[*model_keys, "success_rate"]]
+    per_seed = success.merge(canonical.rename(columns={"success_rate": "canonical_rate"}), on=model_keys, how="left")
+    base = per_seed["canonical_rate"].to_numpy(float)  # NaN where a model has no canonical row
     with np.errstate(divide="ignore", invalid="ignore"):
-        pct = 100.0 * (per_seed["success_rate"].to_numpy() - base) / base
+        pct = 100.0 * (per_seed["success_rate"].to_numpy(float) - base) / base
     per_seed["pct_change"] = np.where(base > 0, pct, np.nan)
     grouped = per_seed.groupby(list(GROUP), sort=True)
     out = pd.DataFrame({
@@ -97,11 +97,8 @@ def summary_table(success: pd.DataFrame) -> pd.DataFrame:
 
 def write_csv(frame: pd.DataFrame, path: pathlib.Path) -> None:
     """Atomic CSV write (a kill never leaves a half table)."""
-    path = pathlib.Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(".csv.tmp")
-    frame.to_csv(tmp, index=False, float_format="%.6g")
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        frame.to_csv(tmp, index=False, float_format="%.6g")
 
 
 def run(runs: Sequence[Mapping], success_csv: pathlib.Path, summary_csv: pathlib.Path) -> pd.DataFrame:

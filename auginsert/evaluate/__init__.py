@@ -24,12 +24,12 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
-import os
 import pathlib
 from collections.abc import Mapping
 
 import numpy as np
 
+from auginsert.utils.atomic import atomic_path
 from auginsert.utils.params import params_from_dict
 from auginsert.utils.provenance import provenance
 from auginsert.utils.seeding import STAGE_IDS
@@ -134,40 +134,33 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
         check_no_training_instance(catalog, cfg.condition, values)
     policy, state = load_policy(checkpoint, cfg.precision)
-    use_images = any(k.endswith("_rgb") for k in policy.keys)
+    use_images = "vision" in policy.model.cfg.uses
     runner = RolloutRunner(entries, min(cfg.envs, cfg.episodes), cfg.workers, use_images)
     try:
         results = runner.run(policy, plan)
     finally:
         runner.close()
     rows = episode_rows(model_id, cfg, plan, results)
-    out_csv = pathlib.Path(out_csv)
-    out_csv.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_csv.with_suffix(".csv.tmp")
-    with open(tmp, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
-        writer.writeheader()
-        writer.writerows(rows)
-    check_rows(catalog, read_rows(tmp))  # from the stored values, as they will be aggregated
     success = float(np.mean([r["success"] for r in rows]))
     meta = {
         "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
         "selected": state.get("selected"), "success_rate": success, "episodes": len(rows),
         "checkpoint_provenance": state["provenance"], "provenance": provenance(seed=cfg.seed),
     }  # fmt: skip
-    _write_text(out_csv.with_suffix(".json"), json.dumps(meta, indent=1, default=_plain) + "\n")
-    os.replace(tmp, out_csv)
+    out_csv = pathlib.Path(out_csv)
+    with atomic_path(out_csv) as tmp:
+        with open(tmp, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
+            writer.writeheader()
+            writer.writerows(rows)
+        check_rows(catalog, read_rows(tmp))  # from the stored values, as they will be aggregated
+        with atomic_path(out_csv.with_suffix(".json")) as meta_tmp:
+            meta_tmp.write_text(json.dumps(meta, indent=1, default=_plain) + "\n")
     if cfg.videos and video_dir is not None:
         from auginsert.evaluate.video import record
 
         record(policy, entries, plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
     return {"episodes": len(rows), "success_rate": success}
-
-
-def _write_text(path: pathlib.Path, text: str) -> None:
-    tmp = path.with_suffix(path.suffix + ".tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
 
 
 def _plain(value):

@@ -17,7 +17,6 @@ column (3.5 in) or, with many bars, the full text width (7.16 in).
 from __future__ import annotations
 
 import dataclasses
-import os
 import pathlib
 from collections.abc import Mapping, Sequence
 
@@ -29,6 +28,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
+from auginsert.utils.atomic import atomic_path  # noqa: E402
 from auginsert.utils.params import params_from_dict  # noqa: E402
 
 COLUMN_IN, TEXT_IN = 3.5, 7.16
@@ -147,9 +147,6 @@ def run(summary_csv: pathlib.Path, spec: Mapping, title: str, png: pathlib.Path,
     summary = pd.read_csv(summary_csv, keep_default_na=False, na_values=[""])
     fig = draw(summary, PlotSpec.from_dict(spec), title, order)
     for path, kwargs in ((png, {"dpi": 200}), (pdf, {})):
-        path = pathlib.Path(path)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_name(path.stem + ".tmp" + path.suffix)
-        fig.savefig(tmp, **kwargs)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, **kwargs)
     plt.close(fig)

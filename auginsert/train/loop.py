@@ -15,7 +15,6 @@ import copy
 import dataclasses
 import json
 import logging
-import os
 import pathlib
 from collections.abc import Mapping, Sequence
 
@@ -27,6 +26,7 @@ from auginsert.models import InputScaling, build_model, input_keys, parameter_co
 from auginsert.models.policy import TorchPolicy, bf16_supported
 from auginsert.train.data import ReplayData
 from auginsert.train.rollout import RolloutRunner, plan_episodes
+from auginsert.utils.atomic import atomic_path
 from auginsert.utils.params import params_from_dict
 from auginsert.utils.provenance import provenance
 from auginsert.variations.base import VariationSet
@@ -98,6 +98,7 @@ class Trainer:
         self.bf16 = cfg.precision == "bf16" or (cfg.precision == "auto" and bf16_supported())
         self.entries = list(train_entries)
         self.step, self.metrics, self.best = 0, [], {"success": -1.0, "step": 0, "model": None}
+        self.policy = TorchPolicy(self.model, self.scaling, self.keys, self.bf16)  # batched actions for rollouts
         self._runner: RolloutRunner | None = None
 
     # ------------------------------------------------------------------ one step
@@ -116,10 +117,6 @@ class Trainer:
         self.opt.step()
         self.step += 1
         return float(loss.detach())
-
-    def policy(self, batch: dict[str, np.ndarray]) -> np.ndarray:
-        """Batched actions for rollouts."""
-        return TorchPolicy(self.model, self.scaling, self.keys, self.bf16)(batch)
 
     @torch.no_grad()
     def validation_loss(self) -> float | None:
@@ -176,9 +173,8 @@ def _plain(value):
 
 
 def _save(obj: dict, path: pathlib.Path) -> None:
-    tmp = path.with_suffix(".tmp")
-    torch.save(obj, tmp)
-    os.replace(tmp, path)  # atomic: a kill never leaves a half-written checkpoint
+    with atomic_path(path) as tmp:  # a kill never leaves a half-written checkpoint
+        torch.save(obj, tmp)
 
 
 def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping], out_dir: pathlib.Path) -> dict:

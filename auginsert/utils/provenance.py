@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import json
 import pathlib
 import subprocess
 
 from auginsert import __version__
+from auginsert.utils.atomic import atomic_path
 
 
 def git_commit() -> str:
@@ -29,14 +31,11 @@ def provenance(**seeds: int) -> dict:
 def write_job_meta(output: str | pathlib.Path, rule: str, wildcards: dict, params: dict, scale: str) -> pathlib.Path:
     """``<output>.meta.json`` beside a Snakemake job's first output: its rule, wildcards, resolved config
     slice (the params, seeds included), scale and provenance, so every results folder says how it was made."""
-    import json
-
     path = pathlib.Path(output)
     meta = path.with_name(path.name + ".meta.json")
     record = {"rule": rule, "scale": scale, "wildcards": dict(wildcards), "config": params, **provenance()}
-    tmp = meta.with_name(meta.name + ".tmp")
-    tmp.write_text(json.dumps(record, indent=1, sort_keys=True, default=str) + "\n")
-    tmp.replace(meta)
+    with atomic_path(meta) as tmp:
+        tmp.write_text(json.dumps(record, indent=1, sort_keys=True, default=str) + "\n")
     return meta
 
 

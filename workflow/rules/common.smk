@@ -132,10 +132,13 @@ def evaluation_table(run, condition):
     return f"results/evaluate/{run.path}/{condition}.csv"
 
 
-def experiment_tables(wildcards):
+def tables_of(exp):
     """Every evaluation table of one experiment."""
-    exp = EXPERIMENTS[wildcards.experiment]
     return sorted({evaluation_table(m.run, c) for m in exp.members for c in exp.conditions})
+
+
+def experiment_tables(wildcards):
+    return tables_of(EXPERIMENTS[wildcards.experiment])
 
 
 @sorted_params
