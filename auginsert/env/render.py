@@ -44,8 +44,9 @@ class MultiCameraRenderer:
         model: the compiled model (``vis.global_.offwidth`` must be >= ``width * len(cameras)``).
         cameras: camera ids, rendered in this order.
         height, width: image size in pixels.
-        share: a key (e.g. the id of the compiled model ``model`` was copied from): renderers of this
-            process with the same key and size share one GL and MuJoCo render context.
+        share: a key naming the compiled model ``model`` is a copy of (the env uses its structure and
+            base XML): renderers of this process with the same key and size share one MuJoCo render
+            context. All renderers of one framebuffer size share one GL context.
     """
 
     def __init__(
