@@ -39,8 +39,10 @@ scales:
     train_seeds: [0]
     eval_episodes: 20
     model: {}                   # the paper's architecture (narrower ones learned slower per step)
-    experiments:
+    experiments:                # 9 trainings, 72 evaluation jobs (README: why this grid)
+      train_sets: {train_sets: [none, visual, noise, base]}
       n_aug: {k: [0, 3, 6]}
+      modality_ablation: {modalities: [full, no_vision, no_touch]}
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
@@ -77,9 +79,10 @@ train:
   model: {type: perceiver_bc}   # the authors' Perceiver-IO + BC-MLP; a scale's `model` overrides fields
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
-  rollout_workers: 2            # processes holding them (0: in the training process)
+  rollout_workers: 0            # processes holding them (0: in the training process)
   precision: auto               # bf16 autocast where the CPU has AMX / AVX512-bf16
-  threads: 2
+  threads: 1                    # torch threads = the job's cores; two 1-thread trainings side by
+                                # side train 1.28x more samples/s on 2 cores than one with 2 threads
 
 evaluate:
   seed: 20262027     # the authors' evaluation seed: every model meets the same episodes

@@ -30,7 +30,7 @@ set-resources:
     gpu: 1                         # one GPU: the plugin adds --gpus=1 (and --ntasks-per-gpu=1)
     # slurm_partition: "gpu"       # if GPUs sit in their own partition
     runtime: 720                   # paper scale trains 25,000 steps: give it 12 h
-    cpus_per_task: 2               # the rule's 2 threads (data loading, rollout workers)
+    cpus_per_task: 2               # >= train.threads (torch threads; 1 by default, raise both on a cluster)
   augment_replay:
     cpus_per_task: 1               # one env replay process per shard
   evaluate_policy:

@@ -13,7 +13,7 @@ rule train_policy:
         "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.benchmark.tsv"
     conda:
         "../envs/auginsert.yaml"
-    threads: 2
+    threads: config["train"]["threads"]
     resources:
         mem_mb=6000,
     params:
