@@ -1,10 +1,10 @@
 """Snakemake adapter: every experiment's success table in one, and its summary."""
 
-import logging
-
 from auginsert import aggregate
+from auginsert.utils.logs import job_logging
 from auginsert.utils.provenance import record_snakemake_job
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO)  # noqa: F821
+job_logging(snakemake.log[0], robosuite=False)  # noqa: F821
+
 aggregate.combine(list(snakemake.input), snakemake.output.success, snakemake.output.summary)  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821

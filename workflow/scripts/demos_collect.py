@@ -1,12 +1,14 @@
 """Snakemake adapter: the demos stage."""
 
-import logging
-import pathlib
+from auginsert.utils.logs import job_logging
 
-from auginsert import demos
-from auginsert.config import DemosConfig
-from auginsert.utils.provenance import record_snakemake_job
+job_logging(snakemake.log[0])  # noqa: F821  (first: robosuite's import logs too)
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO)  # noqa: F821
+import pathlib  # noqa: E402
+
+from auginsert import demos  # noqa: E402
+from auginsert.config import DemosConfig  # noqa: E402
+from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
+
 demos.run(DemosConfig.from_dict(snakemake.params.cfg), pathlib.Path(snakemake.output[0]))  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821

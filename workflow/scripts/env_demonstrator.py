@@ -1,14 +1,17 @@
 """Snakemake adapter: scripted-demonstrator success statistics -> JSON."""
 
-import json
-import logging
-import pathlib
+from auginsert.utils.logs import job_logging
 
-from auginsert.env import make_env
-from auginsert.env.demonstrator import success_statistics
-from auginsert.utils.provenance import record_snakemake_job
+job_logging(snakemake.log[0])  # noqa: F821  (first: robosuite's import logs too)
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO)  # noqa: F821
+import json  # noqa: E402
+import logging  # noqa: E402
+import pathlib  # noqa: E402
+
+from auginsert.env import make_env  # noqa: E402
+from auginsert.env.demonstrator import success_statistics  # noqa: E402
+from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
+
 cfg = snakemake.params.cfg  # noqa: F821
 env = make_env(seed=cfg["seed"], use_images=False)
 stats = success_statistics(env, episodes=cfg["episodes"], seed=cfg["seed"])

@@ -1,11 +1,13 @@
 """Snakemake adapter: render the scene gallery PNG."""
 
-import logging
-import pathlib
+from auginsert.utils.logs import job_logging
 
-from auginsert.env.gallery import render_gallery
-from auginsert.utils.provenance import record_snakemake_job
+job_logging(snakemake.log[0])  # noqa: F821  (first: robosuite's import logs too)
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO)  # noqa: F821
+import pathlib  # noqa: E402
+
+from auginsert.env.gallery import render_gallery  # noqa: E402
+from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
+
 render_gallery(pathlib.Path(snakemake.output[0]), seed=snakemake.params.seed)  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821

@@ -1,13 +1,16 @@
 """Snakemake adapter: held-out rollouts of one model under one condition."""
 
-import logging
-import pathlib
+from auginsert.utils.logs import job_logging
 
-from auginsert import evaluate
-from auginsert.utils.provenance import record_snakemake_job
+job_logging(snakemake.log[0])  # noqa: F821  (first: robosuite's import logs too)
+
+import logging  # noqa: E402
+import pathlib  # noqa: E402
+
+from auginsert import evaluate  # noqa: E402
+from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
 
 smk = snakemake  # noqa: F821
-logging.basicConfig(filename=smk.log[0], level=logging.INFO)
 cfg = evaluate.EvaluateConfig.from_dict(smk.params.cfg)
 video_dir = pathlib.Path(smk.output.videos) if smk.output.videos else None
 table = pathlib.Path(smk.output.table)

@@ -1,12 +1,14 @@
 """Snakemake adapter: one training run (resumes from resume.pt beside the checkpoint if killed)."""
 
-import logging
-import pathlib
+from auginsert.utils.logs import job_logging
 
-from auginsert import train
-from auginsert.utils.provenance import record_snakemake_job
+job_logging(snakemake.log[0])  # noqa: F821  (first: robosuite's import logs too)
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO)  # noqa: F821
+import pathlib  # noqa: E402
+
+from auginsert import train  # noqa: E402
+from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
+
 cfg = train.TrainConfig.from_dict(snakemake.params.cfg)  # noqa: F821
 out_dir = pathlib.Path(snakemake.output.checkpoint).parent  # noqa: F821
 train.run(cfg, pathlib.Path(snakemake.input[0]), snakemake.params.entries, out_dir)  # noqa: F821

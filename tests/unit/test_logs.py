@@ -1,0 +1,36 @@
+"""A job's log file receives robosuite's records, the terminal does not (auginsert.utils.logs)."""
+
+import subprocess
+import sys
+import textwrap
+
+
+def test_robosuite_logs_go_to_the_job_log_not_the_terminal(tmp_path):
+    log = tmp_path / "job.log"
+    # a fresh interpreter: robosuite's logger is set up once per process, at its first import
+    code = textwrap.dedent(f"""
+        from auginsert.utils.logs import job_logging
+        job_logging({str(log)!r})
+        import logging
+        from robosuite.utils.log_utils import ROBOSUITE_DEFAULT_LOGGER
+        ROBOSUITE_DEFAULT_LOGGER.info("controller loaded")
+        logging.getLogger("auginsert").info("ours")
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "robosuite" not in proc.stderr and "controller loaded" not in proc.stderr
+    text = log.read_text()
+    assert "controller loaded" in text and "ours" in text
+    assert "No private macro file found" in text  # robosuite's import-time warning
+
+
+def test_without_robosuite_only_the_root_logger_is_set(tmp_path):
+    code = textwrap.dedent(f"""
+        import sys
+        from auginsert.utils.logs import job_logging
+        job_logging({str(tmp_path / "a.log")!r}, robosuite=False)
+        assert "robosuite" not in sys.modules
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "a.log").exists()
