@@ -3,8 +3,8 @@
 robosuite attaches its own console handler to the ``robosuite_logs`` logger when it is first
 imported and then logs every controller load (two lines per env); at laptop scale that is
 thousands of lines in the terminal. :func:`job_logging` imports robosuite with stderr pointed at the
-log file (so its import-time warnings land there), drops that console handler and lets its records
-propagate to the root logger, which writes to the same file.
+log file (so its import-time warnings land there), drops that console handler, keeps robosuite's
+warnings and errors only, and lets them propagate to the root logger, which writes to the same file.
 """
 
 from __future__ import annotations
@@ -32,4 +32,5 @@ def job_logging(path: str | pathlib.Path, robosuite: bool = True) -> None:
     for handler in list(logger.handlers):
         if type(handler) is logging.StreamHandler:
             logger.removeHandler(handler)
+    logger.setLevel(logging.WARNING)
     logger.propagate = True

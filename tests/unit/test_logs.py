@@ -14,13 +14,15 @@ def test_robosuite_logs_go_to_the_job_log_not_the_terminal(tmp_path):
         import logging
         from robosuite.utils.log_utils import ROBOSUITE_DEFAULT_LOGGER
         ROBOSUITE_DEFAULT_LOGGER.info("controller loaded")
+        ROBOSUITE_DEFAULT_LOGGER.warning("contact unstable")
         logging.getLogger("auginsert").info("ours")
     """)
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    assert "robosuite" not in proc.stderr and "controller loaded" not in proc.stderr
+    assert "robosuite" not in proc.stderr and "contact unstable" not in proc.stderr
     text = log.read_text()
-    assert "controller loaded" in text and "ours" in text
+    assert "contact unstable" in text and "ours" in text
+    assert "controller loaded" not in text  # robosuite's INFO chatter is dropped
     assert "No private macro file found" in text  # robosuite's import-time warning
 
 
