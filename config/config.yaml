@@ -34,7 +34,7 @@ scales:
     train_steps: 3000
     batch_size: 64
     lr: 1.0e-4
-    eval_every: 500
+    eval_every: 1000            # 3 selection rounds (a round of 20 rollouts costs ~1 min of one core)
     rollout_episodes: 20
     train_seeds: [0]
     eval_episodes: 20
