@@ -1,19 +1,23 @@
 """Benchmark: our training step against a plain fp32 PyTorch reference of the same model, and the
 policy-rollout throughput, in one run on this machine.
 
-    .venv/bin/python benchmarks/train_speed.py [--batch 128] [--steps 10] [--episodes 16]
+    .venv/bin/python benchmarks/train_speed.py [--batch 128] [--steps 10] [--episodes 16] [--side-by-side]
 
 Training: the authors' full model (6.78 M parameters), batch of real-shaped random inputs,
 forward + backward + optimizer step, 2 threads. Ours = bf16 autocast (where the CPU has AMX or
 AVX512-bf16) + fused AdamW; reference = fp32 + default AdamW. Rollouts: ``--envs`` envs in
 lockstep over ``--workers`` processes, one batched forward per step, canonical episodes.
+``--side-by-side`` also times two 1-thread trainings running at once in two processes (how the
+workflow runs trainings on 2 cores, ``train.threads: 1``) against one 2-thread training.
 Targets (issue 5): >= 300 samples/s and >= 1.7x the reference at batch 128; >= 150 policy steps/s.
 """
 
 from __future__ import annotations
 
 import argparse
+import concurrent.futures
 import json
+import multiprocessing
 import time
 
 import numpy as np
@@ -62,6 +66,18 @@ def samples_per_s(batch: int, steps: int, bf16: bool, fused: bool, model_fields:
     return batch * steps / (time.perf_counter() - start)
 
 
+def _one_thread_samples_per_s(batch: int, steps: int) -> float:
+    torch.set_num_threads(1)
+    return samples_per_s(batch, steps, bf16=bf16_supported(), fused=True)
+
+
+def side_by_side_samples_per_s(batch: int, steps: int, jobs: int = 2) -> float:
+    """Summed throughput of ``jobs`` 1-thread trainings running at once, one process each."""
+    ctx = multiprocessing.get_context("spawn")
+    with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=ctx) as pool:
+        return sum(pool.map(_one_thread_samples_per_s, [batch] * jobs, [steps] * jobs))
+
+
 def rollout_steps_per_s(envs: int, workers: int, episodes: int) -> float:
     """Policy steps per second of batched rollouts of the (untrained) full model."""
     from auginsert.train.rollout import RolloutRunner, plan_episodes
@@ -93,6 +109,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=16)
     parser.add_argument("--envs", type=int, default=16)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--side-by-side", action="store_true", help="also time two 1-thread trainings at once")
     parser.add_argument("--variant", action="append", default=[], metavar="JSON",
                         help='also time a variant of the model, e.g. \'{"latent_depth": 2}\' (repeatable)')  # fmt: skip
     args = parser.parse_args()
@@ -101,6 +118,9 @@ def main() -> None:
     ref = samples_per_s(args.batch, args.steps, bf16=False, fused=False)
     print(f"training, batch {args.batch}, 2 threads: ours {ours:.0f} samples/s (bf16={bf16_supported()}, fused AdamW), "
           f"fp32 reference {ref:.0f} samples/s, ratio {ours / ref:.2f}x")  # fmt: skip
+    if args.side_by_side:
+        rate = side_by_side_samples_per_s(args.batch, args.steps)
+        print(f"two 1-thread trainings side by side: {rate:.0f} samples/s together ({rate / ours:.2f}x one 2-thread)")
     for variant in args.variant:
         fields = json.loads(variant)
         rate = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=fields)

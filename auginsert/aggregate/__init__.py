@@ -15,7 +15,9 @@ Interface:
   ``n_seeds``, ``success_mean``, ``success_std`` and the paper's % success-rate change,
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
   seed (NaN where the seed's canonical success is 0). Standard deviations are over seeds, ddof 0
-  (the authors' population std; 0 for one seed).
+  (the authors' population std; 0 for one seed);
+* ``findings.csv`` (workflow-wide only): the paper's qualitative findings judged on the summary
+  (``auginsert.aggregate.findings``): finding, paper, ours, holds.
 """
 
 from __future__ import annotations
@@ -110,9 +112,19 @@ def run(runs: Sequence[Mapping], success_csv: pathlib.Path, summary_csv: pathlib
     return summary
 
 
-def combine(success_csvs: Sequence[pathlib.Path], success_csv: pathlib.Path, summary_csv: pathlib.Path) -> None:
-    """Concatenate per-experiment success tables into the workflow-wide pair."""
+def combine(
+    success_csvs: Sequence[pathlib.Path],
+    success_csv: pathlib.Path,
+    summary_csv: pathlib.Path,
+    findings_csv: pathlib.Path | None = None,
+) -> None:
+    """Concatenate per-experiment success tables into the workflow-wide pair (and the findings check)."""
+    from auginsert.aggregate.findings import findings_table
+
     frames = [pd.read_csv(p, keep_default_na=False) for p in success_csvs]
     success = pd.concat(frames, ignore_index=True).sort_values(list(KEYS), kind="stable").reset_index(drop=True)
+    summary = summary_table(success)
     write_csv(success, success_csv)
-    write_csv(summary_table(success), summary_csv)
+    write_csv(summary, summary_csv)
+    if findings_csv is not None:
+        write_csv(findings_table(summary), findings_csv)

@@ -26,6 +26,7 @@ rule aggregate_all:
     output:
         success=report("results/aggregate/success.csv", caption="../report/success.rst", category="Tables"),
         summary=report("results/aggregate/summary.csv", caption="../report/summary.rst", category="Tables"),
+        findings=report("results/aggregate/findings.csv", caption="../report/findings.rst", category="Tables"),
     log:
         "logs/aggregate/aggregate_all.log",
     localrule: True

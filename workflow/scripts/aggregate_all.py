@@ -6,5 +6,6 @@ from auginsert.utils.provenance import record_snakemake_job
 
 job_logging(snakemake.log[0], robosuite=False)  # noqa: F821
 
-aggregate.combine(list(snakemake.input), snakemake.output.success, snakemake.output.summary)  # noqa: F821
+out = snakemake.output  # noqa: F821
+aggregate.combine(list(snakemake.input), out.success, out.summary, out.findings)  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821

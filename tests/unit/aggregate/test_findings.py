@@ -1,0 +1,83 @@
+"""The paper-findings check on summary tables built the way the aggregate stage builds them."""
+
+import pandas as pd
+import pytest
+
+from auginsert.aggregate import summary_table
+from auginsert.aggregate.findings import findings_table, to_markdown
+
+FACTORS = ("grasp_pose", "peg_hole_shape", "body_shape", "scene_appearance", "camera_pose", "sensor_noise")
+
+
+def _rows(experiment, train_set, n_aug, modalities, rates):
+    return [
+        {"experiment": experiment, "train_set": train_set, "n_aug": n_aug, "modalities": modalities, "seed": 0,
+         "eval_condition": cond, "n_episodes": 20, "successes": round(20 * r), "success_rate": r, "model": "m"}
+        for cond, r in rates.items()
+    ]  # fmt: skip
+
+
+def _rates(canonical, grasp, others=0.8, all_variations=0.1):
+    return {"canonical": canonical, "grasp_pose": grasp, **{f: others for f in FACTORS[1:]},
+            "all_variations": all_variations}  # fmt: skip
+
+
+def _paper_like() -> pd.DataFrame:
+    rows = _rows("canonical", "none", 0, "full", _rates(0.95, 0.1))
+    for train_set, grasp in (
+        ("none", 0.1),
+        ("visual", 0.1),
+        ("noise", 0.05),
+        ("base", 0.7),
+        ("base_visual_noise", 0.9),
+    ):
+        k = 0 if train_set == "none" else 6
+        rows += _rows("train_sets", train_set, k, "full", _rates(0.95, grasp))
+    for k, grasp in ((0, 0.1), (3, 0.5), (6, 0.7)):
+        rows += _rows("n_aug", "none" if k == 0 else "base", k, "full", _rates(0.95, grasp))
+    for train_set, k in (("none", 0), ("base", 6)):
+        rows += _rows("modality_ablation", train_set, k, "full", _rates(0.95, 0.6))
+        rows += _rows("modality_ablation", train_set, k, "no_vision", _rates(0.9, 0.6))
+        rows += _rows("modality_ablation", train_set, k, "no_touch", _rates(0.3, 0.1, others=0.2))
+    return summary_table(pd.DataFrame(rows))
+
+
+def test_paper_like_results_hold_every_finding():
+    table = findings_table(_paper_like())
+    assert list(table["holds"]) == ["yes"] * 6, to_markdown(table)
+    assert table.loc[2, "ours"].startswith("base ")  # the smallest grasp drop comes first
+    assert "base_visual_noise" not in table.loc[2, "ours"]  # it holds grasp variations too: not compared
+
+
+def test_each_finding_fails_when_its_pattern_is_broken():
+    summary = _paper_like()
+    grid = summary.set_index(["experiment", "train_set", "n_aug", "modalities", "eval_condition"])
+
+    def set_rate(key, rate):
+        grid.loc[key, "success_mean"] = rate
+
+    set_rate(("canonical", "none", 0, "full", "canonical"), 0.5)  # 1: canonical not high
+    set_rate(("canonical", "none", 0, "full", "camera_pose"), 0.0)  # 2: camera breaks it more
+    grid.loc[("train_sets", "visual", 6, "full", "grasp_pose"), "pct_change_mean"] = 0.0  # 3: visual helps most
+    set_rate(("n_aug", "base", 6, "full", "grasp_pose"), 0.3)  # 4: falls from k=3 to k=6
+    set_rate(("modality_ablation", "base", 6, "no_vision", "canonical"), 0.0)  # 5 and 6 (base panel)
+    for cond in ("grasp_pose", *FACTORS[1:], "all_variations"):
+        set_rate(("modality_ablation", "base", 6, "no_vision", cond), 0.0)
+    table = findings_table(grid.reset_index())
+    assert list(table["holds"]) == ["no"] * 6, to_markdown(table)
+
+
+def test_a_tie_for_the_largest_drop_is_named():
+    grid = _paper_like().set_index(["experiment", "eval_condition"]).sort_index()
+    grid.loc[("canonical", "camera_pose"), "success_mean"] = 0.1
+    row = findings_table(grid.reset_index()).iloc[1]
+    assert row["holds"] == "tie (camera_pose, grasp_pose)"
+
+
+@pytest.mark.parametrize("experiment", ["canonical", "train_sets", "n_aug", "modality_ablation"])
+def test_missing_experiments_are_not_run_not_failed(experiment):
+    summary = _paper_like()
+    table = findings_table(summary[summary["experiment"] != experiment])
+    expected = {"canonical": [0, 1], "train_sets": [2], "n_aug": [3], "modality_ablation": [4, 5]}[experiment]
+    assert (table.loc[expected, "holds"] == "not run").all()
+    assert (table.drop(index=expected)["holds"] == "yes").all()
