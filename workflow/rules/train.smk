@@ -11,6 +11,8 @@ rule train_policy:
         "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.log",
     benchmark:
         "logs/train/train_policy/{train_set}_k{k}_{modalities}_seed{seed}.benchmark.tsv"
+    # trainings before evaluations: evaluations then fill the cores beside the last trainings
+    priority: 10
     conda:
         "../envs/auginsert.yaml"
     threads: config["train"]["threads"]
