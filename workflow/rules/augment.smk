@@ -11,6 +11,8 @@ rule augment_replay:
         "logs/augment/augment_replay/{train_set}_{shard}.log",
     benchmark:
         "logs/augment/augment_replay/{train_set}_{shard}.benchmark.tsv"
+    # datasets before evaluations: trainings wait for them (rule priorities do not propagate upstream)
+    priority: 10
     conda:
         "../envs/auginsert.yaml"
     threads: 1
@@ -33,6 +35,8 @@ rule augment_merge:
         "logs/augment/augment_merge/{train_set}.log",
     benchmark:
         "logs/augment/augment_merge/{train_set}.benchmark.tsv"
+    # datasets before evaluations: trainings wait for them (rule priorities do not propagate upstream)
+    priority: 10
     conda:
         "../envs/auginsert.yaml"
     script:
