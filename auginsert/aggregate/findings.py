@@ -5,7 +5,8 @@
 One row per finding of paper §VI (Figs. 3-6) with ``finding``, ``paper`` (what the paper reports),
 ``ours`` (the numbers it is judged on: seed means of the success rate, or of the % success-rate
 change), and ``holds`` (``yes`` / ``no`` / ``not run`` when the experiment or a model it needs is not in
-the table, e.g. a grid reduced in config). The experiments are looked up by the names of
+the table, e.g. a grid reduced in config / ``undefined`` when a % change it needs has a canonical
+success of 0). The experiments are looked up by the names of
 ``config/config.yaml`` (``canonical``, ``train_sets``, ``n_aug``, ``modality_ablation``). What each
 finding needs to hold:
 
@@ -80,9 +81,11 @@ def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
     rows = summary[(summary["experiment"] == "train_sets") & (summary["eval_condition"] == "grasp_pose")]
     rows = rows[rows["train_set"].isin(["none", "base", "visual", "noise", "visual_noise"])]
     pct = rows.set_index("train_set")["pct_change_mean"]
-    if "base" not in pct.index or len(pct) < 2 or pct.isna().any():
-        return _row(finding, paper, ", ".join(f"{s} {v:.0f}%" for s, v in pct.items()), NOT_RUN)
+    if "base" not in pct.index or len(pct) < 2:
+        return _row(finding, paper, "", NOT_RUN)
     ours = ", ".join(f"{s} {v:+.0f}%" for s, v in pct.sort_values(ascending=False, kind="stable").items())
+    if pct.isna().any():  # a model with canonical success 0 has no % change
+        return _row(finding, paper, ours, f"undefined (canonical success 0: {', '.join(pct.index[pct.isna()])})")
     others = pct.drop("base")
     return _row(finding, paper, ours, _yes(bool((pct["base"] > others).all())))
 

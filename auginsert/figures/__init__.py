@@ -5,7 +5,8 @@ Imports neither torch nor MuJoCo. One figure per experiment, drawn from its plot
 
 * ``x``: ``eval_condition`` or ``n_aug``;
 * ``y``: ``success`` (success-rate mean, error bars +-1 std over seeds) or ``pct_change``
-  (the paper's % success-rate change from canonical; canonical itself is left out);
+  (the paper's % success-rate change from canonical; canonical itself is left out; a model whose
+  canonical success is 0 has no % change, and its bars read ``n/a``);
 * ``hue``: none or a column (``train_set``, ``modalities``, ``n_aug``, ``eval_condition``) whose
   values get one colour each; ``col``: none or a column split into side-by-side panels;
 * ``kind``: ``bar`` or ``line``.
@@ -111,6 +112,7 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
         sub = data if panel is None else data[data[spec.col] == panel]
         for h, (hue, colour) in enumerate(zip(hues, palette, strict=True)):
             rows = sub if hue is None else sub[sub[spec.hue] == hue]
+            present = np.isin(xs, rows[spec.x].to_numpy())
             rows = rows.set_index(spec.x).reindex(xs)
             mean, std = rows[mean_col].to_numpy(float), np.nan_to_num(rows[std_col].to_numpy(float))
             pos = np.arange(len(xs), dtype=float)
@@ -120,6 +122,8 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                 at = pos - 0.4 + step * (h + 0.5)
                 bars = ax.bar(at, mean, step * 0.95, yerr=std, color=colour, label=name,
                               error_kw={"lw": 0.6, "capsize": 1})  # fmt: skip
+                for i in np.flatnonzero(present & np.isnan(mean)):  # evaluated, but undefined (canonical 0)
+                    ax.text(at[i], 0, "n/a", rotation=90, fontsize=4.5, ha="center", va="bottom", color=colour)
                 if len(hues) <= 2:  # few bars: print the values, so a zero is not mistaken for a gap
                     fmt = "%.2f" if spec.y == "success" else "%.0f"
                     ax.bar_label(bars, fmt=fmt, fontsize=5, padding=1)

@@ -51,6 +51,16 @@ def test_bars_follow_the_summary_and_leave_canonical_out_of_changes():
     plt.close(fig)
 
 
+def test_an_undefined_change_reads_n_a_not_zero():
+    data = _summary()
+    data = data[(data.modalities == "full")].copy()
+    data.loc[data.train_set == "base", "pct_change_mean"] = float("nan")  # canonical success 0
+    fig = figures.draw(data, figures.PlotSpec(y="pct_change", hue="train_set"), "t", CONDITIONS)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.texts].count("n/a") == 3  # the base model's three conditions
+    plt.close(fig)
+
+
 def test_a_bad_plot_spec_is_named():
     with pytest.raises(ValueError, match="plot.hue"):
         figures.PlotSpec.from_dict({"hue": "colour"})
