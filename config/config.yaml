@@ -82,7 +82,7 @@ train:
   rollout_workers: 0            # processes holding them (0: in the training process)
   precision: auto               # bf16 autocast where the CPU has AMX / AVX512-bf16
   threads: 1                    # torch threads = the job's cores; two 1-thread trainings side by
-                                # side train 1.28x more samples/s on 2 cores than one with 2 threads
+                                # side train 1.37x more samples/s on 2 cores than one with 2 threads
 
 evaluate:
   seed: 20262027     # the authors' evaluation seed: every model meets the same episodes
