@@ -83,7 +83,8 @@ def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
     pct = rows.set_index("train_set")["pct_change_mean"]
     if "base" not in pct.index or len(pct) < 2:
         return _row(finding, paper, "", NOT_RUN)
-    ours = ", ".join(f"{s} {v:+.0f}%" for s, v in pct.sort_values(ascending=False, kind="stable").items())
+    ranked = pct.sort_values(ascending=False, kind="stable").items()
+    ours = ", ".join(f"{s} n/a" if pd.isna(v) else f"{s} {v:+.0f}%" for s, v in ranked)
     if pct.isna().any():  # a model with canonical success 0 has no % change
         return _row(finding, paper, ours, f"undefined (canonical success 0: {', '.join(pct.index[pct.isna()])})")
     others = pct.drop("base")

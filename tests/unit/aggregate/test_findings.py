@@ -77,7 +77,8 @@ def test_a_tie_for_the_largest_drop_is_named():
 def test_a_change_without_canonical_success_is_undefined():
     grid = _paper_like().set_index(["experiment", "train_set", "eval_condition"]).sort_index()
     grid.loc[("train_sets", "base", "grasp_pose"), "pct_change_mean"] = float("nan")
-    assert findings_table(grid.reset_index()).loc[2, "holds"] == "undefined (canonical success 0: base)"
+    row = findings_table(grid.reset_index()).loc[2]
+    assert row["holds"] == "undefined (canonical success 0: base)" and row["ours"].endswith("base n/a")
 
 
 @pytest.mark.parametrize("experiment", ["canonical", "train_sets", "n_aug", "modality_ablation"])
