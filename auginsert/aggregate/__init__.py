@@ -28,6 +28,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
+from auginsert.aggregate.findings import findings_table
 from auginsert.utils.atomic import atomic_path
 
 KEYS = ("experiment", "train_set", "n_aug", "modalities", "seed", "eval_condition")
@@ -119,8 +120,6 @@ def combine(
     findings_csv: pathlib.Path | None = None,
 ) -> None:
     """Concatenate per-experiment success tables into the workflow-wide pair (and the findings check)."""
-    from auginsert.aggregate.findings import findings_table
-
     frames = [pd.read_csv(p, keep_default_na=False) for p in success_csvs]
     success = pd.concat(frames, ignore_index=True).sort_values(list(KEYS), kind="stable").reset_index(drop=True)
     summary = summary_table(success)
