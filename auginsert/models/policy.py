@@ -79,4 +79,4 @@ def load_policy(path: pathlib.Path, precision: str = "auto") -> tuple[TorchPolic
     model.eval()
     bf16 = precision == "bf16" or (precision == "auto" and bf16_supported())
     keys = input_keys(fields["modalities"])
-    return TorchPolicy(model, InputScaling(**state["scaling"]), keys, bf16), state
+    return TorchPolicy(model, InputScaling.from_dict(state["scaling"]), keys, bf16), state

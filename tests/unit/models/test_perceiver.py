@@ -60,3 +60,24 @@ def test_attention_uses_torchs_kernel(monkeypatch):
     model(InputScaling()({"ft_history": np.zeros((1, 32, 12), np.float32), "proprio": np.zeros((1, 14), np.float32)},
                          ("ft_history", "proprio")))  # fmt: skip
     assert len(calls) == 1 + 6  # one cross-attention + six latent self-attentions
+
+
+def test_proprio_is_relative_to_the_insertion_point_so_bf16_keeps_millimetres():
+    from auginsert.env import constants as const
+
+    assert np.allclose(InputScaling().proprio_origin_m, const.INSERTION_POINT)
+    prop = np.zeros((2, 14), np.float32)
+    prop[:, [2, 9]] = const.INSERTION_POINT[2]
+    prop[1, 2] += 0.001  # the peg arm 1 mm higher
+    raw = torch.from_numpy(prop).bfloat16()
+    assert raw[0, 2] == raw[1, 2]  # raw heights round to the same bf16 value (3.9 mm steps)
+    scaled = InputScaling()({"proprio": prop}, ("proprio",))["proprio"]
+    assert scaled[1, 2].bfloat16().float() == pytest.approx(0.001, rel=0.01)
+    assert scaled[0, 2] == 0.0 and scaled[0, 9] == 0.0
+    assert torch.equal(scaled[:, [3, 4, 5, 6]], torch.from_numpy(prop[:, [3, 4, 5, 6]]))  # quaternions untouched
+
+
+def test_scaling_of_an_older_checkpoint_keeps_raw_proprio():
+    old = {k: v for k, v in InputScaling().as_dict().items() if k != "proprio_origin_m"}
+    assert InputScaling.from_dict(old).proprio_origin_m == (0.0, 0.0, 0.0)
+    assert InputScaling.from_dict(InputScaling().as_dict()) == InputScaling()
