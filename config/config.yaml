@@ -27,8 +27,8 @@ scales:
       modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
   laptop:                       # every figure on 2 cores (README: choices and measured time)
     demonstrator_episodes: 100
-    n_train_demos: 20
-    n_valid_demos: 4
+    n_train_demos: 50           # the paper's demo count (20 + 4 overfit; README); augment
+    n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
     copies: 6
     shards: 2
     train_steps: 3000
