@@ -46,9 +46,8 @@ class InputScaling:
                 div = torch.tensor([self.force_n] * 3 + [self.torque_nm] * 3, dtype=torch.float32).repeat(2)
                 out[key] = (x.float() / div).clamp(-self.clip, self.clip)
             elif key == "proprio":
-                origin = torch.tensor(self.proprio_origin_m, dtype=torch.float32)
-                zero = torch.zeros(4)
-                out[key] = x.float() - torch.cat([origin, zero, origin, zero])
+                origin = torch.tensor([*self.proprio_origin_m, 0.0, 0.0, 0.0, 0.0] * 2)  # quaternions stay
+                out[key] = x.float() - origin
             else:
                 out[key] = x.float()
         return out
