@@ -83,6 +83,8 @@ train:
   precision: auto               # bf16 autocast where the CPU has AMX / AVX512-bf16
   threads: 1                    # torch threads = the job's cores; two 1-thread trainings side by
                                 # side train 1.37x more samples/s on 2 cores than one with 2 threads
+  normalize: true               # F/T and proprio by per-channel mean/std of the training split
+                                # (saved in the checkpoint; README: what it changed)
 
 evaluate:
   seed: 20262027     # the authors' evaluation seed: every model meets the same episodes

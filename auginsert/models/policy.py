@@ -79,4 +79,9 @@ def load_policy(path: pathlib.Path, precision: str = "auto") -> tuple[TorchPolic
     model.eval()
     bf16 = precision == "bf16" or (precision == "auto" and bf16_supported())
     keys = input_keys(fields["modalities"])
-    return TorchPolicy(model, InputScaling.from_dict(state["scaling"]), keys, bf16), state
+    try:
+        scaling = InputScaling.from_dict(state["scaling"])
+        scaling.require(keys)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"checkpoint {path}: input scaling is not usable: {err}") from err
+    return TorchPolicy(model, scaling, keys, bf16), state

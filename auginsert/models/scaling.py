@@ -1,13 +1,28 @@
 """Input scaling of observations for the policy (saved in every checkpoint).
 
-The authors divide force by 100 and torque by 2 and clip to +-1, which saturates torques between
-2 and 6 N m although the failure limit is 6 N m. Ours divides by the failure limits (100 N, 6 N m)
-and clips at +-2, so the whole failure range and a margin beyond it stay visible. Images become
-(B, 3, H, W) float in [0, 1]. Proprioception keeps the authors' world-frame metres and unit
-quaternions, but both eef positions are taken relative to ``proprio_origin_m`` (the insertion point,
-0.625 m above the world origin): under bf16 autocast a raw height of 0.62 m is rounded to 3.9 mm
-steps, as coarse as the 4.75 mm clearance, while the arms' offsets from the insertion point (a few
-cm) keep 0.1 mm steps. Checkpoints written before this field existed load with origin 0 (raw).
+Two layers, applied in this order by :class:`InputScaling`:
+
+1. **Unit scaling** (fixed). The authors divide force by 100 and torque by 2 and clip to +-1, which
+   saturates torques between 2 and 6 N m although the failure limit is 6 N m. Ours divides by the
+   failure limits (100 N, 6 N m) and clips at +-2, so the whole failure range and a margin beyond it
+   stay visible. Images become (B, 3, H, W) float in [0, 1]. Proprioception keeps world-frame metres
+   and unit quaternions, but both eef positions are taken relative to ``proprio_origin_m`` (the
+   insertion point): under bf16 autocast a raw height of 0.62 m is rounded to 3.9 mm steps.
+2. **Dataset-statistics normalisation** (``stats``, per channel, as robomimic's obs normalisation,
+   LeRobot's MEAN_STD and diffusion_policy's LinearNormalizer): ``(x - mean) / std`` of the
+   unit-scaled ``ft_history`` (12 channels, over every history row) and ``proprio`` (14), computed
+   on the training split a run trains on (canonical replays and the k copies it samples) and
+   clipped to +-``norm_clip``. After unit scaling alone these inputs barely vary between samples
+   (lateral forces +-0.1 N, quaternions constant), so the model learned from them 70-280x slower
+   than from images. A std is never below :data:`STD_FLOOR` (physical units: 0.1 N, 0.01 N m,
+   1 mm, 0.01 of a quaternion component), so a channel that is constant in training (the
+   quaternions, torque about the insertion axis) is not amplified into noise. Stats come from
+   training data only: an evaluation condition's sensor noise stays visible (and is clipped).
+
+Checkpoint format (``as_dict``): ``version`` 2 has ``normalize`` and ``stats`` (key -> ``mean``,
+``std`` lists); a version-2 checkpoint that normalises must carry finite stats, with positive stds,
+for every normalised key its model reads (``require``). Checkpoints without ``version`` are the
+older format: no normalisation, and without ``proprio_origin_m`` raw proprio positions.
 """
 
 from __future__ import annotations
@@ -18,15 +33,26 @@ from collections.abc import Mapping
 import numpy as np
 import torch
 
+VERSION = 2
+NORMALIZED_KEYS = {"ft_history": 12, "proprio": 14}  # key -> channels (last axis)
+# Smallest std per channel, in the unit-scaled inputs: 0.1 N / 100 N, 0.01 N m / 6 N m; 1 mm, 0.01.
+_FT_FLOOR = [0.1 / 100.0] * 3 + [0.01 / 6.0] * 3
+_PROPRIO_FLOOR = [1e-3] * 3 + [1e-2] * 4
+STD_FLOOR = {"ft_history": tuple(_FT_FLOOR * 2), "proprio": tuple(_PROPRIO_FLOOR * 2)}
+
 
 @dataclasses.dataclass(frozen=True)
 class InputScaling:
     """Attributes:
     force_n: force divisor (N).
     torque_nm: torque divisor (N m).
-    clip: bound of the scaled F/T.
+    clip: bound of the unit-scaled F/T.
     image: image divisor.
     proprio_origin_m: world point (m) subtracted from both eef positions of ``proprio``.
+    normalize: apply ``stats`` (False: unit scaling only, e.g. the older format or an ablation).
+    stats: key -> {"mean": per-channel tuple, "std": per-channel tuple} of the unit-scaled inputs.
+    norm_clip: bound of the normalised values.
+    version: checkpoint format (see the module docstring).
     """
 
     force_n: float = 100.0
@@ -34,6 +60,24 @@ class InputScaling:
     clip: float = 2.0
     image: float = 255.0
     proprio_origin_m: tuple[float, float, float] = (0.0, 0.0, 0.625)
+    normalize: bool = False
+    stats: Mapping[str, Mapping[str, tuple[float, ...]]] = dataclasses.field(default_factory=dict)
+    norm_clip: float = 5.0
+    version: int = VERSION
+
+    def __post_init__(self) -> None:
+        for key, entry in self.stats.items():
+            if key not in NORMALIZED_KEYS or set(entry) != {"mean", "std"}:
+                raise ValueError(f"scaling stats: entry {key!r} must be one of {sorted(NORMALIZED_KEYS)} "
+                                 f"with exactly 'mean' and 'std', got {sorted(entry)}")  # fmt: skip
+            mean, std = np.asarray(entry["mean"], float), np.asarray(entry["std"], float)
+            n = NORMALIZED_KEYS[key]
+            if mean.shape != (n,) or std.shape != (n,):
+                raise ValueError(
+                    f"scaling stats of {key!r}: mean and std need {n} channels, got {mean.shape}, {std.shape}"
+                )
+            if not (np.isfinite(mean).all() and np.isfinite(std).all() and (std > 0).all()):
+                raise ValueError(f"scaling stats of {key!r} are not finite with positive std: mean {mean}, std {std}")
 
     def __call__(self, obs: Mapping[str, np.ndarray | torch.Tensor], keys: tuple[str, ...]) -> dict[str, torch.Tensor]:
         """Batched observations (B, ...) -> scaled float32 tensors of the requested keys."""
@@ -42,22 +86,60 @@ class InputScaling:
             x = torch.as_tensor(np.asarray(obs[key]) if not isinstance(obs[key], torch.Tensor) else obs[key])
             if key.endswith("_rgb"):
                 out[key] = x.permute(0, 3, 1, 2).float() / self.image
-            elif key == "ft_history":
+                continue
+            if key == "ft_history":
                 div = torch.tensor([self.force_n] * 3 + [self.torque_nm] * 3, dtype=torch.float32).repeat(2)
-                out[key] = (x.float() / div).clamp(-self.clip, self.clip)
+                x = (x.float() / div).clamp(-self.clip, self.clip)
             elif key == "proprio":
                 origin = torch.tensor([*self.proprio_origin_m, 0.0, 0.0, 0.0, 0.0] * 2)  # quaternions stay
-                out[key] = x.float() - origin
+                x = x.float() - origin
             else:
-                out[key] = x.float()
+                x = x.float()
+            if self.normalize and key in self.stats:
+                mean = torch.tensor(self.stats[key]["mean"], dtype=torch.float32)
+                std = torch.tensor(self.stats[key]["std"], dtype=torch.float32)
+                x = ((x - mean) / std).clamp(-self.norm_clip, self.norm_clip)
+            out[key] = x
         return out
 
+    def fitted(self, samples: Mapping[str, np.ndarray]) -> InputScaling:
+        """This scaling, normalising with the per-channel statistics of ``samples`` (raw observations,
+        sample axis first) for each of its keys in :data:`NORMALIZED_KEYS`."""
+        unit = dataclasses.replace(self, normalize=False, stats={})
+        stats = {}
+        for key in sorted(set(samples) & set(NORMALIZED_KEYS)):
+            if len(samples[key]) == 0:
+                raise ValueError(f"no samples of {key!r} to compute normalisation statistics from")
+            x = unit({key: samples[key]}, (key,))[key].double().numpy().reshape(-1, NORMALIZED_KEYS[key])
+            std = np.maximum(x.std(axis=0), STD_FLOOR[key])
+            stats[key] = {"mean": tuple(x.mean(axis=0).tolist()), "std": tuple(std.tolist())}
+        return dataclasses.replace(self, normalize=True, stats=stats)
+
+    def require(self, keys: tuple[str, ...]) -> None:
+        """Raise ValueError unless every normalised key among ``keys`` has stats (when normalising)."""
+        missing = [k for k in keys if k in NORMALIZED_KEYS and k not in self.stats]
+        if self.normalize and missing:
+            raise ValueError(f"scaling normalises inputs but has no statistics for {missing}")
+
     def as_dict(self) -> dict:
-        """For the checkpoint."""
-        return dataclasses.asdict(self)
+        """For the checkpoint (plain lists and floats)."""
+        values = dataclasses.asdict(self)
+        values["stats"] = {k: {s: list(v) for s, v in entry.items()} for k, entry in self.stats.items()}
+        return values
 
     @classmethod
     def from_dict(cls, values: Mapping) -> InputScaling:
-        """From a checkpoint's ``scaling``; one written before ``proprio_origin_m`` existed used raw positions."""
-        values = {"proprio_origin_m": (0.0, 0.0, 0.0), **values}
-        return cls(**{k: tuple(v) if isinstance(v, list) else v for k, v in values.items()})
+        """From a checkpoint's ``scaling``. Without ``version`` it is the older format: no normalisation
+        and, where ``proprio_origin_m`` is missing too, raw proprio positions."""
+        values = dict(values)
+        if "version" not in values:
+            if "normalize" in values or "stats" in values:
+                raise ValueError("scaling has normalisation fields but no 'version': not a format auginsert wrote")
+            values = {"proprio_origin_m": (0.0, 0.0, 0.0), **values, "version": 1}
+        elif values["version"] != VERSION:
+            raise ValueError(f"scaling version {values['version']!r} is unknown (this auginsert writes {VERSION})")
+        elif "normalize" not in values or "stats" not in values:
+            raise ValueError("scaling of version 2 lacks 'normalize' or 'stats'")
+        stats = {k: {s: tuple(v) for s, v in entry.items()} for k, entry in values.pop("stats", {}).items()}
+        fields = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
+        return cls(**fields, stats=stats)

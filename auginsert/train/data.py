@@ -59,6 +59,10 @@ class ReplayData:
     def _load(self, group: h5py.Group) -> Trajectory:
         return Trajectory({key: group[f"obs/{key}"][()] for key in self.keys}, group["actions"][()])
 
+    def samples(self, key: str) -> np.ndarray:
+        """Every step of every loaded copy of ``key``, stacked (the normalisation statistics' input)."""
+        return np.concatenate([tr.obs[key] for copies in self.demos for tr in copies])
+
     def __len__(self) -> int:
         return len(self.index)
 

@@ -3,9 +3,13 @@
 L2 loss between the tanh output and the recorded action, AdamW (constant lr, fused), bf16
 autocast on CPUs with AMX/AVX512-bf16. Every ``eval_every`` steps: validation loss on
 ``mask/valid`` and ``rollout_episodes`` rollouts on the *training* variation set with fixed seeds;
-the best checkpoint by rollout success (earliest on ties) is kept. A resume checkpoint (model,
-optimizer, RNG states, metrics so far) is written atomically at every round, so a killed run
-rerun with the same arguments continues and ends with the same weights as an uninterrupted one.
+the best checkpoint by rollout success (earliest on ties) is kept. Each round's row of
+``metrics.jsonl`` also holds its learning-curve points: every ``eval_every / 10`` steps the mean
+training loss since the previous point and the validation loss. F/T and proprio inputs are
+normalised by the training split's per-channel statistics (``normalize``), saved with the
+checkpoint. A resume checkpoint (model, optimizer, RNG states, metrics so far) is written
+atomically at every round, so a killed run rerun with the same arguments continues and ends with
+the same weights as an uninterrupted one.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from tqdm import tqdm
 
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
 from auginsert.models.policy import TorchPolicy, bf16_supported
+from auginsert.models.scaling import NORMALIZED_KEYS
 from auginsert.train.data import ReplayData
 from auginsert.train.rollout import RolloutRunner, plan_episodes
 from auginsert.utils.atomic import atomic_path
@@ -32,6 +37,7 @@ from auginsert.utils.provenance import provenance
 from auginsert.variations.base import VariationSet
 
 log = logging.getLogger(__name__)
+CURVE_POINTS_PER_ROUND = 10  # learning-curve points (training loss of the window, validation loss) per round
 
 
 @dataclasses.dataclass(frozen=True)
@@ -52,6 +58,8 @@ class TrainConfig:
         model: model entry ``{type: ..., fields}`` (modalities is set from ``modalities``).
         precision: ``auto`` (bf16 where the CPU supports it), ``bf16`` or ``fp32``.
         threads: torch intra-op threads.
+        normalize: normalise F/T and proprio by the training split's per-channel statistics
+            (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
     """
 
     modalities: str
@@ -68,6 +76,7 @@ class TrainConfig:
     model: Mapping
     precision: str = "auto"
     threads: int = 2
+    normalize: bool = True
 
     def __post_init__(self) -> None:
         if self.precision not in ("auto", "bf16", "fp32"):
@@ -95,6 +104,8 @@ class Trainer:
         self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.lr, weight_decay=0.0, fused=True)
         self.rng = np.random.default_rng([cfg.seed, 3])
         self.scaling = InputScaling()
+        if cfg.normalize:  # statistics of the data this run trains on (never of validation or evaluation)
+            self.scaling = self.scaling.fitted({k: self.data.samples(k) for k in self.keys if k in NORMALIZED_KEYS})
         self.bf16 = cfg.precision == "bf16" or (cfg.precision == "auto" and bf16_supported())
         self.entries = list(train_entries)
         self.step, self.metrics, self.best = 0, [], {"success": -1.0, "step": 0, "model": None}
@@ -187,14 +198,20 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
         log.info("resumed at step %d", trainer.step)
     log.info("model %s: %d parameters, bf16=%s", cfg.model.get("type"), parameter_count(trainer.model), trainer.bf16)
     bar = tqdm(total=cfg.steps, initial=trainer.step, desc="train", unit="step", mininterval=10, disable=None)
+    every = max(1, cfg.eval_every // CURVE_POINTS_PER_ROUND)
     try:
-        losses = []
+        losses, curve = [], []
         while trainer.step < cfg.steps:
             losses.append(trainer.train_step())
             bar.update(1)
-            if trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps:
-                _round(trainer, losses)
-                losses = []
+            at_round = trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps
+            if trainer.step % every == 0 or at_round:
+                window = losses[sum(p["steps"] for p in curve) :]
+                curve.append({"step": trainer.step, "steps": len(window), "loss": float(np.mean(window)),
+                              "valid_loss": trainer.validation_loss()})  # fmt: skip
+            if at_round:
+                _round(trainer, losses, curve)
+                losses, curve = [], []
                 _save(trainer.state(), resume)
     finally:
         bar.close()
@@ -209,11 +226,14 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     return final["selected"]
 
 
-def _round(trainer: Trainer, losses: list[float]) -> None:
+def _round(trainer: Trainer, losses: list[float], curve: list[dict]) -> None:
+    """A selection round: rollouts, and the round's metrics row (with its learning-curve points)."""
     success, results = trainer.rollout_success()
     failures = collections.Counter(r["failure"] for r in results if not r["success"])
-    row = {"step": trainer.step, "loss": float(np.mean(losses)), "valid_loss": trainer.validation_loss(),
-           "rollout_success": success, "rollout_failures": dict(sorted(failures.items()))}  # fmt: skip
+    row = {"step": trainer.step, "loss": float(np.mean(losses)), "valid_loss": curve[-1]["valid_loss"],
+           "rollout_success": success, "rollout_episodes": len(results),
+           "rollout_failures": dict(sorted(failures.items())),
+           "curve": [{k: v for k, v in p.items() if k != "steps"} for p in curve]}  # fmt: skip
     trainer.metrics.append(row)
     if success > trainer.best["success"]:  # strictly better: the earliest best wins ties
         trainer.best = {"success": success, "step": trainer.step, "model": copy.deepcopy(trainer.model.state_dict())}

@@ -24,6 +24,7 @@ if _clash:
     raise ValueError(f"experiments: {_clash} is the name of a stage target; rename the experiment")
 TRAIN_RUNS = experiments.all_runs(EXPERIMENTS)
 TRAIN_SETS = experiments.datasets(EXPERIMENTS)
+LEARNING_CURVES = [f"results/figures/learning_curves/{r.path}.png" for r in TRAIN_RUNS]
 CONDITIONS = CATALOG.eval_conditions
 
 
@@ -97,7 +98,8 @@ def train_params(wildcards):
             "steps": SIZES["train_steps"], "batch_size": SIZES["batch_size"], "lr": SIZES["lr"],
             "eval_every": SIZES["eval_every"], "rollout_episodes": SIZES["rollout_episodes"],
             "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"], "rollout_workers": t["rollout_workers"],
-            "model": {**t["model"], **SIZES["model"]}, "precision": t["precision"], "threads": t["threads"]}  # fmt: skip
+            "model": {**t["model"], **SIZES["model"]}, "precision": t["precision"], "threads": t["threads"],
+            "normalize": t["normalize"]}  # fmt: skip
 
 
 @sorted_params

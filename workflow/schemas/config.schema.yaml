@@ -39,7 +39,7 @@ properties:
   train:
     type: object
     additionalProperties: false
-    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, threads]
+    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, threads, normalize]
     properties:
       model: {type: object, required: [type]}
       rollout_seed: {type: integer, minimum: 0}
@@ -47,6 +47,7 @@ properties:
       rollout_workers: {type: integer, minimum: 0}
       precision: {enum: [auto, bf16, fp32]}
       threads: {type: integer, minimum: 1}
+      normalize: {type: boolean}
   evaluate:
     type: object
     additionalProperties: false

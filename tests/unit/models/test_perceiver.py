@@ -77,7 +77,9 @@ def test_proprio_is_relative_to_the_insertion_point_so_bf16_keeps_millimetres():
     assert torch.equal(scaled[:, [3, 4, 5, 6]], torch.from_numpy(prop[:, [3, 4, 5, 6]]))  # quaternions untouched
 
 
-def test_scaling_of_an_older_checkpoint_keeps_raw_proprio():
-    old = {k: v for k, v in InputScaling().as_dict().items() if k != "proprio_origin_m"}
-    assert InputScaling.from_dict(old).proprio_origin_m == (0.0, 0.0, 0.0)
+def test_scaling_of_an_older_checkpoint_keeps_raw_proprio_and_no_normalisation():
+    raw = {"force_n": 100.0, "torque_nm": 6.0, "clip": 2.0, "image": 255.0}  # before proprio_origin_m
+    assert InputScaling.from_dict(raw).proprio_origin_m == (0.0, 0.0, 0.0)
+    centred = InputScaling.from_dict({**raw, "proprio_origin_m": [0.0, 0.0, 0.625]})  # before normalisation
+    assert centred.proprio_origin_m == (0.0, 0.0, 0.625) and not centred.normalize and centred.version == 1
     assert InputScaling.from_dict(InputScaling().as_dict()) == InputScaling()

@@ -1,5 +1,6 @@
 """The train stage on a tiny model: sampling of k copies, determinism, selection and resume."""
 
+import json
 import pathlib
 
 import numpy as np
@@ -9,6 +10,7 @@ import yaml
 
 from auginsert import augment, demos
 from auginsert.config import AugmentConfig, DemosConfig
+from auginsert.models import InputScaling, load_policy
 from auginsert.train import TrainConfig, loop
 from auginsert.train.data import ReplayData
 from auginsert.variations.catalog import load_catalog
@@ -81,7 +83,31 @@ def test_checkpoint_is_an_explicit_dict(dataset, tmp_path):
     assert set(ckpt) >= {"model", "config", "scaling", "model_config", "provenance", "metrics", "selected", "rng"}
     assert ckpt["scaling"]["torque_nm"] == 6.0 and ckpt["provenance"]["seed"] == 0
     assert ckpt["selected"] == selected and ckpt["selected"]["step"] in (2, 4)
-    rows = [line for line in (tmp_path / "metrics.jsonl").read_text().splitlines() if line]
-    assert len(rows) == 2 and all(
-        {"loss", "valid_loss", "rollout_success"} <= set(eval(r.replace("null", "None"))) for r in rows
-    )
+    rows = [json.loads(line) for line in (tmp_path / "metrics.jsonl").read_text().splitlines() if line]
+    assert len(rows) == 2 and all({"loss", "valid_loss", "rollout_success", "curve"} <= set(r) for r in rows)
+    assert [p["step"] for r in rows for p in r["curve"]] == [1, 2, 3, 4]  # eval_every 2: a point every step
+    assert rows[1]["valid_loss"] == rows[1]["curve"][-1]["valid_loss"]
+
+
+def test_normalisation_statistics_come_from_the_training_split_and_travel_with_the_checkpoint(dataset, tmp_path):
+    loop.run(_cfg(steps=2), dataset, ENTRIES, tmp_path)
+    ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    assert ckpt["scaling"]["normalize"] and set(ckpt["scaling"]["stats"]) == {"ft_history", "proprio"}
+    train = ReplayData(dataset, "train", 1, ("proprio",))  # k = 1: canonical + first copy of train demos
+    expected = InputScaling().fitted({"proprio": train.samples("proprio")}).stats["proprio"]
+    assert ckpt["scaling"]["stats"]["proprio"] == {k: list(v) for k, v in expected.items()}
+    policy, _ = load_policy(tmp_path / "checkpoint.pt", precision="fp32")
+    obs, _ = train.batch(np.random.default_rng(0), 4)
+    assert policy.scaling.stats["proprio"] == expected
+    assert np.abs(policy.scaling(obs, ("proprio",))["proprio"].numpy().mean(0)).max() < 5.0
+
+    ckpt["scaling"]["stats"]["proprio"]["std"][0] = float("inf")
+    torch.save(ckpt, tmp_path / "broken.pt")
+    with pytest.raises(ValueError, match=r"broken\.pt: input scaling is not usable.*not finite"):
+        load_policy(tmp_path / "broken.pt")
+
+
+def test_normalisation_can_be_switched_off(dataset, tmp_path):
+    loop.run(_cfg(steps=2, normalize=False), dataset, ENTRIES, tmp_path)
+    scaling = torch.load(tmp_path / "checkpoint.pt", weights_only=False)["scaling"]
+    assert scaling["normalize"] is False and scaling["stats"] == {}
