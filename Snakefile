@@ -10,6 +10,7 @@
 #   results/evaluate/{train_set}/k{k}/{modalities}/seed{seed}/{condition}.csv, .json   one row per episode
 #   results/aggregate/{experiment}/success.csv, summary.csv; results/aggregate/success.csv, summary.csv
 #   results/figures/{experiment}.png, .pdf
+#   results/figures/learning_curves/{train_set}/k{k}/{modalities}/seed{seed}.png   per training run
 # Targets: all (default: every figure), one per experiment (e.g. `snakemake --cores 2 modality_ablation`),
 # and the stages: demos, augment, train, evaluate, aggregate, figures.
 # Logs: logs/<stage>/<rule>.log. Scale: --config scale=smoke|laptop|paper (default laptop).
@@ -40,6 +41,7 @@ rule all:
         "results/aggregate/success.csv",
         "results/aggregate/summary.csv",
         expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
+        LEARNING_CURVES,
 
 
 for _name in EXPERIMENTS:
@@ -87,4 +89,5 @@ rule aggregate:
 rule figures:
     input:
         expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
+        LEARNING_CURVES,
     localrule: True
