@@ -1,0 +1,117 @@
+"""Benchmark: how far each modality setting learns in a fixed short budget, with and without the
+dataset-statistics normalisation of F/T and proprio, with the project's own training code.
+
+    .venv/bin/python benchmarks/learning_probe.py [--dataset results/augment/none/dataset.hdf5]
+        [--steps 500] [--points 250 500] [--batch 64] [--lr 1e-4] [--threads 2]
+        [--modalities full no_vision no_touch no_prop] [--normalize on off] [--rollouts 0]
+
+Trains ``auginsert.train.loop.Trainer`` (seed 0, k = 0: canonical replays of ``mask/train``) and
+prints the validation loss (mean squared error per action component over every step of
+``mask/valid``, as training logs it) at the given steps, next to two baselines fitted on the
+training split in the same run: a constant predictor (the mean training action) and a linear
+least-squares fit on the normalised proprio (and one on proprio + the newest F/T row), its
+predictions clipped to the policy's tanh range [-1, 1].
+``--rollouts N`` adds the success rate of N canonical rollouts (the selection episodes, seed
+20252025) after the last step. Build the dataset first:
+``snakemake --cores 2 results/augment/none/dataset.hdf5`` (laptop scale: 50 + 7 demos).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import time
+
+import numpy as np
+import torch
+
+from auginsert.models import InputScaling
+from auginsert.train.data import ReplayData
+from auginsert.train.loop import TrainConfig, Trainer
+from auginsert.utils.logs import job_logging
+
+
+def baselines(dataset: str) -> dict[str, float]:
+    """Validation MSE of a constant and of linear predictors fitted on the training split."""
+    keys = ("ft_history", "proprio")
+    train, valid = ReplayData(dataset, "train", 0, keys), ReplayData(dataset, "valid", 0, keys)
+    scaling = InputScaling().fitted({k: train.samples(k) for k in keys})
+
+    def table(data):
+        obs, actions = zip(*data.ordered(10**9), strict=True)
+        x = scaling(obs[0], keys)
+        return x["proprio"].double().numpy(), x["ft_history"][:, -1].double().numpy(), actions[0].astype(float)
+
+    (p_tr, f_tr, y_tr), (p_va, f_va, y_va) = table(train), table(valid)
+    out = {"constant": float(((y_va - y_tr.mean(0)) ** 2).mean())}
+    for name, x_tr, x_va in (
+        ("linear_proprio", p_tr, p_va),
+        ("linear_proprio_ft", np.hstack([p_tr, f_tr]), np.hstack([p_va, f_va])),
+    ):
+        a_tr, a_va = np.hstack([x_tr, np.ones((len(x_tr), 1))]), np.hstack([x_va, np.ones((len(x_va), 1))])
+        w = np.linalg.solve(a_tr.T @ a_tr + 1e-3 * np.eye(a_tr.shape[1]), a_tr.T @ y_tr)  # ridge, tiny
+        out[name] = float(((np.clip(a_va @ w, -1, 1) - y_va) ** 2).mean())  # the policy's tanh range
+    return out
+
+
+def probe(args, modalities: str, normalize: bool) -> dict:
+    """One training run: validation loss at ``args.points`` and optional rollout success."""
+    cfg = TrainConfig(modalities=modalities, k=0, seed=0, steps=max(args.points), batch_size=args.batch, lr=args.lr,
+                      eval_every=max(args.points), rollout_episodes=max(args.rollouts, 1), rollout_seed=20252025,
+                      rollout_envs=16, rollout_workers=0, model={"type": "perceiver_bc"}, threads=args.threads,
+                      normalize=normalize)  # fmt: skip
+    trainer = Trainer(cfg, args.dataset, [])
+    row, start = {"modalities": modalities, "normalize": normalize}, time.perf_counter()
+    try:
+        while trainer.step < cfg.steps:
+            trainer.train_step()
+            if trainer.step in args.points:
+                row[f"valid_{trainer.step}"] = trainer.validation_loss()
+        row["train_s"] = time.perf_counter() - start
+        if args.rollouts:
+            row["rollout_success"], results = trainer.rollout_success()
+            row["rollout_failures"] = sorted({r["failure"] for r in results if not r["success"]} - {None})
+    finally:
+        trainer.close()
+    return row
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--dataset", default="results/augment/none/dataset.hdf5")
+    parser.add_argument("--points", type=int, nargs="+", default=[250, 500])
+    parser.add_argument("--batch", type=int, default=64)
+    parser.add_argument("--lr", type=float, default=1e-4)
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--modalities", nargs="+", default=["full", "no_vision", "no_touch", "no_prop"])
+    parser.add_argument("--normalize", nargs="+", choices=["on", "off"], default=["off", "on"])
+    parser.add_argument("--rollouts", type=int, default=0)
+    parser.add_argument("--json", help="also write the rows to this file")
+    parser.add_argument(
+        "--log", default="logs/benchmarks/learning_probe.log", help="log file (training and robosuite messages)"
+    )
+    args = parser.parse_args()
+    pathlib.Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+    job_logging(args.log)  # robosuite's per-env controller lines go to the log file, not the table
+    torch.set_num_threads(args.threads)
+    base = baselines(args.dataset)
+    print("baselines (validation MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in base.items()), flush=True)
+    rows = []
+    for modalities in args.modalities:
+        for norm in args.normalize:
+            rows.append(probe(args, modalities, norm == "on"))
+            print(json.dumps(rows[-1]), flush=True)
+    cols = [f"valid_{p}" for p in args.points] + (["rollout_success"] if args.rollouts else [])
+    print("\n| modalities | normalisation | " + " | ".join(cols) + " | train s |")
+    print("|---" * (len(cols) + 3) + "|")
+    for r in rows:
+        vals = " | ".join(f"{r[c]:.3f}" if r.get(c) is not None else "-" for c in cols)
+        print(f"| {r['modalities']} | {'on' if r['normalize'] else 'off'} | {vals} | {r['train_s']:.0f} |")
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump({"args": vars(args), "baselines": base, "rows": rows}, f, indent=1)
+
+
+if __name__ == "__main__":
+    main()
