@@ -9,10 +9,13 @@ Interface:
   ``n_aug``, ``modalities``, ``seed`` (the experiment's view of the model) and ``tables`` (the
   evaluation CSVs of that model, one per condition, written by ``auginsert.evaluate``);
 * ``success.csv``: one row per (experiment, train_set, n_aug, modalities, seed, eval_condition)
-  with ``n_episodes, successes, success_rate`` and ``model`` (the trained run it came from:
-  every run with n_aug = 0 is the canonical-data run ``none/k0/...``, trained once);
+  with ``n_episodes, successes, success_rate`` (the authors' rule: success on the step the peg
+  is in even if the F/T limit trips on it), ``strict_successes, strict_success_rate`` (success
+  with no F/T limit crossed on any step) and ``model`` (the trained run it came from: every run
+  with n_aug = 0 is the canonical-data run ``none/k0/...``, trained once);
 * ``summary.csv``: one row per (experiment, train_set, n_aug, modalities, eval_condition) with
-  ``n_seeds``, ``success_mean``, ``success_std`` and the paper's % success-rate change,
+  ``n_seeds``, ``success_mean``, ``success_std``, ``strict_success_mean``,
+  ``strict_success_std`` and the paper's % success-rate change,
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
   seed (NaN where the seed's canonical success is 0). Standard deviations are over seeds, ddof 0
   (the authors' population std; 0 for one seed);
@@ -32,11 +35,12 @@ from auginsert.aggregate.findings import findings_table
 from auginsert.utils.atomic import atomic_path
 
 KEYS = ("experiment", "train_set", "n_aug", "modalities", "seed", "eval_condition")
-SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "model")
+SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "strict_successes", "strict_success_rate", "model")
 GROUP = ("experiment", "train_set", "n_aug", "modalities", "eval_condition")
-SUMMARY_COLUMNS = (*GROUP, "n_seeds", "success_mean", "success_std", "pct_change_mean", "pct_change_std")
+SUMMARY_COLUMNS = (*GROUP, "n_seeds", "success_mean", "success_std", "strict_success_mean", "strict_success_std",
+                   "pct_change_mean", "pct_change_std")  # fmt: skip
 CANONICAL = "canonical"
-_TABLE_COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "success")
+_TABLE_COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "success", "strict_success")
 
 
 def read_table(path: pathlib.Path) -> pd.DataFrame:
@@ -65,10 +69,12 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
             if int(first["seed"]) != int(run["seed"]) or first["modalities"] != run["modalities"]:
                 raise ValueError(f"{path}: holds model {dict(first[list(_TABLE_COLUMNS[:4])])}, expected {dict(run)}")
             successes = int(table["success"].astype(int).sum())
+            strict = int(table["strict_success"].astype(int).sum())
             rows.append({
                 "experiment": run["experiment"], "train_set": run["train_set"], "n_aug": int(run["n_aug"]),
                 "modalities": run["modalities"], "seed": int(run["seed"]), "eval_condition": first["condition"],
                 "n_episodes": len(table), "successes": successes, "success_rate": successes / len(table),
+                "strict_successes": strict, "strict_success_rate": strict / len(table),
                 "model": f"{first['train_set']}/k{first['k']}/{first['modalities']}/seed{first['seed']}",
             })  # fmt: skip
     out = pd.DataFrame(rows, columns=SUCCESS_COLUMNS)
@@ -79,7 +85,7 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
 
 
 def summary_table(success: pd.DataFrame) -> pd.DataFrame:
-    """Mean and std over seeds of the success rate and of the % change from canonical."""
+    """Mean and std over seeds of the success rate (authors' rule and strict) and of the % change from canonical."""
     model_keys = ["experiment", "train_set", "n_aug", "modalities", "seed"]
     canonical = success[success["eval_condition"] == CANONICAL][[*model_keys, "success_rate"]]
     per_seed = success.merge(canonical.rename(columns={"success_rate": "canonical_rate"}), on=model_keys, how="left")
@@ -92,6 +98,8 @@ def summary_table(success: pd.DataFrame) -> pd.DataFrame:
         "n_seeds": grouped["seed"].nunique(),
         "success_mean": grouped["success_rate"].mean(),
         "success_std": grouped["success_rate"].std(ddof=0),
+        "strict_success_mean": grouped["strict_success_rate"].mean(),
+        "strict_success_std": grouped["strict_success_rate"].std(ddof=0),
         "pct_change_mean": grouped["pct_change"].mean(),
         "pct_change_std": grouped["pct_change"].std(ddof=0),
     }).reset_index()  # fmt: skip

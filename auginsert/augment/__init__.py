@@ -3,8 +3,12 @@
 For every demo: its canonical replay (copy 0) and ``copies`` (T) augmented replays, each under one
 sample of the training variation set, held for the whole episode, from the demo's own initial
 condition, with the demo's actions replayed open-loop and observations recorded at every step
-(``D^ = D u augmentations``). A replay counts when it reaches success under the evaluation rule
-with no F/T failure; failed replays are retried with new samples up to ``max_attempts`` per demo.
+(``D^ = D u augmentations``). A replay counts when the evaluation would score it a success (the
+env's verdict, the authors' rule: the peg in, even on a step where the F/T limit trips; no limit
+crossed before it from step 10 on); the strict reading (limit crossed, peak force and torque) is
+kept in the replay's attributes. The demonstrator only keeps demos that cross no limit at all,
+so every canonical replay passes. Failed replays are retried with new samples up to
+``max_attempts`` per demo.
 Nothing vanishes silently: ``summary.json`` counts kept and dropped replays and demos per reason
 and per variation.
 
@@ -58,7 +62,7 @@ class Tally:
 def replay(env: InsertionEnv, actions: np.ndarray, initial: InitialCondition) -> tuple[dict | None, str | None]:
     """Open-loop replay from ``initial``: (episode arrays or None, drop reason or None).
 
-    Stops at the first success (the episode is over, as in evaluation); any F/T failure, or no
+    Stops at the first success (the episode is over, as in evaluation); an F/T failure, or no
     success by the last action, drops the replay.
     """
     obs = env.reset(initial)
@@ -75,7 +79,9 @@ def replay(env: InsertionEnv, actions: np.ndarray, initial: InitialCondition) ->
         return None, info["failure"] or "no_success"
     n = len(states)
     realized = {"structure": dataclasses.asdict(env.structure),
-                "grasps": {name: dataclasses.asdict(g) for name, g in env.grasps.items()}}  # fmt: skip
+                "grasps": {name: dataclasses.asdict(g) for name, g in env.grasps.items()},
+                "limit_crossed": bool(info["limit_crossed"]), "peak_force_n": round(float(info["peak_force_n"]), 3),
+                "peak_torque_nm": round(float(info["peak_torque_nm"]), 4)}  # fmt: skip
     return {"actions": np.asarray(actions[:n]), "states": np.array(states), "realized": realized,
             "obs": {key: np.stack(v) for key, v in record.items()}}, None  # fmt: skip
 

@@ -60,8 +60,10 @@ class EpisodeRecorder:
 def scripted_demo(
     env: InsertionEnv, key: str, base_seed: int, index: int, params: DemonstratorParams | None = None
 ) -> tuple[dict, dict]:
-    """One successful scripted demo in the canonical env and a record of the attempts it took.
+    """One strictly successful scripted demo in the canonical env and a record of the attempts it took.
 
+    A demo counts only if no F/T limit was crossed on any step (``info["strict_success"]``), so
+    its replay in the canonical env passes augment's check (the evaluation rule) as well.
     Attempt ``a`` of demo ``index`` draws from ``episode_rng(base_seed, "demos", index, a)``.
 
     Raises:
@@ -74,9 +76,9 @@ def scripted_demo(
         env.reset(InitialCondition.sample(rng))
         spec = episode_spec(env, [base_seed, "demos", index, attempt], "scripted")
         episode, info = run_policy(env, ScriptedDemonstrator(rng, params or DemonstratorParams()).act, key, spec)
-        if info["success"]:
+        if info["strict_success"]:
             return episode, {"attempts": attempt + 1, "failures": failures}
-        failures.append(info["failure"])
+        failures.append(info["failure"] or "limit_crossed")
     raise RuntimeError(f"scripted demo {index}: no success in {MAX_ATTEMPTS_PER_DEMO} attempts ({failures})")
 
 
@@ -86,7 +88,9 @@ def run_policy(env: InsertionEnv, act: Callable, key: str, spec: dict) -> tuple[
     while not done:
         done, info = recorder.step(act(env.peg_in_hole(), env.object_rotation("hole"), ft))
         ft = info["ft"]
-    spec = {**spec, "success": bool(info["success"]), "failure": info["failure"], "steps": len(recorder.actions)}
+    spec = {**spec, "success": bool(info["success"]), "failure": info["failure"], "steps": len(recorder.actions),
+            "limit_crossed": bool(info["limit_crossed"]), "peak_force_n": float(info["peak_force_n"]),
+            "peak_torque_nm": float(info["peak_torque_nm"])}  # fmt: skip
     return recorder.episode(key, spec), info
 
 

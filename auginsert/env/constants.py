@@ -44,6 +44,7 @@ NOMINAL_QPOS = (
 SUCCESS_TOL_M = np.array([0.00475, 0.0775, 0.00475])
 MAX_FORCE_N = 100.0
 MAX_TORQUE_NM = 6.0
+FT_CHECK_FROM_STEP = 10  # the authors' evaluation checks the F/T limits from step 10 on (facts §1.8)
 FT_HISTORY = 32
 
 ARMS = ("left", "right")  # left = robot0 holds the peg, right = robot1 holds the hole object

@@ -18,6 +18,7 @@ from auginsert.env.insertion import InitialCondition, InsertionEnv
 from auginsert.env.objects import BODY_LENGTH_M
 
 SEATED_DISTANCE_M = BODY_LENGTH_M  # centre distance with the peg fully in (body faces touch)
+CONTACT_FORCE_N = 1.0  # |insertion-axis force| above which the peg counts as touching the hole
 
 
 @dataclasses.dataclass(frozen=True)
@@ -124,19 +125,26 @@ def run_episode(
     initial condition drawn from ``rng``.
 
     Returns:
-        dict with ``success`` (bool), ``failure`` (str or None), ``steps`` (int), ``actions``
-        ((T, 3) float64 commanded actions).
+        dict with ``success`` (bool, the env's verdict), ``strict_success`` (bool, success with no
+        F/T limit crossed), ``failure`` (str or None), ``steps`` (int), ``actions`` ((T, 3)
+        float64 commanded actions), ``contact`` (share of steps ending with |Fz| > 1 N on the
+        peg arm), ``peak_force_n``.
     """
     env.reset(initial if initial is not None else InitialCondition.sample(rng))
     demo = ScriptedDemonstrator(rng, params)
-    actions, info = [], {"success": False, "failure": None}
+    actions, contact, info = [], [], {}
     done, ft = False, env.wrench()
     while not done:
         action = demo.act(env.peg_in_hole(), env.object_rotation("hole"), ft)
         _, _, done, info = env.step(action)
         ft = info["ft"]
         actions.append(action)
-    return {"success": info["success"], "failure": info["failure"], "steps": len(actions), "actions": np.array(actions)}
+        contact.append(abs(ft[2]) > CONTACT_FORCE_N)
+    return {
+        "success": info["success"], "strict_success": info["strict_success"], "failure": info["failure"],
+        "steps": len(actions), "actions": np.array(actions), "contact": float(np.mean(contact)),
+        "peak_force_n": info["peak_force_n"],
+    }  # fmt: skip
 
 
 def success_statistics(env: InsertionEnv, episodes: int, seed: int) -> dict:
@@ -145,17 +153,23 @@ def success_statistics(env: InsertionEnv, episodes: int, seed: int) -> dict:
     Episode ``k`` uses ``np.random.default_rng([seed, k])`` (initial condition and behaviour).
 
     Returns:
-        JSON-ready dict: ``episodes``, ``success_rate``, ``steps_median``, ``steps_p5``,
-        ``steps_p95``, ``steps_max``, ``failures`` (reason -> count), ``structure``.
+        JSON-ready dict: ``episodes``, ``success_rate`` (the env's verdict), ``strict_success_rate``
+        (no F/T limit crossed), ``contact_fraction`` (share of all demo steps with |Fz| > 1 N on
+        the peg arm), ``peak_force_n_max``, ``steps_median``, ``steps_p5``, ``steps_p95``,
+        ``steps_max``, ``failures`` (reason -> count), ``structure``.
     """
     results = [run_episode(env, np.random.default_rng([seed, k])) for k in range(episodes)]
     steps = np.array([r["steps"] for r in results])
+    contact = float(np.sum([r["contact"] * r["steps"] for r in results]) / steps.sum())
     failures: dict[str, int] = {}
     for r in results:
         if not r["success"]:
             failures[r["failure"]] = failures.get(r["failure"], 0) + 1
     return {
         "episodes": episodes, "seed": seed, "success_rate": float(np.mean([r["success"] for r in results])),
+        "strict_success_rate": float(np.mean([r["strict_success"] for r in results])),
+        "contact_fraction": round(contact, 4),
+        "peak_force_n_max": round(float(max(r["peak_force_n"] for r in results)), 2),
         "steps_median": float(np.median(steps)), "steps_p5": float(np.percentile(steps, 5)),
         "steps_p95": float(np.percentile(steps, 95)), "steps_max": int(steps.max()), "failures": failures,
         "structure": dataclasses.asdict(env.structure),

@@ -18,7 +18,19 @@ Interface (used by every later stage):
       quat], eef = the gripper's ``grip_site``.
 * ``info``: ``success`` (bool), ``failure`` (None, ``"force_limit"``, ``"torque_limit"`` or
   ``"horizon"``), ``ft`` (12,) noise-free wrench, ``peg_pose`` / ``hole_pose`` (7,) world
-  position + quaternion (wxyz), ``peg_in_hole`` (3,) peg centre in the hole's frame.
+  position + quaternion (wxyz), ``peg_in_hole`` (3,) peg centre in the hole's frame, and the
+  strict reading as data: ``limit`` (the limit this step's wrench crosses, or None),
+  ``limit_crossed`` (any step so far, the reset reading included), ``peak_force_n`` /
+  ``peak_torque_nm`` (largest |component| so far), ``strict_success`` (success with no limit
+  crossed).
+
+Success and failure follow the authors' evaluation (facts §1.8): the episode succeeds on the first
+step the success geometry holds, even if that step's wrench crosses a limit; a force (> 100 N)
+or torque (> 6 N m) limit crossed on step ``s`` fails the episode on step ``max(s, 10)`` unless
+the geometry holds by then (their check looks at the 32-row noise-free history from step 10 on,
+so an early crossing is still seen at step 10). We test |component| where the authors test the
+signed max per component: a lateral jam or a twist is as unsafe to one side as to the other (the
+compressive insertion force reads positive on both arms, so for it the two readings agree).
 """
 
 from __future__ import annotations
@@ -280,6 +292,8 @@ class InsertionEnv(TwoArmEnv):
         self.done = False
         for noise in self._noise:
             noise.reset()
+        self._peak, self._first_limit = (0.0, 0.0), None
+        self._record_wrench(self.wrench())
         self._history = np.repeat(self._noisy_ft(self.wrench())[None], const.FT_HISTORY, axis=0)
         return self._observe()
 
@@ -295,18 +309,26 @@ class InsertionEnv(TwoArmEnv):
         ft = self.wrench()
         self._history = np.roll(self._history, -1, axis=0)
         self._history[-1] = self._noisy_ft(ft)
-        # An over-force step is a failure even if the peg is in: unsafe contact is never a success.
-        failure = _failure(ft)
-        success = failure is None and self._check_success()
-        if failure is None and not success and self.timestep >= self.horizon:
-            failure = "horizon"
+        limit = self._record_wrench(ft)
+        success = self._check_success()
+        failure = outcome(success, self._first_limit, self.timestep, self.horizon)
         self.done = success or failure is not None
         info = {
             "success": success, "failure": failure, "ft": ft,
             "peg_pose": self.object_pose("peg"), "hole_pose": self.object_pose("hole"),
-            "peg_in_hole": self.peg_in_hole(),
+            "peg_in_hole": self.peg_in_hole(), "limit": limit, "limit_crossed": self._first_limit is not None,
+            "peak_force_n": self._peak[0], "peak_torque_nm": self._peak[1],
+            "strict_success": success and self._first_limit is None,
         }  # fmt: skip
         return self._observe(), 0.0, self.done, info
+
+    def _record_wrench(self, ft: np.ndarray) -> str | None:
+        """Update the episode's peaks and first limit crossing; the limit ``ft`` crosses, or None."""
+        limit, magnitude = limit_crossed(ft)
+        self._peak = (max(self._peak[0], magnitude[0]), max(self._peak[1], magnitude[1]))
+        if self._first_limit is None:
+            self._first_limit = limit
+        return limit
 
     # ----------------------------------------------------------------- internals
     def _apply_targets(self) -> None:
@@ -367,13 +389,32 @@ class InsertionEnv(TwoArmEnv):
         return np.concatenate(parts).astype(np.float32)
 
 
-def _failure(ft: np.ndarray) -> str | None:
-    forces, torques = np.abs(ft.reshape(4, 3)[[0, 2]]), np.abs(ft.reshape(4, 3)[[1, 3]])
-    if np.any(forces > const.MAX_FORCE_N):
-        return "force_limit"
-    if np.any(torques > const.MAX_TORQUE_NM):
-        return "torque_limit"
-    return None
+def limit_crossed(ft: np.ndarray) -> tuple[str | None, tuple[float, float]]:
+    """The limit a (12,) noise-free wrench crosses (``"force_limit"`` first, then
+    ``"torque_limit"``, else None) and its largest |force| (N) and |torque| (N m) component."""
+    blocks = np.abs(ft).reshape(4, 3)
+    force, torque = float(blocks[[0, 2]].max()), float(blocks[[1, 3]].max())
+    if force > const.MAX_FORCE_N:
+        return "force_limit", (force, torque)
+    if torque > const.MAX_TORQUE_NM:
+        return "torque_limit", (force, torque)
+    return None, (force, torque)
+
+
+def outcome(success: bool, first_limit: str | None, step: int, horizon: int) -> str | None:
+    """The failure on ``step`` under the authors' rule (module docstring), or None.
+
+    Args:
+        success: the success geometry holds on this step (it wins over everything).
+        first_limit: the first limit crossed in the episode so far, or None.
+        step: control steps taken (1 on the first step).
+        horizon: the episode's step budget.
+    """
+    if success:
+        return None
+    if first_limit is not None and step >= const.FT_CHECK_FROM_STEP:
+        return first_limit
+    return "horizon" if step >= horizon else None
 
 
 def make_env(seed: int = 0, **options: Any) -> InsertionEnv:

@@ -9,9 +9,14 @@ Interface (one job = one model x one condition):
   ``episode_rng(seed, "evaluate", i)`` with the evaluation seed shared by all models (authors:
   20262027), so every model meets the same starts; horizon 200 (the env's);
 * output: ``{condition}.csv``, one row per episode with the columns :data:`COLUMNS`
-  (``variations`` and ``initial`` are JSON; ``failure`` is empty on success, else
-  ``force_limit``, ``torque_limit`` or ``horizon``), and ``{condition}.json`` beside it (config
-  slice, model identity, selected checkpoint step, provenance);
+  (``variations`` and ``initial`` are JSON; ``success`` is the authors' verdict, a success on
+  the step the peg is in even if the F/T limit trips on it, limits checked from step 10;
+  ``failure`` is empty on success, else ``force_limit``, ``torque_limit`` or ``horizon``; the
+  strict reading beside it: ``peak_force_n`` / ``peak_torque_nm``, the episode's largest
+  noise-free |force| / |torque| component, ``limit_crossed`` whether either exceeded 100 N /
+  6 N m on any step, ``strict_success`` = success with no limit crossed), and
+  ``{condition}.json`` beside it (config slice, model identity, selected checkpoint step,
+  strict success rate, provenance);
 * check: after the rollouts the stored variation values are read back from the CSV and no
   episode may hold a training instance of a factor declared disjoint (``AssertionError``).
 
@@ -37,7 +42,8 @@ from auginsert.variations.catalog import check_no_training_instance, load_catalo
 
 STAGE = "evaluate"
 COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "episode", "episode_seed", "success", "steps",
-           "failure", "variations", "initial")  # fmt: skip
+           "failure", "strict_success", "limit_crossed", "peak_force_n", "peak_torque_nm", "variations",
+           "initial")  # fmt: skip
 MODEL_ID = ("train_set", "k", "modalities", "seed")
 
 
@@ -87,6 +93,8 @@ def episode_rows(model_id: Mapping, cfg: EvaluateConfig, plan: list, results: li
             **{k: model_id[k] for k in MODEL_ID}, "condition": cfg.condition, "episode": r["episode"],
             "episode_seed": json.dumps([cfg.seed, STAGE_IDS[STAGE], r["episode"], 0]),
             "success": int(bool(r["success"])), "steps": r["steps"], "failure": r["failure"] or "",
+            "strict_success": int(bool(r["strict_success"])), "limit_crossed": int(bool(r["limit_crossed"])),
+            "peak_force_n": round(float(r["peak_force_n"]), 3), "peak_torque_nm": round(float(r["peak_torque_nm"]), 4),
             "variations": json.dumps(values, sort_keys=True, default=_plain),
             "initial": json.dumps(dataclasses.asdict(initial), default=_plain),
         })  # fmt: skip
@@ -115,7 +123,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
         out_csv: pathlib.Path, video_dir: pathlib.Path | None = None) -> dict:  # fmt: skip
     """Roll the checkpoint's policy over the condition's episodes; write the table and its sidecar.
 
-    Returns ``{"episodes", "success_rate"}``. Nothing is written until every episode has run and
+    Returns ``{"episodes", "success_rate", "strict_success_rate"}``. Nothing is written until every episode has run and
     passed the training-instance check (an interrupted job leaves no partial table).
     """
     import torch
@@ -142,9 +150,11 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
         runner.close()
     rows = episode_rows(model_id, cfg, plan, results)
     success = float(np.mean([r["success"] for r in rows]))
+    strict = float(np.mean([r["strict_success"] for r in rows]))
     meta = {
         "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
-        "selected": state.get("selected"), "success_rate": success, "episodes": len(rows),
+        "selected": state.get("selected"), "success_rate": success, "strict_success_rate": strict,
+        "episodes": len(rows),
         "checkpoint_provenance": state["provenance"], "provenance": provenance(seed=cfg.seed),
     }  # fmt: skip
     out_csv = pathlib.Path(out_csv)
@@ -160,7 +170,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
         from auginsert.evaluate.video import record
 
         record(policy, entries, plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
-    return {"episodes": len(rows), "success_rate": success}
+    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
 
 
 def _plain(value):

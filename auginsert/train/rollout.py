@@ -22,6 +22,9 @@ from auginsert.variations.base import VariationSet
 
 WORKER_START_TIMEOUT_S = 300
 Policy = Callable[[dict[str, np.ndarray]], np.ndarray]  # batched obs -> (B, 3) actions
+# The env's info at an episode's last step that a rollout result carries (auginsert.env.insertion):
+# the verdict under the authors' rule and the strict reading (peaks, whether a limit was crossed).
+EPISODE_INFO = ("success", "failure", "strict_success", "limit_crossed", "peak_force_n", "peak_torque_nm")
 
 
 def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) -> list[tuple[dict, InitialCondition]]:
@@ -48,7 +51,7 @@ class _EnvGroup:
 
     def step(self, slot: int, action: np.ndarray) -> tuple[dict, bool, dict]:
         obs, _, done, info = self.envs[slot].step(action)
-        return obs, done, {"success": info["success"], "failure": info["failure"]}
+        return obs, done, {key: info[key] for key in EPISODE_INFO}
 
     def close(self) -> None:
         for env in self.envs:

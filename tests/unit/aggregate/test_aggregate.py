@@ -12,25 +12,28 @@ import pytest
 from auginsert import aggregate, evaluate
 
 
-def _table(path, model, condition, successes):
-    """An evaluation table as the evaluate stage writes it."""
+def _table(path, model, condition, successes, crossed=()):
+    """An evaluation table as the evaluate stage writes it; episodes in ``crossed`` crossed a limit."""
     with open(path, "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=evaluate.COLUMNS, lineterminator="\n")
         writer.writeheader()
         for i, s in enumerate(successes):
+            over = i in crossed
             writer.writerow({**model, "condition": condition, "episode": i, "episode_seed": json.dumps([1, 4, i, 0]),
-                             "success": s, "steps": 10, "failure": "" if s else "horizon", "variations": "{}",
+                             "success": s, "steps": 10, "failure": "" if s else "horizon",
+                             "strict_success": int(s and not over), "limit_crossed": int(over),
+                             "peak_force_n": 120.0 if over else 40.0, "peak_torque_nm": 1.0, "variations": "{}",
                              "initial": "{}"})  # fmt: skip
     return path
 
 
 @pytest.fixture
 def runs(tmp_path):
-    """Two seeds of one model: canonical 4/4 and 2/4, grasp 1/4 and 0/4."""
+    """Two seeds of one model: canonical 4/4 (one over the force limit) and 2/4, grasp 1/4 and 0/4."""
     out = []
     for seed, (canon, grasp) in {0: ([1, 1, 1, 1], [1, 0, 0, 0]), 1: ([1, 1, 0, 0], [0, 0, 0, 0])}.items():
         model = {"train_set": "none", "k": 0, "modalities": "full", "seed": seed}
-        tables = [_table(tmp_path / f"c{seed}.csv", model, "canonical", canon),
+        tables = [_table(tmp_path / f"c{seed}.csv", model, "canonical", canon, crossed=(0,) if seed == 0 else ()),
                   _table(tmp_path / f"g{seed}.csv", model, "grasp_pose", grasp)]  # fmt: skip
         out.append({"experiment": "n_aug", "train_set": "base", "n_aug": 0, "modalities": "full", "seed": seed,
                     "tables": tables})  # fmt: skip
@@ -44,6 +47,7 @@ def test_success_rows_and_seed_summary(runs, tmp_path):
     row = success[(success.seed == 1) & (success.eval_condition == "canonical")].iloc[0]
     assert (row.n_episodes, row.successes, row.success_rate, row.model) == (4, 2, 0.5, "none/k0/full/seed1")
     assert row.train_set == "base" and row.n_aug == 0  # the experiment's view of the canonical-data run
+    assert (row.strict_successes, row.strict_success_rate) == (2, 0.5)
     grasp = summary.set_index("eval_condition").loc["grasp_pose"]
     assert grasp.n_seeds == 2 and grasp.success_mean == pytest.approx(0.125)
     assert grasp.success_std == pytest.approx(0.125)  # population std over seeds
@@ -51,6 +55,8 @@ def test_success_rows_and_seed_summary(runs, tmp_path):
     assert grasp.pct_change_std == pytest.approx(12.5)
     canon = summary.set_index("eval_condition").loc["canonical"]
     assert canon.pct_change_mean == 0 and canon.success_mean == pytest.approx(0.75)
+    # seed 0: 4/4 by the authors' rule, 3/4 strict (one success crossed the force limit); seed 1: 2/4 both
+    assert canon.strict_success_mean == pytest.approx(0.625) and canon.strict_success_std == pytest.approx(0.125)
 
 
 def test_zero_canonical_success_gives_no_percent_change(tmp_path):

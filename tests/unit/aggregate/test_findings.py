@@ -12,7 +12,8 @@ FACTORS = ("grasp_pose", "peg_hole_shape", "body_shape", "scene_appearance", "ca
 def _rows(experiment, train_set, n_aug, modalities, rates):
     return [
         {"experiment": experiment, "train_set": train_set, "n_aug": n_aug, "modalities": modalities, "seed": 0,
-         "eval_condition": cond, "n_episodes": 20, "successes": round(20 * r), "success_rate": r, "model": "m"}
+         "eval_condition": cond, "n_episodes": 20, "successes": round(20 * r), "success_rate": r,
+         "strict_successes": round(20 * r), "strict_success_rate": r, "model": "m"}
         for cond, r in rates.items()
     ]  # fmt: skip
 

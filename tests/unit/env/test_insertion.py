@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from auginsert.env import Grasp, InitialCondition, Structure, constants
-from auginsert.env.insertion import CONTACT_DISTANCE_M
+from auginsert.env.insertion import CONTACT_DISTANCE_M, limit_crossed, outcome
 
 ALIGNED = InitialCondition((0.0, 0.0, 0.0), (0.5, 0.5, 0.5))
 OFFSET = InitialCondition((0.02, -0.002, -0.025), (0.3, 0.5, 0.7))
@@ -110,14 +110,44 @@ def test_aligned_peg_must_be_pushed_to_finish(env_noimg):
     assert info["success"] and info["failure"] is None
 
 
-def test_pushing_into_the_face_fails_on_force(env_noimg):
+def test_pushing_into_the_face_fails_on_force_from_step_10(env_noimg):
     env_noimg.reset(OFFSET)
-    for _ in range(30):
+    first, peaks = None, []
+    for step in range(1, 31):
         _, _, done, info = env_noimg.step(np.array([0.0, 1.0, 0.0]))
+        peaks.append(info["peak_force_n"])
+        if info["limit"] is not None and first is None:
+            first = step
+        assert info["limit_crossed"] == (first is not None) and not info["strict_success"]
         if done:
             break
-    assert done and not info["success"] and info["failure"] == "force_limit"
-    assert np.abs(info["ft"][[0, 1, 2, 6, 7, 8]]).max() > constants.MAX_FORCE_N
+    assert first is not None and done and not info["success"] and info["failure"] == "force_limit"
+    assert step == max(first, constants.FT_CHECK_FROM_STEP)  # an early crossing is seen at step 10
+    assert peaks == sorted(peaks) and peaks[-1] == pytest.approx(np.abs(info["ft"][[0, 1, 2, 6, 7, 8]]).max())
+
+
+@pytest.mark.parametrize(
+    ("success", "first_limit", "step", "expected"),
+    [
+        (True, "force_limit", 30, None),  # the peg is in: success wins on the step the limit trips
+        (False, "force_limit", 9, None),  # limits are checked from step 10 ...
+        (False, "torque_limit", 10, "torque_limit"),  # ... where an earlier crossing fails the episode
+        (False, None, 200, "horizon"),
+        (False, "force_limit", 200, "force_limit"),
+        (False, None, 50, None),
+    ],
+)
+def test_outcome_follows_the_authors_evaluation(success, first_limit, step, expected):
+    assert outcome(success, first_limit, step, horizon=200) == expected
+
+
+def test_limit_crossed_tests_the_magnitude_of_each_component():
+    ft = np.zeros(12)
+    ft[7] = -101.0  # the hole arm's lateral force, negative: the authors' signed max would miss it
+    assert limit_crossed(ft) == ("force_limit", (101.0, 0.0))
+    ft[7], ft[3] = 0.0, -6.5
+    assert limit_crossed(ft) == ("torque_limit", (0.0, 6.5))
+    assert limit_crossed(np.full(12, 5.0))[0] is None
 
 
 def test_horizon_ends_the_episode(env_noimg):

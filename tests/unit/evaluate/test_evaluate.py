@@ -51,12 +51,16 @@ def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path):
         assert row["condition"] == "grasp_pose" and row["modalities"] == "no_vision" and row["train_set"] == "none"
         assert int(row["steps"]) >= 1 and row["success"] in ("0", "1")
         assert (row["failure"] == "") == (row["success"] == "1")
+        over = float(row["peak_force_n"]) > 100.0 or float(row["peak_torque_nm"]) > 6.0
+        assert row["limit_crossed"] == str(int(over)) and float(row["peak_force_n"]) > 0.0  # the pre-load at least
+        assert row["strict_success"] == str(int(row["success"] == "1" and not over))
         assert json.loads(row["episode_seed"]) == [7, 4, int(row["episode"]), 0]
         (key,) = row["variations"]  # the grasp factor's one entry, named <factor>/<entry>
         assert key.startswith("grasp_pose/") and set(row["variations"][key]) >= {"peg", "hole"}
     meta = json.loads((tmp_path / "grasp_pose.json").read_text())
     assert meta["model"] == MODEL and meta["episodes"] == 3 and meta["provenance"]["seed"] == 7
     assert meta["selected"]["step"] == 4
+    assert meta["strict_success_rate"] == result["strict_success_rate"] <= result["success_rate"]
 
 
 def test_same_seed_same_table_and_every_model_meets_the_same_episodes(checkpoint, tmp_path):
