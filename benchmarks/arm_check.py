@@ -154,7 +154,10 @@ def main() -> None:
     ok = [r for r in runs if r["step"] is not None]
     if ok:
         print(f"  first success step {min(r['step'] for r in ok)}-{max(r['step'] for r in ok)}")
-        for key, label in (("success_n", "on the first success step"), ("bottoming_n", "at bottoming (peak until stopped)")):
+        for key, label in (
+            ("success_n", "on the first success step"),
+            ("bottoming_n", "at bottoming (peak until stopped)"),
+        ):
             f = np.array([r[key] for r in ok])
             print(f"  insertion force {label}: {f.min():.0f}-{f.max():.0f} N (mean {f.mean():.0f})")
         speed = np.array([r["speed_mm"] for r in ok])

@@ -50,7 +50,7 @@ from robosuite.utils.binding_utils import MjSim
 from auginsert.env import constants as const
 from auginsert.env import kinematics
 from auginsert.env.ids import ElementIds
-from auginsert.env.model import K_HOLE_AXIAL_N_M, K_PEG_N_M, Structure, build_model
+from auginsert.env.model import Structure, axial_stiffness, build_model
 from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.render import MultiCameraRenderer
 from auginsert.env.task import Grasp, InitialCondition
@@ -344,8 +344,9 @@ class InsertionEnv(TwoArmEnv):
         m, d = self.mj_model, self.mj_data
         gap = np.dot(self._targets["hole"] - self._targets["peg"], const.PEG_FRAME[:, 1])
         overlap = max(0.0, CONTACT_DISTANCE_M - gap)
-        preload = overlap / (1.0 / K_PEG_N_M + 1.0 / K_HOLE_AXIAL_N_M)
-        back = {"peg": preload / K_PEG_N_M + START_GAP_M / 2, "hole": preload / K_HOLE_AXIAL_N_M + START_GAP_M / 2}
+        k = {name: axial_stiffness(name) for name in const.OBJECTS}
+        preload = overlap / sum(1.0 / k[name] for name in const.OBJECTS)
+        back = {name: preload / k[name] + START_GAP_M / 2 for name in const.OBJECTS}
         for arm, (name, frame) in enumerate((("peg", const.PEG_FRAME), ("hole", const.HOLE_FRAME))):
             d.qpos[self._ids.arm_qpos[arm]] = const.NOMINAL_QPOS[arm]
             pos = self._targets[name] - back[name] * frame[:, 1]

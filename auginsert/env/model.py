@@ -6,9 +6,10 @@ robosuite supplies the robots, grippers and arena as MJCF; everything task-speci
 * procedural peg/hole objects rigidly mounted in the grippers (``objects.py``);
 * the **controller**: per arm, six MuJoCo actuators on a *site transmission with a reference
   site* (a native Cartesian spring-damper, evaluated inside ``mj_step`` at every 2 ms substep, no
-  Python on the substep path). The actuated site is the held object's centre and the reference site
-  its nominal world pose, so a grasp offset is compensated by the arm automatically and the object's
-  world pose does not change. ``ctrl`` is the target displacement in the reference frame;
+  Python on the substep path), with the authors' measured stiffness and settling (below). The
+  actuated site is the held object's centre and the reference site its nominal world pose, so a
+  grasp offset is compensated by the arm automatically and the object's world pose does not
+  change. ``ctrl`` is the target displacement in the reference frame;
 * gravity compensation on every robot body (``gravcomp``), robot collisions off (only the two
   objects touch; the arms never reach each other in this task);
 * cheap rendering (performance facts): no MSAA, no headlight, no floor reflection, decimated robot
@@ -31,17 +32,22 @@ from PIL import Image
 from auginsert.env import constants as const
 from auginsert.env import kinematics, objects
 
-# Cartesian stiffness (N/m, N m/rad) and damping (N s/m, N m s/rad) in the object's frame.
-# The peg arm is stiff; the hole arm is stiff laterally and compliant along its insertion axis
-# (object local y), so the target overlap of the two arms becomes a bounded pre-load of
-# k_series = 1 / (1/K_PEG + 1/K_HOLE_AXIAL) = 4 N per mm of overlap (authors: ~4 N/mm, §1.6).
-K_PEG_N_M = 20000.0
-K_HOLE_LATERAL_N_M = 20000.0
-K_HOLE_AXIAL_N_M = 5000.0
+# Cartesian stiffness of each held object along the world axes (x, y = insertion, z), N/m, both
+# arms alike as the authors' are. Lateral: their arms measured 4.2 kN/m on x and 0.81 kN/m on z
+# out of contact (facts §1.12). Insertion: we keep what their env shows in contact, a pre-load of
+# ~4 N per mm of target overlap (facts §1.6; out of contact their axis reads 18.5 kN/m): two
+# alike arms in series, 8 kN/m each.
+K_WORLD_N_M = {"peg": (4200.0, 8000.0, 810.0), "hole": (4200.0, 8000.0, 810.0)}
 K_ROT_NM_RAD = 400.0
-# Damping is set per axis from the operational-space inertia at the nominal pose (the UR5e's
-# joint armature makes the arm weigh ~200 kg along the insertion axis and ~30-50 kg across it).
-DAMPING_RATIO = 1.0
+ROT_DAMPING_RATIO = 1.0
+# Translational damping, per axis, from the arm's operational-space inertia at the nominal pose
+# (the UR5e's joint armature makes it weigh ~194 kg along insertion, ~30 kg on x, ~41 kg on z):
+# the overdamped value that settles a step of force to 90 % as fast as the authors' OSC does
+# (kp 150 and damping ratio 2 on a decoupled unit mass: 0.70 s, 14 control steps), or critical
+# damping where even that is slower (z: 0.81 kN/m on 41 kg settles in 0.87 s at best without
+# overshoot; their OSC hides the arm's inertia, a spring-damper on our arm cannot).
+AUTHORS_KP = 150.0
+AUTHORS_DAMPING_RATIO = 2.0
 OBJECT_DENSITY = 100.0
 OBJECT_FRICTION = (0.01, 0.3, 0.0001)
 VISUAL_DECIMATION = 0.1  # keep at most 10 % of each robot visual mesh's triangles ...
@@ -162,10 +168,19 @@ def _add_object(spec: mujoco.MjSpec, name: str, arm: int, geom: objects.ObjectGe
     body.add_site(name=f"{name}_site", size=[0.004, 0.004, 0.004], group=5)
 
 
-def _add_controller(spec: mujoco.MjSpec, name: str, arm: int, centre: np.ndarray, frame: np.ndarray) -> None:
+def axial_stiffness(name: str) -> float:
+    """Stiffness (N/m) of ``"peg"`` or ``"hole"`` along the insertion axis (world y)."""
+    return K_WORLD_N_M[name][1]
+
+
+def _object_stiffness(name: str, frame: np.ndarray) -> list[float]:
+    """Translational stiffness along the object axes (columns of ``frame``, axis-aligned in the world)."""
+    return (np.asarray(frame) ** 2).T @ np.asarray(K_WORLD_N_M[name])
+
+
+def _add_controller(spec: mujoco.MjSpec, name: str, centre: np.ndarray, frame: np.ndarray) -> None:
     spec.worldbody.add_site(name=f"{name}_ref", pos=centre, quat=_quat(frame), size=[0.004] * 3, group=5)
-    stiff = [K_PEG_N_M] * 3 if arm == 0 else [K_HOLE_LATERAL_N_M, K_HOLE_AXIAL_N_M, K_HOLE_LATERAL_N_M]
-    for axis, kp in enumerate(stiff + [K_ROT_NM_RAD] * 3):
+    for axis, kp in enumerate([*_object_stiffness(name, frame), *[K_ROT_NM_RAD] * 3]):
         gear = np.zeros(6)
         gear[axis] = 1.0
         act = spec.add_actuator(
@@ -173,8 +188,8 @@ def _add_controller(spec: mujoco.MjSpec, name: str, arm: int, centre: np.ndarray
             refsite=f"{name}_ref", gear=gear, gaintype=mujoco.mjtGain.mjGAIN_FIXED,
             biastype=mujoco.mjtBias.mjBIAS_AFFINE,
         )  # fmt: skip
-        act.gainprm[0] = kp
-        act.biasprm[:3] = [0.0, -kp, 0.0]  # damping filled in by _set_damping
+        act.gainprm[0] = float(kp)
+        act.biasprm[:3] = [0.0, -float(kp), 0.0]  # damping filled in by _set_damping
 
 
 def nominal_data(m: mujoco.MjModel) -> mujoco.MjData:
@@ -198,7 +213,50 @@ def _set_damping(m: mujoco.MjModel) -> None:
         for axis in range(6):
             act = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{name}_cart{axis}")
             kp = m.actuator_gainprm[act, 0]
-            m.actuator_biasprm[act, 2] = -2.0 * DAMPING_RATIO * np.sqrt(kp * inertia[axis])
+            if axis < 3:
+                damping = settling_damping(kp, inertia[axis], authors_settle_s())
+            else:
+                damping = 2.0 * ROT_DAMPING_RATIO * np.sqrt(kp * inertia[axis])
+            m.actuator_biasprm[act, 2] = -damping
+
+
+def settle_time_s(k: float, mass: float, damping: float, fraction: float = 0.9) -> float:
+    """Time for ``mass`` on a spring ``k`` with ``damping`` (critical or more) to reach
+    ``fraction`` of its final displacement under a constant force (closed-form step response)."""
+    disc = max(damping**2 - 4.0 * mass * k, 0.0)
+    slow, fast = (damping - np.sqrt(disc)) / (2.0 * mass), (damping + np.sqrt(disc)) / (2.0 * mass)
+
+    def response(t: float) -> float:  # rises monotonically from 0 to 1 (no overshoot)
+        if fast - slow < 1e-9 * fast:  # critical
+            return 1.0 - (1.0 + slow * t) * np.exp(-slow * t)
+        return 1.0 - (fast * np.exp(-slow * t) - slow * np.exp(-fast * t)) / (fast - slow)
+
+    low, high = 0.0, 20.0 / slow
+    for _ in range(60):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if response(mid) < fraction else (low, mid)
+    return 0.5 * (low + high)
+
+
+def authors_settle_s() -> float:
+    """90 % step-response time of the authors' OSC axis (kp 150, damping ratio 2, unit mass)."""
+    return settle_time_s(AUTHORS_KP, 1.0, 2.0 * AUTHORS_DAMPING_RATIO * np.sqrt(AUTHORS_KP))
+
+
+def settling_damping(k: float, mass: float, settle_s: float) -> float:
+    """The damping (N s/m) >= critical with which ``mass`` on ``k`` settles to 90 % in ``settle_s``
+    (bisection; settling slows monotonically with damping above critical), or critical damping if
+    even that is slower."""
+    low = 2.0 * np.sqrt(k * mass)
+    if settle_time_s(k, mass, low) >= settle_s:
+        return low
+    high = low
+    while settle_time_s(k, mass, high) < settle_s:
+        high *= 2.0
+    for _ in range(60):
+        mid = 0.5 * (low + high)
+        low, high = (mid, high) if settle_time_s(k, mass, mid) < settle_s else (low, mid)
+    return 0.5 * (low + high)
 
 
 def _wrist_camera_quat(up_sign: float) -> np.ndarray:
@@ -277,8 +335,8 @@ def build_model(base_xml: str, structure: Structure) -> mujoco.MjModel:
     )
     _add_object(spec, "peg", 0, peg, structure.friction)
     _add_object(spec, "hole", 1, hole, structure.friction)
-    _add_controller(spec, "peg", 0, const.PEG_CENTRE, const.PEG_FRAME)
-    _add_controller(spec, "hole", 1, const.HOLE_CENTRE, const.HOLE_FRAME)
+    _add_controller(spec, "peg", const.PEG_CENTRE, const.PEG_FRAME)
+    _add_controller(spec, "hole", const.HOLE_CENTRE, const.HOLE_FRAME)
     _add_cameras(spec)
     _add_floors(spec)
     _cheap_rendering(spec)

@@ -103,7 +103,7 @@ def test_aligned_peg_must_be_pushed_to_finish(env_noimg):
         _, _, done, info = env_noimg.step(np.zeros(3))
     assert not done and not info["success"]
     assert info["peg_in_hole"][1] < CONTACT_DISTANCE_M - 0.002  # the pre-load slid it partly in
-    for _ in range(15):
+    for _ in range(30):  # the arm lags its target by ~0.7 s (the authors' settling)
         _, _, done, info = env_noimg.step(np.array([0.0, 0.5, 0.0]))
         if done:
             break
