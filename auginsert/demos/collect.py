@@ -75,7 +75,7 @@ def scripted_demo(
         env.clear_variations()
         env.reset(InitialCondition.sample(rng))
         spec = episode_spec(env, [base_seed, "demos", index, attempt], "scripted")
-        episode, info = run_policy(env, ScriptedDemonstrator(rng, params or DemonstratorParams()).act, key, spec)
+        episode, info = run_policy(env, ScriptedDemonstrator(params or DemonstratorParams()).act, key, spec)
         if info["strict_success"]:
             return episode, {"attempts": attempt + 1, "failures": failures}
         failures.append(info["failure"] or "limit_crossed")

@@ -1,10 +1,17 @@
 """A scripted stand-in for the paper's keyboard teleoperator (paper §IV-B, facts §4.1).
 
-It reads the true peg pose in the hole's frame and behaves like a careful operator: it first slides
-the peg across the hole's face until the two are aligned, then pushes along the insertion axis while
-keeping the alignment. Commands are proportional to the error with a per-episode gain (a
-higher gain overshoots, as the arm lags its target), saturated at a per-episode top speed and
-perturbed by small Gaussian noise, all drawn from the generator it is given.
+It reads the true peg pose in the hole's frame and the peg arm's wrench and behaves like a careful
+operator who keeps the peg on the hole's face: it slides the peg across the face under the
+pre-load the episode starts with (the paper's task "begins immediately in a contact state that is
+maintained throughout a majority of the task's duration"), backs off along the insertion axis
+only as far as it meets lateral resistance (the tip caught on an edge), and pushes in as the peg
+comes over the hole, slowing down before the peg bottoms out.
+
+Every command is a smooth, deterministic function of the state (no per-demo gains, no noise, no
+switch between phases): the lateral command is a PD law on the lateral error, saturated
+smoothly; the insertion command is the push speed weighted by how well the peg is aligned and how
+far it still has to go, minus the back-off. Demos therefore differ only by their initial
+condition, and the action labels are one function of what the policy observes.
 """
 
 from __future__ import annotations
@@ -23,59 +30,61 @@ CONTACT_FORCE_N = 1.0  # |insertion-axis force| above which the peg counts as to
 
 @dataclasses.dataclass(frozen=True)
 class DemonstratorParams:
-    """Ranges the per-episode behaviour is drawn from.
+    """The operator's behaviour (one value each: every demo is driven alike).
 
     Attributes:
-        gain: proportional gain range (action units per 3 mm of error).
-        retract_speed: insertion-axis command range *away* from the hole while aligning: the
-            operator eases the pre-load so the tip slides instead of catching (at the largest
-            offsets the tip overhangs a cylinder's or octagon's edge and would hit its side).
-        max_speed: saturation range of the lateral command (|action| <= 1).
-        push_speed: insertion-axis command range once aligned.
-        final_speed: insertion-axis command range over the last ``slow_zone_m`` before the peg
-            bottoms out (a careful operator does not slam the peg into the hole's floor: the
-            arm's ~200 kg effective inertia makes a full-speed impact exceed the 100 N limit).
-        slow_zone_m: predicted remaining depth (now, minus ``lookahead_steps`` at the current
-            speed, since the arm lags its target) at which the operator slows down.
+        lateral_gain: lateral command per 3 mm of lateral error (action units).
+        lateral_damping: lateral command per 3 mm of lateral error change per step (the arm lags
+            its target by ~0.7 s; without it the peg overshoots the hole).
+        max_lateral: largest lateral command (|action|, reached smoothly).
+        push_speed: insertion command with the peg aligned and far from the bottom.
+        align_full_m, align_none_m: lateral error at and below which the operator pushes at the
+            full push speed, and at and above which it does not push (smoothstep between).
+        final_speed: insertion command over the last ``slow_end_m`` of the insertion.
+        slow_start_m, slow_end_m: remaining depth (centre distance minus seated, minus
+            ``lookahead_steps`` at the current speed) over which the push slows from
+            ``push_speed`` to ``final_speed`` (smoothstep).
         lookahead_steps: how far ahead the operator anticipates the peg's motion.
-        align_tol_m: lateral error below which the operator starts to push.
-        resist_force_n, resist_torque_nm: felt resistance (peg-arm lateral force or torque) at
-            which the operator backs off at full speed and slows the lateral motion (the tip
-            caught on an edge).
-        noise_std: std of the Gaussian noise added to every action component.
+        resist_start, resist_full: felt resistance (the larger of lateral force /
+            ``resist_force_n`` and torque / ``resist_torque_nm``) at which backing off starts and
+            reaches ``back_off_speed`` (smoothstep); the lateral command is slowed alike.
+        resist_force_n, resist_torque_nm: force and torque scales of the felt resistance.
+        back_off_speed: insertion command away from the hole at full resistance.
     """
 
-    gain: tuple[float, float] = (0.5, 0.9)
-    retract_speed: tuple[float, float] = (0.25, 0.45)
-    max_speed: tuple[float, float] = (0.6, 1.0)
-    push_speed: tuple[float, float] = (0.6, 1.0)
-    final_speed: tuple[float, float] = (0.2, 0.35)
-    slow_zone_m: float = 0.006
-    lookahead_steps: float = 4.0
-    align_tol_m: float = 0.0015
-    resist_force_n: float = 5.0
-    resist_torque_nm: float = 2.0
-    noise_std: float = 0.05
+    lateral_gain: float = 0.25
+    lateral_damping: float = 1.5
+    max_lateral: float = 0.8
+    push_speed: float = 1.0
+    align_full_m: float = 0.002
+    align_none_m: float = 0.006
+    final_speed: float = 0.25
+    slow_start_m: float = 0.010
+    slow_end_m: float = 0.003
+    lookahead_steps: float = 3.0
+    resist_start: float = 0.5
+    resist_full: float = 1.0
+    resist_force_n: float = 10.0
+    resist_torque_nm: float = 3.0
+    back_off_speed: float = 0.6
+
+
+def _smoothstep(x: float, start: float, end: float) -> float:
+    """0 at ``x <= start``, 1 at ``x >= end``, C1-smooth between (``start > end`` reverses it)."""
+    u = float(np.clip((x - start) / (end - start), 0.0, 1.0))
+    return u * u * (3.0 - 2.0 * u)
 
 
 class ScriptedDemonstrator:
-    """Aligns then pushes; one instance per episode.
+    """Slides under the pre-load, backs off against resistance, pushes in; one instance per episode.
 
     Args:
-        rng: the episode's generator (gain, speeds and noise come from it).
-        params: behaviour ranges.
+        params: the behaviour.
     """
 
-    def __init__(self, rng: np.random.Generator, params: DemonstratorParams = DemonstratorParams()) -> None:
-        self.rng = rng
+    def __init__(self, params: DemonstratorParams = DemonstratorParams()) -> None:
         self.params = params
-        self.gain = rng.uniform(*params.gain)
-        self.retract_speed = rng.uniform(*params.retract_speed)
-        self.max_speed = rng.uniform(*params.max_speed)
-        self.push_speed = rng.uniform(*params.push_speed)
-        self.final_speed = rng.uniform(*params.final_speed)
-        self.pushing = False
-        self._last_depth: float | None = None
+        self._last: np.ndarray | None = None
 
     def act(self, peg_in_hole: np.ndarray, hole_rot: np.ndarray, ft: np.ndarray) -> np.ndarray:
         """(3,) action in [-1, 1].
@@ -85,34 +94,27 @@ class ScriptedDemonstrator:
             hole_rot: (3, 3) world rotation of the hole object.
             ft: (12,) noise-free wrench (the env's ``info["ft"]`` layout), N and N m.
         """
+        p = self.params
         lateral = np.array([peg_in_hole[0], 0.0, peg_in_hole[2]])
-        err = np.linalg.norm(lateral)
-        # Start pushing once aligned; fall back to aligning if the peg drifted off before entering.
-        entered = peg_in_hole[1] < const.SUCCESS_TOL_M[1] + 0.02
-        self.pushing = err < self.params.align_tol_m or (
-            self.pushing and (entered or err < 2 * self.params.align_tol_m)
+        delta = np.zeros(3) if self._last is None else peg_in_hole - self._last
+        self._last = np.array(peg_in_hole, dtype=float)
+        closing = max(0.0, -float(delta[1]))  # insertion-axis speed toward the bottom, m per step
+        delta[1] = 0.0
+        move = -(p.lateral_gain * lateral + p.lateral_damping * delta) / const.ACTION_SCALE_M
+        speed = np.linalg.norm(move)
+        if speed > 0.0:
+            move *= p.max_lateral * np.tanh(speed / p.max_lateral) / speed  # smooth saturation
+        resist = max(np.linalg.norm(ft[:2]) / p.resist_force_n, np.abs(ft[3:6]).max() / p.resist_torque_nm)
+        held_back = _smoothstep(resist, p.resist_start, p.resist_full)
+        move *= 1.0 - 0.5 * held_back
+        err = float(np.linalg.norm(lateral))
+        remaining = peg_in_hole[1] - SEATED_DISTANCE_M - p.lookahead_steps * closing
+        depth_weight = _smoothstep(remaining, p.slow_end_m, p.slow_start_m)
+        push = _smoothstep(err, p.align_none_m, p.align_full_m) * (
+            p.final_speed + (p.push_speed - p.final_speed) * depth_weight
         )
-        move_hole = -self.gain * lateral / const.ACTION_SCALE_M
-        speed = np.linalg.norm(move_hole)
-        if speed > self.max_speed:
-            move_hole *= self.max_speed / speed
-        if not self.pushing and err > 2 * self.params.align_tol_m:
-            move_hole[1] = self.retract_speed  # ease off the hole's face (its +y)
-            resisted = (
-                np.linalg.norm(ft[:2]) > self.params.resist_force_n
-                or np.abs(ft[3:6]).max() > self.params.resist_torque_nm
-            )
-            if resisted:
-                move_hole *= [0.5, 0.0, 0.5]
-                move_hole[1] = 1.0
-        if self.pushing:
-            closing = 0.0 if self._last_depth is None else max(0.0, self._last_depth - peg_in_hole[1])
-            remaining = peg_in_hole[1] - SEATED_DISTANCE_M - self.params.lookahead_steps * closing
-            speed = self.final_speed if remaining < self.params.slow_zone_m else self.push_speed
-            move_hole[1] = -speed  # the peg enters along the hole's -y
-        self._last_depth = float(peg_in_hole[1])
-        action = hole_rot @ move_hole + self.rng.normal(0.0, self.params.noise_std, size=3)
-        return np.clip(action, -1.0, 1.0)
+        move[1] = -push + p.back_off_speed * held_back  # the peg enters along the hole's -y
+        return np.clip(hole_rot @ move, -1.0, 1.0)
 
 
 def run_episode(
@@ -131,7 +133,7 @@ def run_episode(
         peg arm), ``peak_force_n``.
     """
     env.reset(initial if initial is not None else InitialCondition.sample(rng))
-    demo = ScriptedDemonstrator(rng, params)
+    demo = ScriptedDemonstrator(params)
     actions, contact, info = [], [], {}
     done, ft = False, env.wrench()
     while not done:
@@ -148,9 +150,9 @@ def run_episode(
 
 
 def success_statistics(env: InsertionEnv, episodes: int, seed: int) -> dict:
-    """Demonstrator success rate and episode lengths over ``episodes`` seeded episodes.
+    """Demonstrator success rate, contact and episode lengths over ``episodes`` seeded episodes.
 
-    Episode ``k`` uses ``np.random.default_rng([seed, k])`` (initial condition and behaviour).
+    Episode ``k`` draws its initial condition from ``np.random.default_rng([seed, k])``.
 
     Returns:
         JSON-ready dict: ``episodes``, ``success_rate`` (the env's verdict), ``strict_success_rate``
