@@ -53,7 +53,7 @@ from auginsert.env.ids import ElementIds
 from auginsert.env.model import Structure, axial_stiffness, build_model
 from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.render import MultiCameraRenderer
-from auginsert.env.task import Grasp, InitialCondition
+from auginsert.env.task import Grasp, InitialCondition, limit_crossed, outcome
 
 SETTLE_STEPS = 8  # control steps with the real targets before the episode starts (in contact)
 START_GAP_M = 0.0002  # IK leaves this gap so the first contact is not an interpenetration impulse
@@ -388,34 +388,6 @@ class InsertionEnv(TwoArmEnv):
             mujoco.mju_mat2Quat(quat, d.site_xmat[site])
             parts += [d.site_xpos[site], quat[[1, 2, 3, 0]]]
         return np.concatenate(parts).astype(np.float32)
-
-
-def limit_crossed(ft: np.ndarray) -> tuple[str | None, tuple[float, float]]:
-    """The limit a (12,) noise-free wrench crosses (``"force_limit"`` first, then
-    ``"torque_limit"``, else None) and its largest |force| (N) and |torque| (N m) component."""
-    blocks = np.abs(ft).reshape(4, 3)
-    force, torque = float(blocks[[0, 2]].max()), float(blocks[[1, 3]].max())
-    if force > const.MAX_FORCE_N:
-        return "force_limit", (force, torque)
-    if torque > const.MAX_TORQUE_NM:
-        return "torque_limit", (force, torque)
-    return None, (force, torque)
-
-
-def outcome(success: bool, first_limit: str | None, step: int, horizon: int) -> str | None:
-    """The failure on ``step`` under the authors' rule (module docstring), or None.
-
-    Args:
-        success: the success geometry holds on this step (it wins over everything).
-        first_limit: the first limit crossed in the episode so far, or None.
-        step: control steps taken (1 on the first step).
-        horizon: the episode's step budget.
-    """
-    if success:
-        return None
-    if first_limit is not None and step >= const.FT_CHECK_FROM_STEP:
-        return first_limit
-    return "horizon" if step >= horizon else None
 
 
 def make_env(seed: int = 0, **options: Any) -> InsertionEnv:

@@ -1,4 +1,5 @@
-"""What an episode is made of: the grasp offsets and the initial relative pose of the objects."""
+"""What an episode is made of: the grasp offsets, the initial relative pose of the objects and the
+success / failure rule."""
 
 from __future__ import annotations
 
@@ -67,3 +68,34 @@ class InitialCondition:
         off, split = np.asarray(self.offset_m), np.asarray(self.split)
         off_world = off * [1.0, -1.0, 1.0]  # +y offset = apart: peg toward -y, hole toward +y
         return const.PEG_CENTRE + split * off_world, const.HOLE_CENTRE - (1.0 - split) * off_world
+
+
+def limit_crossed(ft: np.ndarray) -> tuple[str | None, tuple[float, float]]:
+    """The limit a (12,) noise-free wrench crosses (``"force_limit"`` first, then
+    ``"torque_limit"``, else None) and its largest |force| (N) and |torque| (N m) component."""
+    blocks = np.abs(ft).reshape(4, 3)
+    force, torque = float(blocks[[0, 2]].max()), float(blocks[[1, 3]].max())
+    if force > const.MAX_FORCE_N:
+        return "force_limit", (force, torque)
+    if torque > const.MAX_TORQUE_NM:
+        return "torque_limit", (force, torque)
+    return None, (force, torque)
+
+
+def outcome(success: bool, first_limit: str | None, step: int, horizon: int) -> str | None:
+    """The failure on ``step`` under the authors' evaluation rule, or None.
+
+    The peg in wins on its step even if the wrench crosses a limit on it; a limit first crossed on
+    step ``s`` fails the episode on step ``max(s, 10)`` (facts §1.8; ``auginsert.env.insertion``).
+
+    Args:
+        success: the success geometry holds on this step (it wins over everything).
+        first_limit: the first limit crossed in the episode so far, or None.
+        step: control steps taken (1 on the first step).
+        horizon: the episode's step budget.
+    """
+    if success:
+        return None
+    if first_limit is not None and step >= const.FT_CHECK_FROM_STEP:
+        return first_limit
+    return "horizon" if step >= horizon else None

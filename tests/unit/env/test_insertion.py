@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from auginsert.env import Grasp, InitialCondition, Structure, constants
-from auginsert.env.insertion import CONTACT_DISTANCE_M, limit_crossed, outcome
+from auginsert.env.insertion import CONTACT_DISTANCE_M
+from auginsert.env.task import limit_crossed, outcome
 
 ALIGNED = InitialCondition((0.0, 0.0, 0.0), (0.5, 0.5, 0.5))
 OFFSET = InitialCondition((0.02, -0.002, -0.025), (0.3, 0.5, 0.7))
