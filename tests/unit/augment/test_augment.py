@@ -52,8 +52,11 @@ def test_every_demo_gets_a_canonical_and_t_augmented_replays(dataset):
             n = g.attrs["num_samples"]
             for key, shape in io.OBS_SHAPES.items():
                 assert g[f"obs/{key}"].shape == (n, *shape)
+            replay = spec["replay"]  # the strict reading of the kept replay
+            assert replay["limit_crossed"] == (replay["peak_force_n"] > 100.0 or replay["peak_torque_nm"] > 6.0)
             if spec["copy"] == 0:
                 assert spec["variations"] == {} and spec["replay_seed"] is None
+                assert not replay["limit_crossed"]  # the demo itself crossed no limit
             else:
                 assert set(spec["variations"]) == {k for k, _ in CATALOG.train_set("base_visual_noise").members}
                 assert CATALOG.train_set("base_visual_noise").contains(spec["variations"])
