@@ -37,6 +37,7 @@ def test_robomimic_layout(demo_file):
             assert g["dones"][-1] == 1 and g["dones"][:-1].sum() == 0
             spec = io.read_attrs(g)["episode"]
             assert spec["success"] and set(spec) >= {"initial", "structure", "grasps", "seed"}
+            assert not spec["limit_crossed"] and spec["peak_force_n"] <= 100.0  # scripted demos are strict
 
 
 def test_same_seed_gives_a_byte_identical_file(demo_file, tmp_path):
