@@ -8,7 +8,10 @@ maps them to model inputs and is saved in the checkpoint):
 * ``ft_history``: float32 (B, 32, 12), oldest row first, [left F, left T, right F, right T] in
   each sensor frame, N and N m -> divided by (100 N, 6 N m) and clipped to +-2;
 * ``proprio``: float32 (B, 14), [left pos (m), left quat xyzw, right pos, right quat] -> positions
-  minus the insertion point (0, 0, 0.625) m, quaternions as they are.
+  minus the insertion point (0, 0, 0.625) m, quaternions as they are;
+* then ``ft_history`` and ``proprio`` are normalised per channel, ``(x - mean) / std`` clipped to
+  +-5, by the statistics of the run's training split stored in the checkpoint's ``scaling``
+  (``auginsert.models.scaling``; older checkpoints have none and skip this step).
 
 Action: float32 (B, 3) in [-1, 1], world-frame delta of the peg arm's target, 3 mm per unit
 (x, y = insertion axis toward the hole, z up). Modality ablations (``modalities``): ``full``,
