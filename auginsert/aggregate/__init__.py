@@ -14,7 +14,7 @@ Interface:
   with no F/T limit crossed on any step) and ``model`` (the trained run it came from: every run
   with n_aug = 0 is the canonical-data run ``none/k0/...``, trained once);
 * ``summary.csv``: one row per (experiment, train_set, n_aug, modalities, eval_condition) with
-  ``n_seeds``, ``success_mean``, ``success_std``, ``strict_success_mean``,
+  ``n_seeds``, ``n_episodes`` (over all seeds), ``success_mean``, ``success_std``, ``strict_success_mean``,
   ``strict_success_std`` and the paper's % success-rate change,
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
   seed (NaN where the seed's canonical success is 0). Standard deviations are over seeds, ddof 0
@@ -37,8 +37,8 @@ from auginsert.utils.atomic import atomic_path
 KEYS = ("experiment", "train_set", "n_aug", "modalities", "seed", "eval_condition")
 SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "strict_successes", "strict_success_rate", "model")
 GROUP = ("experiment", "train_set", "n_aug", "modalities", "eval_condition")
-SUMMARY_COLUMNS = (*GROUP, "n_seeds", "success_mean", "success_std", "strict_success_mean", "strict_success_std",
-                   "pct_change_mean", "pct_change_std")  # fmt: skip
+SUMMARY_COLUMNS = (*GROUP, "n_seeds", "n_episodes", "success_mean", "success_std", "strict_success_mean",
+                   "strict_success_std", "pct_change_mean", "pct_change_std")  # fmt: skip
 CANONICAL = "canonical"
 _TABLE_COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "success", "strict_success")
 
@@ -96,6 +96,7 @@ def summary_table(success: pd.DataFrame) -> pd.DataFrame:
     grouped = per_seed.groupby(list(GROUP), sort=True)
     out = pd.DataFrame({
         "n_seeds": grouped["seed"].nunique(),
+        "n_episodes": grouped["n_episodes"].sum(),
         "success_mean": grouped["success_rate"].mean(),
         "success_std": grouped["success_rate"].std(ddof=0),
         "strict_success_mean": grouped["strict_success_rate"].mean(),

@@ -4,30 +4,40 @@
 
 One row per finding of paper §VI (Figs. 3-6) with ``finding``, ``paper`` (what the paper reports),
 ``ours`` (the numbers it is judged on: seed means of the success rate, or of the % success-rate
-change), and ``holds`` (``yes`` / ``no`` / ``not run`` when the experiment or a model it needs is not in
-the table, e.g. a grid reduced in config / ``undefined`` when a % change it needs has a canonical
-success of 0). The experiments are looked up by the names of
-``config/config.yaml`` (``canonical``, ``train_sets``, ``n_aug``, ``modality_ablation``). What each
-finding needs to hold:
+change), and ``holds``: ``yes`` / ``no`` / ``within noise (...)`` when the pattern holds but by less
+than the noise of the episode counts behind it (below) / ``not run`` when the experiment or a
+model it needs is not in the table, e.g. a grid reduced in config / ``undefined`` when a % change
+it needs has a canonical success of 0. The experiments are looked up by the names of
+``config/config.yaml`` (``canonical``, ``train_sets``, ``n_aug``, ``modality_ablation``).
 
-1. canonical success high without augmentation: >= 0.8 (paper 0.987);
-2. Grasp Pose the largest drop: no single factor has a lower success than ``grasp_pose``
-   (a tie is reported as such);
+Noise: a success rate measured on n episodes (all seeds pooled, ``n_episodes`` of the summary) has
+the binomial standard error sqrt(p (1 - p) / n), with p shrunk as (successes + 1) / (n + 2) so that
+0 / 20 and 20 / 20 are not exact; two rates are **separated** when they differ by more than 2
+standard errors of their difference (~95 %; 20 episodes each: ~0.13 apart at 0 and 0, ~0.27 at
+0.9 and 0.5). A pattern that holds without separation is not called held. What each finding needs:
+
+1. canonical success high without augmentation: >= 0.8 (paper 0.987), and still >= 0.8 two
+   standard errors below the measured rate;
+2. Grasp Pose the largest drop: ``grasp_pose`` has the lowest success of the single factors,
+   separated from the next lowest (a tie is reported as such);
 3. base augmentation shrinks the Grasp Pose gap the most, visual or noise augmentation alone do not:
    under ``grasp_pose``, ``base`` has the highest % change of the sets ``none``, ``base``, ``visual``,
-   ``noise``, ``visual_noise`` that were run (``base_visual_noise`` also holds the grasp variation and
-   is left out of the comparison);
+   ``noise``, ``visual_noise`` that were run, separated from the next (the standard error of a %
+   change is 100 x that of its grasp success / its canonical success; ``base_visual_noise`` also
+   holds the grasp variation and is left out of the comparison);
 4. Grasp Pose success rising with augmentations per demo: success under ``grasp_pose`` never falls
-   as k grows and ends above its k = 0 value;
+   by a separated amount as k grows and ends separated above its k = 0 value;
 5. No Touch the worst modality ablation: in every panel (training set), ``no_touch`` has the lowest
-   success averaged over the evaluation conditions;
+   success averaged over the evaluation conditions, separated from the next lowest (its n: the
+   episodes of every condition);
 6. No Vision close to the full model: in every panel, ``no_vision`` is nearer the full model's
-   condition-averaged success than ``no_touch`` is.
+   condition-averaged success than ``no_touch`` is, by a separated amount.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import pathlib
 
 import pandas as pd
@@ -39,6 +49,24 @@ NOT_RUN = "not run"
 
 def _yes(flag: bool) -> str:
     return "yes" if flag else "no"
+
+
+def standard_error(rate: float, n: float) -> float:
+    """Binomial standard error of a success rate over ``n`` episodes (rate shrunk toward 1/2 by one
+    success and one failure, so that 0 / n and n / n are not exact)."""
+    p = (rate * n + 1.0) / (n + 2.0)
+    return math.sqrt(p * (1.0 - p) / n)
+
+
+def _judge(holds: bool, gap: float, margin: float) -> str:
+    """``yes`` when the pattern holds by more than ``margin``, else ``no`` or ``within noise``."""
+    if not holds:
+        return "no"
+    return "yes" if gap > margin else f"within noise (by {gap:.2f}, 2 SE {margin:.2f})"
+
+
+def _margin(*errors: float) -> float:
+    return 2.0 * math.hypot(*errors)
 
 
 def _row(finding: str, paper: str, ours: str, holds: str) -> dict:
@@ -55,8 +83,9 @@ def canonical_high(summary: pd.DataFrame) -> dict:
     rows = rows[rows["eval_condition"] == "canonical"]
     if rows.empty:
         return _row(finding, paper, "", NOT_RUN)
-    rate = float(rows["success_mean"].iloc[0])
-    return _row(finding, paper, f"{rate:.2f}", _yes(rate >= 0.8))
+    rate, n = float(rows["success_mean"].iloc[0]), float(rows["n_episodes"].iloc[0])
+    margin = 2.0 * standard_error(rate, n)
+    return _row(finding, paper, f"{rate:.2f} ({n:.0f} episodes)", _judge(rate >= 0.8, rate - 0.8, margin))
 
 
 def grasp_largest_drop(summary: pd.DataFrame) -> dict:
@@ -66,13 +95,17 @@ def grasp_largest_drop(summary: pd.DataFrame) -> dict:
     if "grasp_pose" not in set(rows["eval_condition"]):
         return _row(finding, paper, "", NOT_RUN)
     rates = rows.set_index("eval_condition")["success_mean"].sort_values(kind="stable")
+    n = rows.set_index("eval_condition")["n_episodes"]
     low = rates.min()
     lowest = sorted(c for c, r in rates.items() if r == low)
     ours = ", ".join(f"{c} {r:.2f}" for c, r in rates.items())
-    holds = _yes(rates["grasp_pose"] == low)
-    if holds == "yes" and len(lowest) > 1:
-        holds = f"tie ({', '.join(lowest)})"
-    return _row(finding, paper, ours, holds)
+    if rates["grasp_pose"] == low and len(lowest) > 1:
+        return _row(finding, paper, ours, f"tie ({', '.join(lowest)})")
+    if rates["grasp_pose"] != low or len(rates) < 2:
+        return _row(finding, paper, ours, _yes(rates["grasp_pose"] == low))
+    runner_up = rates.index[1]
+    margin = _margin(standard_error(low, n["grasp_pose"]), standard_error(rates[runner_up], n[runner_up]))
+    return _row(finding, paper, ours, _judge(True, rates[runner_up] - low, margin))
 
 
 def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
@@ -88,7 +121,17 @@ def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
     if pct.isna().any():  # a model with canonical success 0 has no % change
         return _row(finding, paper, ours, f"undefined (canonical success 0: {', '.join(pct.index[pct.isna()])})")
     others = pct.drop("base")
-    return _row(finding, paper, ours, _yes(bool((pct["base"] > others).all())))
+    by_set = rows.set_index("train_set")
+    canonical = summary[(summary["experiment"] == "train_sets") & (summary["eval_condition"] == "canonical")]
+    canonical_rate = canonical.set_index("train_set")["success_mean"]
+
+    def pct_error(train_set: str) -> float:
+        grasp = by_set.loc[train_set]
+        return 100.0 * standard_error(grasp["success_mean"], grasp["n_episodes"]) / canonical_rate[train_set]
+
+    runner_up = others.idxmax()
+    margin = _margin(pct_error("base"), pct_error(runner_up))
+    return _row(finding, paper, ours, _judge(bool((pct["base"] > others).all()), pct["base"] - others.max(), margin))
 
 
 def grasp_rises_with_k(summary: pd.DataFrame) -> dict:
@@ -97,14 +140,30 @@ def grasp_rises_with_k(summary: pd.DataFrame) -> dict:
     rates = rows.groupby("n_aug")["success_mean"].mean().sort_index()
     if len(rates) < 2 or rates.index[0] != 0:
         return _row(finding, paper, "", NOT_RUN)
+    n = rows.groupby("n_aug")["n_episodes"].sum()
+    errors = {k: standard_error(r, n[k]) for k, r in rates.items()}
     ours = ", ".join(f"k={k}: {r:.2f}" for k, r in rates.items())
-    rising = bool((rates.diff().dropna() >= 0).all()) and rates.iloc[-1] > rates.iloc[0]
-    return _row(finding, paper, ours, _yes(rising))
+    ks = list(rates.index)
+    falls = [(a, b) for a, b in zip(ks, ks[1:], strict=False)
+             if rates[a] - rates[b] > _margin(errors[a], errors[b])]  # fmt: skip
+    if falls:
+        return _row(finding, paper, ours, "no")
+    first, last = ks[0], ks[-1]
+    margin = _margin(errors[first], errors[last])
+    return _row(finding, paper, ours, _judge(rates[last] > rates[first], rates[last] - rates[first], margin))
 
 
 def _modality_means(summary: pd.DataFrame) -> pd.DataFrame:
     rows = summary[summary["experiment"] == "modality_ablation"]
     return rows.groupby(["train_set", "modalities"])["success_mean"].mean().unstack("modalities")
+
+
+def _modality_errors(summary: pd.DataFrame) -> pd.DataFrame:
+    """Standard error of each condition-averaged success (the episodes of all its conditions)."""
+    rows = summary[summary["experiment"] == "modality_ablation"]
+    grouped = rows.groupby(["train_set", "modalities"])
+    frame = pd.DataFrame({"rate": grouped["success_mean"].mean(), "n": grouped["n_episodes"].sum()})
+    return frame.apply(lambda r: standard_error(r["rate"], r["n"]), axis=1).unstack("modalities")
 
 
 def no_touch_worst(summary: pd.DataFrame) -> dict:
@@ -116,8 +175,15 @@ def no_touch_worst(summary: pd.DataFrame) -> dict:
         f"{panel}: " + ", ".join(f"{m} {v:.2f}" for m, v in row.dropna().sort_values(kind="stable").items())
         for panel, row in means.iterrows()
     )
-    worst = all(row["no_touch"] == row.dropna().min() for _, row in means.iterrows())
-    return _row(finding + " (mean success over conditions)", paper, ours, _yes(worst))
+    errors = _modality_errors(summary)
+    verdicts = []
+    for panel, row in means.iterrows():
+        row = row.dropna()
+        others = row.drop("no_touch")
+        runner_up = others.idxmin()
+        margin = _margin(errors.loc[panel, "no_touch"], errors.loc[panel, runner_up])
+        verdicts.append(_judge(bool(row["no_touch"] < others.min()), others.min() - row["no_touch"], margin))
+    return _row(finding + " (mean success over conditions)", paper, ours, _worst_verdict(verdicts))
 
 
 def no_vision_close(summary: pd.DataFrame) -> dict:
@@ -130,8 +196,20 @@ def no_vision_close(summary: pd.DataFrame) -> dict:
         f"{panel}: full {r['full']:.2f}, no_vision {r['no_vision']:.2f}, no_touch {r['no_touch']:.2f}"
         for panel, r in means.iterrows()
     )
-    close = all(abs(r["no_vision"] - r["full"]) < abs(r["no_touch"] - r["full"]) for _, r in means.iterrows())
-    return _row(finding + " (nearer it than No Touch)", paper, ours, _yes(close))
+    errors = _modality_errors(summary)
+    verdicts = []
+    for panel, r in means.iterrows():
+        gap = abs(r["no_touch"] - r["full"]) - abs(r["no_vision"] - r["full"])
+        margin = _margin(errors.loc[panel, "no_vision"], errors.loc[panel, "no_touch"])
+        verdicts.append(_judge(gap > 0, gap, margin))
+    return _row(finding + " (nearer it than No Touch)", paper, ours, _worst_verdict(verdicts))
+
+
+def _worst_verdict(verdicts: list[str]) -> str:
+    """One verdict over panels: ``no`` if any panel fails, else the first within noise, else ``yes``."""
+    if "no" in verdicts:
+        return "no"
+    return next((v for v in verdicts if v != "yes"), "yes")
 
 
 CHECKS = (

@@ -60,7 +60,7 @@ def test_each_finding_fails_when_its_pattern_is_broken():
     set_rate(("canonical", "none", 0, "full", "canonical"), 0.5)  # 1: canonical not high
     set_rate(("canonical", "none", 0, "full", "camera_pose"), 0.0)  # 2: camera breaks it more
     grid.loc[("train_sets", "visual", 6, "full", "grasp_pose"), "pct_change_mean"] = 0.0  # 3: visual helps most
-    set_rate(("n_aug", "base", 6, "full", "grasp_pose"), 0.3)  # 4: falls from k=3 to k=6
+    set_rate(("n_aug", "base", 6, "full", "grasp_pose"), 0.0)  # 4: falls from k=3 to k=6
     set_rate(("modality_ablation", "base", 6, "no_vision", "canonical"), 0.0)  # 5 and 6 (base panel)
     for cond in ("grasp_pose", *FACTORS[1:], "all_variations"):
         set_rate(("modality_ablation", "base", 6, "no_vision", cond), 0.0)
@@ -89,3 +89,24 @@ def test_missing_experiments_are_not_run_not_failed(experiment):
     expected = {"canonical": [0, 1], "train_sets": [2], "n_aug": [3], "modality_ablation": [4, 5]}[experiment]
     assert (table.loc[expected, "holds"] == "not run").all()
     assert (table.drop(index=expected)["holds"] == "yes").all()
+
+
+def test_patterns_within_the_episode_noise_are_not_called_held():
+    grid = _paper_like().set_index(["experiment", "train_set", "n_aug", "modalities", "eval_condition"]).sort_index()
+    grid.loc[("canonical", "none", 0, "full", "canonical"), "success_mean"] = 0.85  # 17/20: could be < 0.8
+    grid.loc[("canonical", "none", 0, "full", "camera_pose"), "success_mean"] = 0.15  # 0.05 above grasp_pose
+    for cond in ("canonical", "grasp_pose", *FACTORS[1:], "all_variations"):  # all-zero panel: a tie
+        for modalities in ("full", "no_vision", "no_touch"):
+            grid.loc[("modality_ablation", "none", 0, modalities, cond), "success_mean"] = 0.0
+    table = findings_table(grid.reset_index())
+    assert table.loc[0, "holds"].startswith("within noise (by 0.05, 2 SE 0.1")
+    assert table.loc[1, "holds"].startswith("within noise (by 0.05")
+    assert table.loc[4, "holds"] == "no"  # 0.00 is not below 0.00
+    assert table.loc[5, "holds"] == "no"
+
+
+def test_the_noise_of_a_rate_shrinks_with_its_episodes():
+    from auginsert.aggregate.findings import standard_error
+
+    assert standard_error(0.0, 20) > 0 and standard_error(1.0, 20) > 0  # 0/20 is not exact
+    assert standard_error(0.5, 100) < standard_error(0.5, 20)
