@@ -65,7 +65,10 @@ def test_whole_dag_tables_and_figures(smoke):
     assert {"pct_change_mean", "pct_change_std", "success_std"} <= set(summary.columns)
     findings = pd.read_csv(smoke / "results/aggregate/findings.csv", keep_default_na=False)
     assert len(findings) == 6
-    assert all(h in ("yes", "no", "not run") or h.startswith(("tie (", "undefined (", "within noise (")) for h in findings.holds)
+    assert all(
+        h in ("yes", "no", "not run") or h.startswith(("tie (", "undefined (", "within noise ("))
+        for h in findings.holds
+    )
     assert findings.holds.iloc[0] != "not run"  # the canonical model is always there
     for name in CONFIG["experiments"]:
         assert (smoke / f"results/figures/{name}.png").stat().st_size > 5000
