@@ -1,21 +1,25 @@
 """Keyboard teleoperation of the peg arm (the paper's procedure, facts §4.1), same file format.
 
-The simulation runs in real time at 20 Hz: a key held or tapped moves the peg target 3 mm in that
-control step, no key is a zero action (so tapping sets the speed). Keys, world axes: ``w``/``s``
-= -x/+x, ``a``/``d`` = -y/+y (the insertion axis), ``f``/``r`` = -z/+z; ``q`` = discard the
-episode and reset; ``esc`` = stop. An episode that succeeds is saved; failures (over-force,
-horizon) are discarded and reset.
-
     .venv/bin/python -m auginsert.demos.teleop results/demos/human.hdf5 --demos 57
 
-The window (OpenCV) shows both wrist views and the front view. :class:`TeleopSession` holds all
-the logic and takes key events, so it runs headless in tests; the file it writes can be used with
+Keys, world axes (the authors' map): ``w``/``s`` = -x/+x, ``a``/``d`` = -y/+y (the insertion
+axis), ``f``/``r`` = -z/+z; ``p`` = pause, ``q`` = discard the episode, ``space`` = next episode
+now, ``esc`` = save and stop. The simulation runs at the 20 Hz control rate: a held key moves the
+peg target 3 mm every control step, a tap moves it exactly one step (taps faster than the rate
+queue up), no key is a zero action. An episode waits for its first move key, so the 200-step
+horizon only counts the operator's time. A success is saved; a force / torque limit or the horizon
+ends the episode unsaved. Either way the window shows why before the next reset.
+
+:class:`TeleopSession` holds all the logic and takes key sets, so it runs headless in tests; the
+window (``auginsert.demos.teleop_window``, GLFW) draws it. The file it writes is used with
 ``demos: {source: import, import_path: ...}``.
 """
 
 from __future__ import annotations
 
 import argparse
+import collections
+import dataclasses
 import pathlib
 
 import numpy as np
@@ -25,12 +29,76 @@ from auginsert.demos.collect import EpisodeRecorder, episode_spec, split_train_v
 from auginsert.env import InitialCondition, InsertionEnv
 from auginsert.utils.seeding import episode_rng
 
-KEYMAP = {"w": (0, -1.0), "s": (0, 1.0), "a": (1, -1.0), "d": (1, 1.0), "f": (2, -1.0), "r": (2, 1.0)}
-DISCARD, QUIT = "q", "esc"
+MOVES = {"w": (0, -1.0), "s": (0, 1.0), "a": (1, -1.0), "d": (1, 1.0), "f": (2, -1.0), "r": (2, 1.0)}
+PAUSE, DISCARD, NEXT, QUIT = "p", "q", "space", "esc"
+
+
+class KeyState:
+    """Which move keys act on the next control step: those held, plus one queued tap.
+
+    A press is queued once (key repeats are not presses), so a tap shorter than a control step
+    still moves exactly one step, and a held key moves every step until released.
+    """
+
+    def __init__(self) -> None:
+        self.held: set[str] = set()
+        self._taps: collections.deque[str] = collections.deque()
+
+    def press(self, key: str) -> None:
+        """A move key went down."""
+        if key not in self.held:
+            self.held.add(key)
+            self._taps.append(key)
+
+    def release(self, key: str) -> None:
+        """A move key went up."""
+        self.held.discard(key)
+
+    def take(self) -> set[str]:
+        """The keys of the next control step (consumes one queued tap)."""
+        return self.held | ({self._taps.popleft()} if self._taps else set())
+
+    def pending(self) -> bool:
+        """A key is held or a tap is waiting."""
+        return bool(self.held or self._taps)
+
+    def clear(self) -> None:
+        """Forget queued taps (held keys stay held)."""
+        self._taps.clear()
+
+
+def action_of(keys: set[str]) -> np.ndarray:
+    """(3,) action in {-1, 0, 1} per world axis; opposite keys cancel."""
+    action = np.zeros(3)
+    for key in keys & MOVES.keys():
+        axis, sign = MOVES[key]
+        action[axis] += sign
+    return action
+
+
+@dataclasses.dataclass(frozen=True)
+class EpisodeEnd:
+    """Why an episode ended (shown before the next reset).
+
+    Attributes:
+        reason: ``"success"``, ``"force_limit"``, ``"torque_limit"``, ``"horizon"`` or ``"discarded"``.
+        saved: the episode was kept.
+        steps: control steps taken.
+        peak_force_n, peak_torque_nm: the episode's largest |force| and |torque| component.
+    """
+
+    reason: str
+    saved: bool
+    steps: int
+    peak_force_n: float
+    peak_torque_nm: float
 
 
 class TeleopSession:
-    """Turns key events into env steps; keeps successful episodes.
+    """Turns key sets into env steps; keeps successful episodes.
+
+    States: ``waiting`` (reset, no step until a move key), ``running``, ``paused`` and ``ended``
+    (``end`` says why; :meth:`next_episode` resets).
 
     Args:
         env: the canonical env.
@@ -41,47 +109,74 @@ class TeleopSession:
         self.env, self.seed = env, seed
         self.episodes: list[dict] = []
         self.discarded = 0
-        self._attempt = 0
         self.running = True
+        self.end: EpisodeEnd | None = None
+        self._attempt = 0
         self._start()
+
+    @property
+    def state(self) -> str:
+        """``waiting``, ``running``, ``paused`` or ``ended``."""
+        if self.end is not None:
+            return "ended"
+        return "paused" if self.paused else ("waiting" if self.steps == 0 else "running")
+
+    @property
+    def steps(self) -> int:
+        """Control steps taken in this episode."""
+        return len(self._recorder.actions)
 
     def _start(self) -> None:
         index = len(self.episodes)
         rng = episode_rng(self.seed, "demos", index, self._attempt)
         self.env.clear_variations()
         self.obs = self.env.reset(InitialCondition.sample(rng))
+        self.ft = self.env.wrench()
+        self.info: dict = {"peak_force_n": 0.0, "peak_torque_nm": 0.0, "limit_crossed": False}
+        self.paused, self.end = False, None
         self._spec = episode_spec(self.env, [self.seed, "demos", index, self._attempt], "teleop")
         self._recorder = EpisodeRecorder(self.env)
 
-    def handle_key(self, key: str | None) -> str | None:
-        """One control step with key ``key`` (None: no key, a zero action); returns ``"saved"``,
-        ``"discarded"``, ``"failed"`` or None."""
-        if key == QUIT:
-            self.running = False
+    def step(self, keys: set[str]) -> EpisodeEnd | None:
+        """One control step with the move keys ``keys`` (none: a zero action); the episode's end
+        if it ended on this step. Waiting for the first move key, paused or ended: no step."""
+        if self.end is not None or self.paused or (self.steps == 0 and not keys & MOVES.keys()):
             return None
-        if key == DISCARD:
-            return self._discard("discarded")
-        action = np.zeros(3)
-        if key in KEYMAP:
-            axis, sign = KEYMAP[key]
-            action[axis] = sign
-        done, info = self._recorder.step(action)
-        self.obs = self._recorder.last_obs
+        done, info = self._recorder.step(action_of(keys))
+        self.obs, self.ft, self.info = self._recorder.last_obs, info["ft"], info
         if not done:
             return None
         if info["success"]:
-            spec = {**self._spec, "success": True, "failure": None, "steps": len(self._recorder.actions)}
+            spec = {**self._spec, "success": True, "failure": None, "steps": self.steps,
+                    "limit_crossed": bool(info["limit_crossed"]), "peak_force_n": float(info["peak_force_n"]),
+                    "peak_torque_nm": float(info["peak_torque_nm"])}  # fmt: skip
             self.episodes.append(self._recorder.episode(io.demo_key(len(self.episodes)), spec))
-            self._attempt = 0
-            self._start()
-            return "saved"
-        return self._discard("failed")
+            return self._finish("success", saved=True)
+        return self._finish(info["failure"], saved=False)
 
-    def _discard(self, outcome: str) -> str:
-        self.discarded += 1
-        self._attempt += 1
+    def handle_key(self, key: str) -> EpisodeEnd | None:
+        """A non-move key: pause, discard, next episode or quit."""
+        if key == QUIT:
+            self.running = False
+        elif key == PAUSE and self.end is None:
+            self.paused = not self.paused
+        elif key == DISCARD and self.end is None:
+            return self._finish("discarded", saved=False)
+        elif key == NEXT and self.end is not None:
+            self.next_episode()
+        return None
+
+    def _finish(self, reason: str, saved: bool) -> EpisodeEnd:
+        self.end = EpisodeEnd(reason, saved, self.steps, float(self.info["peak_force_n"]),
+                              float(self.info["peak_torque_nm"]))  # fmt: skip
+        if not saved:
+            self.discarded += 1
+        return self.end
+
+    def next_episode(self) -> None:
+        """Reset after an ended episode: a new start after a save, the next attempt otherwise."""
+        self._attempt = 0 if self.end is not None and self.end.saved else self._attempt + 1
         self._start()
-        return outcome
 
     def save(self, path: pathlib.Path, n_valid: int) -> None:
         """Write the kept episodes (robomimic layout, seeded train/valid split)."""
@@ -89,48 +184,24 @@ class TeleopSession:
         io.write_dataset(path, self.episodes, env_args(), masks)
 
 
-def _window(session: TeleopSession, target: int) -> None:  # pragma: no cover - needs a display
-    import cv2
-
-    names = {27: QUIT, **{ord(k): k for k in (*KEYMAP, DISCARD)}}
-    while session.running and len(session.episodes) < target:
-        obs = session.obs
-        front = _front_view(session.env)
-        wrist = np.concatenate([obs["left_wrist_rgb"], obs["right_wrist_rgb"]], axis=1)
-        wrist = cv2.resize(wrist, (front.shape[1], front.shape[1] // 2), interpolation=cv2.INTER_NEAREST)
-        cv2.imshow(
-            "auginsert teleop (w/s a/d f/r move, q discard, esc quit)", np.concatenate([wrist, front])[..., ::-1]
-        )
-        outcome = session.handle_key(names.get(cv2.waitKey(50) & 0xFF))  # 20 Hz; no key = zero action
-        if outcome:
-            print(f"{outcome}: {len(session.episodes)} kept, {session.discarded} discarded")
-
-
-def _front_view(env: InsertionEnv) -> np.ndarray:  # pragma: no cover - needs a display
-    import mujoco
-
-    from auginsert.env.render import MultiCameraRenderer
-
-    if not hasattr(env, "_teleop_front"):
-        cam = mujoco.mj_name2id(env.mj_model, mujoco.mjtObj.mjOBJ_CAMERA, "frontview")
-        env._teleop_front = MultiCameraRenderer(env.mj_model, [cam], 360, 480)
-    return env._teleop_front.render(env.mj_data)[0]
-
-
-def main() -> None:  # pragma: no cover - interactive
+def main() -> None:  # pragma: no cover - interactive (tests/unit/demos/test_teleop_window.py drives it)
     """Collect demos at the keyboard."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("out", type=pathlib.Path)
-    parser.add_argument("--demos", type=int, default=57)
-    parser.add_argument("--valid", type=int, default=7)
-    parser.add_argument("--seed", type=int, default=20242025)
+    parser.add_argument("--demos", type=int, default=57, help="stop after this many kept demos")
+    parser.add_argument("--valid", type=int, default=7, help="demos in mask/valid")
+    parser.add_argument("--seed", type=int, default=20242025, help="base seed of the initial conditions")
     args = parser.parse_args()
+    from auginsert.demos.teleop_window import run_window
     from auginsert.env import make_env
 
     session = TeleopSession(make_env(seed=args.seed), args.seed)
-    _window(session, args.demos)
-    session.save(args.out, min(args.valid, max(0, len(session.episodes) - 1)))
-    print(f"wrote {len(session.episodes)} demos to {args.out}")
+    run_window(session, args.demos)
+    if not session.episodes:
+        print(f"no demo kept ({session.discarded} discarded): nothing written")
+        return
+    session.save(args.out, min(args.valid, len(session.episodes) - 1))
+    print(f"wrote {len(session.episodes)} demos to {args.out} ({session.discarded} discarded)")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -80,10 +80,14 @@ def test_import_validates_and_names_what_is_wrong(demo_file, tmp_path):
 
 def test_keyboard_session_saves_only_successes(env_noimg, tmp_path):
     session = TeleopSession(env_noimg, seed=3)
+    assert session.step(set()) is None and session.steps == 0 and session.state == "waiting"
     for _ in range(3):
-        session.handle_key("w")
-    assert session.handle_key("q") == "discarded" and not session.episodes
-    outcome = None
+        session.step({"w"})
+    end = session.handle_key("q")
+    assert end.reason == "discarded" and not end.saved and session.discarded == 1 and not session.episodes
+    assert session.step({"w"}) is None and session.steps == 3  # ended: no step until the next reset
+    session.next_episode()
+    end = None
     for t in range(150):  # a scripted "human": back off, align key by key, then tap +y gently
         rel = env_noimg.peg_in_hole()
         world = env_noimg.object_rotation("hole") @ np.array([-rel[0], 0.0, -rel[2]])
@@ -94,12 +98,13 @@ def test_keyboard_session_saves_only_successes(env_noimg, tmp_path):
             key = {0: "ws", 1: "ad", 2: "fr"}[axis][int(world[axis] > 0)] if t % 2 else None
         else:
             key = "d" if t % 3 == 0 else None
-        outcome = session.handle_key(key)
-        if outcome:
+        end = session.step({key} if key else set())
+        if end:
             break
-    assert outcome == "saved" and len(session.episodes) == 1
+    assert end.reason == "success" and end.saved and len(session.episodes) == 1
     ep = session.episodes[0]
     assert set(np.abs(ep["actions"]).ravel()) <= {0.0, 1.0}  # a key is one full-speed 3 mm step
+    assert ep["attrs"]["episode"]["source"] == "teleop" and ep["attrs"]["episode"]["steps"] == len(ep["actions"])
     session.handle_key("esc")
     assert not session.running
     path = tmp_path / "human.hdf5"
