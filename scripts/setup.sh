@@ -5,7 +5,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # EGL through Mesa (llvmpipe) renders without a GPU or display; OSMesa is the fallback backend.
-DEB_PACKAGES="libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libosmesa6 git"
+# The teleop window (GLFW) needs the X client libraries; its test runs it on Xvfb, keyed by xdotool.
+DEB_PACKAGES="libegl1 libegl-mesa0 libgl1 libgl1-mesa-dri libosmesa6 git
+  libx11-6 libxrandr2 libxinerama1 libxcursor1 libxi6 xvfb xdotool"
 missing=$(for p in $DEB_PACKAGES; do dpkg -s "$p" >/dev/null 2>&1 || echo "$p"; done)
 if [ -n "$missing" ]; then
   echo "installing Debian packages: $missing"
