@@ -101,7 +101,7 @@ def test_a_keyboard_demo_in_the_real_window_imports_and_replays(display, env_noi
     try:
         window = int(_xdotool(display, "search", "--sync", "--name", "^auginsert teleop - waiting"))
         _xdotool(display, "windowfocus", "--sync", str(window))
-        _xdotool(display, "keydown", "a", "sleep", "0.2", "keyup", "a")  # held: backs off for ~4 steps
+        _xdotool(display, "keydown", "a", "sleep", "0.3", "keyup", "a")  # held: backs off ~6 steps
         _xdotool(display, "key", "--delay", "100", *taps)
         time.sleep(1.5)  # let the arm catch up with its target (it lags ~0.7 s)
         pusher = subprocess.Popen(["xdotool", "key", "--delay", "100", *["d"] * 40], env=env)
