@@ -75,8 +75,8 @@ def draw(rows: list[dict], title: str) -> plt.Figure:
     shares = [_outcome_shares(r) for r in rows]
     pos = np.arange(len(rows))
     bottom = np.zeros(len(rows))
-    colours = dict(zip(OUTCOMES, sns.color_palette("colorblind", 4)[::-1], strict=True))
-    colours["success"] = sns.color_palette("colorblind")[2]
+    palette = sns.color_palette("colorblind")
+    colours = {"success": palette[2], "force_limit": palette[3], "torque_limit": palette[1], "horizon": palette[7]}
     for outcome in OUTCOMES:
         height = np.array([s[outcome] for s in shares])
         ax_roll.bar(pos, height, 0.7, bottom=bottom, color=colours[outcome], label=OUTCOME_LABEL[outcome])

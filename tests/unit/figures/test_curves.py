@@ -25,6 +25,8 @@ def test_a_run_draws_to_png_with_the_earliest_best_round_selected(tmp_path):
     assert [list(line.get_xdata()) for line in loss_ax.get_lines()[:2]] == [[1, 2, 3, 4]] * 2
     heights = [round(p.get_height(), 3) for p in roll_ax.patches]
     assert heights == [0.5, 0.5, 0.5, 0.0, 0.0, 0.25, 0.0, 0.25]  # success, force, torque, horizon per round
+    colours = [roll_ax.patches[i].get_facecolor() for i in range(0, 8, 2)]
+    assert len(set(colours)) == 4  # every outcome its own colour
     curves.run(path, tmp_path / "curve.png", "t")
     assert (tmp_path / "curve.png").read_bytes()[:4] == b"\x89PNG"
 
