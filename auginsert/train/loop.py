@@ -7,9 +7,10 @@ the best checkpoint by rollout success (earliest on ties) is kept. Each round's 
 ``metrics.jsonl`` also holds its learning-curve points: every ``eval_every / 10`` steps the mean
 training loss since the previous point and the validation loss. F/T and proprio inputs are
 normalised by the training split's per-channel statistics (``normalize``), saved with the
-checkpoint. A resume checkpoint (model, optimizer, RNG states, metrics so far) is written
-atomically at every round, so a killed run rerun with the same arguments continues and ends with
-the same weights as an uninterrupted one.
+checkpoint. A resume checkpoint (model, optimizer, RNG states, metrics so far, the run's
+fingerprint) is written atomically at every round, so a killed run rerun with the same arguments
+continues and ends with the same weights as an uninterrupted one; a rerun with another config,
+dataset or training code discards it (:mod:`auginsert.train.resume`), and a finished run removes it.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ from tqdm import tqdm
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
 from auginsert.models.policy import TorchPolicy, bf16_supported
 from auginsert.models.scaling import NORMALIZED_KEYS
+from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
 from auginsert.train.rollout import RolloutRunner, plan_episodes
 from auginsert.utils.atomic import atomic_path
@@ -193,9 +195,10 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     out_dir.mkdir(parents=True, exist_ok=True)
     resume = out_dir / "resume.pt"
     trainer = Trainer(cfg, dataset, train_entries)
-    if resume.exists():
-        trainer.load(torch.load(resume, weights_only=False))
-        log.info("resumed at step %d", trainer.step)
+    fingerprint = resuming.fingerprint(cfg, dataset, train_entries)
+    if (state := resuming.load(resume, fingerprint)) is not None:
+        trainer.load(state)
+        log.info("resumed at step %d from %s", trainer.step, resume)
     log.info("model %s: %d parameters, bf16=%s", cfg.model.get("type"), parameter_count(trainer.model), trainer.bf16)
     bar = tqdm(total=cfg.steps, initial=trainer.step, desc="train", unit="step", mininterval=10, disable=None)
     every = max(1, cfg.eval_every // CURVE_POINTS_PER_ROUND)
@@ -212,7 +215,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
             if at_round:
                 _round(trainer, losses, curve)
                 losses, curve = [], []
-                _save(trainer.state(), resume)
+                _save({**trainer.state(), "fingerprint": fingerprint}, resume)
     finally:
         bar.close()
         trainer.close()
@@ -221,8 +224,11 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     final["selected"] = {"step": trainer.best["step"], "success": trainer.best["success"]}
     final.pop("optimizer")
     final["best"] = {k: v for k, v in trainer.best.items() if k != "model"}
+    final["dataset_sha256"] = fingerprint["dataset_sha256"]
     _save(final, out_dir / "checkpoint.pt")
-    (out_dir / "metrics.jsonl").write_text("".join(json.dumps(m) + "\n" for m in trainer.metrics))
+    with atomic_path(out_dir / "metrics.jsonl") as tmp:
+        tmp.write_text("".join(json.dumps(m) + "\n" for m in trainer.metrics))
+    resume.unlink(missing_ok=True)  # finished: a later rerun trains afresh
     return final["selected"]
 
 

@@ -11,7 +11,7 @@ import yaml
 from auginsert import augment, demos
 from auginsert.config import AugmentConfig, DemosConfig
 from auginsert.models import InputScaling, load_policy
-from auginsert.train import TrainConfig, loop
+from auginsert.train import TrainConfig, loop, resume
 from auginsert.train.data import ReplayData
 from auginsert.variations.catalog import load_catalog
 
@@ -75,6 +75,55 @@ def test_same_seed_same_weights_and_resume_after_a_kill(dataset, tmp_path, monke
     for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
         torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
     assert (tmp_path / "a/metrics.jsonl").read_text() == (tmp_path / "c/metrics.jsonl").read_text()
+    assert not (tmp_path / "a/resume.pt").exists() and not (tmp_path / "c/resume.pt").exists()
+
+
+def _kill_at_step_4(monkeypatch, cfg, dataset, out):
+    real_step = loop.Trainer.train_step
+
+    def dying_step(self):
+        if self.step == 4:
+            raise KeyboardInterrupt("killed")
+        return real_step(self)
+
+    monkeypatch.setattr(loop.Trainer, "train_step", dying_step)
+    with pytest.raises(KeyboardInterrupt):
+        loop.run(cfg, dataset, ENTRIES, out)
+    monkeypatch.setattr(loop.Trainer, "train_step", real_step)
+    assert (out / "resume.pt").exists()
+
+
+def test_a_resume_checkpoint_of_another_run_is_discarded_with_the_reason(dataset, tmp_path, monkeypatch, caplog):
+    loop.run(_cfg(lr=3e-4), dataset, ENTRIES, tmp_path / "fresh")
+    _kill_at_step_4(monkeypatch, _cfg(lr=1e-3), dataset, tmp_path / "stale")
+    with caplog.at_level("WARNING"):
+        loop.run(_cfg(lr=3e-4), dataset, ENTRIES, tmp_path / "stale")
+    assert "resume.pt discarded" in caplog.text and "train.lr 0.001 -> 0.0003" in caplog.text
+    for name, value in _weights(tmp_path / "fresh/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "stale/checkpoint.pt")[name], value, rtol=0, atol=0)
+    assert (tmp_path / "fresh/metrics.jsonl").read_text() == (tmp_path / "stale/metrics.jsonl").read_text()
+
+
+def test_a_resume_fingerprint_names_a_changed_dataset_steps_or_entries(dataset, tmp_path):
+    base = resume.fingerprint(_cfg(), dataset, ENTRIES)
+    other = tmp_path / "dataset.hdf5"
+    other.write_bytes(dataset.read_bytes()[:-1] + b"x")  # one byte of content differs
+    assert resume.differences(base, resume.fingerprint(_cfg(), dataset, ENTRIES)) == []
+    assert [d.split(" (")[0] for d in resume.differences(base, resume.fingerprint(_cfg(), other, ENTRIES))] == [
+        "dataset content differs"
+    ]
+    assert resume.differences(base, resume.fingerprint(_cfg(steps=8), dataset, ENTRIES)) == ["train.steps 6 -> 8"]
+    assert resume.differences(base, resume.fingerprint(_cfg(), dataset, [])) == ["training variation entries differ"]
+
+
+def test_a_truncated_resume_checkpoint_is_named_and_discarded(dataset, tmp_path, monkeypatch, caplog):
+    _kill_at_step_4(monkeypatch, _cfg(), dataset, tmp_path)
+    data = (tmp_path / "resume.pt").read_bytes()
+    (tmp_path / "resume.pt").write_bytes(data[: len(data) // 2])
+    with caplog.at_level("WARNING"):
+        loop.run(_cfg(steps=2), dataset, ENTRIES, tmp_path)
+    assert f"{tmp_path / 'resume.pt'} discarded" in caplog.text and "cannot be read" in caplog.text
+    assert torch.load(tmp_path / "checkpoint.pt", weights_only=False)["metrics"][0]["step"] == 2
 
 
 def test_checkpoint_is_an_explicit_dict(dataset, tmp_path):
