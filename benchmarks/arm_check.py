@@ -134,7 +134,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
-    env = make_env(seed=args.seed, use_images=False)
+    env = make_env(seed=args.seed, use_images=False, step_after_done=True)  # the oracle pushes on past success
     print(f"stiffness per arm (out of contact, {FORCES_N} N for 2 s); authors: {AUTHORS_STIFFNESS_KN_M} kN/m,")
     print(f"overdamped, 90 % settled after {AUTHORS_SETTLE_STEPS} steps")
     header = f"{'object':<6}{'axis':>5}{'kN/m':>8}{'authors':>9}  {'90 % settle (steps)':<22}"

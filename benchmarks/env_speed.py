@@ -45,9 +45,9 @@ def ours(steps: int, resets: int) -> dict[str, float]:
 
         def step(env=env, state=state):
             # small random actions keep the peg in contact without finishing the episode
-            env.step(rng.uniform(-0.3, 0.3, size=3) * [1.0, 0.0, 1.0])
+            done = env.step(rng.uniform(-0.3, 0.3, size=3) * [1.0, 0.0, 1.0])[2]
             state["n"] += 1
-            if state["n"] % 150 == 0:
+            if done or state["n"] % 150 == 0:
                 env.reset()
 
         for _ in range(20):

@@ -11,6 +11,9 @@ PHYSICS_DT_S = 0.002
 SUBSTEPS = round(1.0 / CONTROL_HZ / PHYSICS_DT_S)  # 25 physics steps per action
 HORIZON = 200
 ACTION_SCALE_M = 0.003  # +-1 action = +-3 mm of peg-target motion per control step
+# the peg target stays within +-10 cm of its nominal centre per axis: a whole episode of one-sided
+# actions (200 x 3 mm) would otherwise carry it 0.6 m away, past the arm's reach
+WORKSPACE_HALF_M = 0.1
 
 INSERTION_POINT = np.array([0.0, 0.0, 0.625])
 NOMINAL_HALF_GAP_M = 0.0465  # object centres at y = -+0.0465 (targets overlap the contact by 5.8 mm)

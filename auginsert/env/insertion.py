@@ -7,8 +7,10 @@ recompiling, and two culled 84x84 wrist renders per step.
 
 Interface (used by every later stage):
 
-* ``reset() -> obs`` and ``step(action) -> (obs, reward, done, info)``.
-* ``action``: (3,) float in [-1, 1], world-frame delta of the peg arm's target, 3 mm per unit.
+* ``reset() -> obs`` and ``step(action) -> (obs, reward, done, info)``; ``step`` before the first
+  ``reset`` or after ``done`` raises ``RuntimeError`` (an episode is over when it says so).
+* ``action``: (3,) float in [-1, 1], world-frame delta of the peg arm's target, 3 mm per unit; the
+  target is clipped to ``WORKSPACE_HALF_M`` of its nominal centre.
 * ``obs`` keys:
     - ``left_wrist_rgb``, ``right_wrist_rgb``: (84, 84, 3) uint8, upright;
     - ``ft_history``: (32, 12) float32, oldest row first, rows [left F xyz (N), left T xyz (N m),
@@ -95,6 +97,8 @@ class InsertionEnv(TwoArmEnv):
         use_images: render the wrist cameras (False: the image keys are absent).
         image_size: wrist image height = width, pixels.
         horizon: steps before the episode fails with ``"horizon"``.
+        step_after_done: let ``step`` go on after ``done`` (measurement probes such as
+            ``benchmarks/arm_check.py`` that watch the peg bottom out after success).
     """
 
     def __init__(
@@ -106,7 +110,9 @@ class InsertionEnv(TwoArmEnv):
         use_images: bool = True,
         image_size: int = 84,
         horizon: int = const.HORIZON,
+        step_after_done: bool = False,
     ) -> None:
+        self._in_episode, self._step_after_done = False, step_after_done
         self.structure = structure
         self.grasps = {"peg": peg_grasp, "hole": hole_grasp}
         self.use_images = use_images
@@ -192,6 +198,10 @@ class InsertionEnv(TwoArmEnv):
     def wrench(self) -> np.ndarray:
         """(12,) noise-free F/T [left F, left T, right F, right T] in sensor frames, bias removed."""
         return self.mj_data.sensordata[self._ids.ft_adr] - self._ft_bias
+
+    def target(self, name: str) -> np.ndarray:
+        """(3,) world position of the controller target of ``"peg"`` or ``"hole"``."""
+        return self._targets[name].copy()
 
     def shift_target(self, name: str, delta_m: np.ndarray) -> None:
         """Move the controller target of ``"peg"`` or ``"hole"`` by a world-frame ``delta_m`` (3,)."""
@@ -289,7 +299,7 @@ class InsertionEnv(TwoArmEnv):
             mujoco.mj_step(m, d, nstep=const.SUBSTEPS)
         d.time = 0.0
         self.timestep = 0
-        self.done = False
+        self.done, self._in_episode = False, True
         for noise in self._noise:
             noise.reset()
         self._peak, self._first_limit = (0.0, 0.0), None
@@ -302,7 +312,11 @@ class InsertionEnv(TwoArmEnv):
         action = np.asarray(action, dtype=float)
         if action.shape != (3,) or not np.all(np.isfinite(action)):
             raise ValueError(f"action must be a finite (3,) array, got {action!r}")
-        self._targets["peg"] = self._targets["peg"] + const.ACTION_SCALE_M * np.clip(action, -1.0, 1.0)
+        if not self._in_episode or (self.done and not self._step_after_done):
+            raise RuntimeError("step() " + ("after done: call reset()" if self._in_episode else "before reset()"))
+        target = self._targets["peg"] + const.ACTION_SCALE_M * np.clip(action, -1.0, 1.0)
+        self._targets["peg"] = np.clip(target, const.PEG_CENTRE - const.WORKSPACE_HALF_M,
+                                       const.PEG_CENTRE + const.WORKSPACE_HALF_M)  # fmt: skip
         self._apply_targets()
         mujoco.mj_step(self.mj_model, self.mj_data, nstep=const.SUBSTEPS)
         self.timestep += 1

@@ -158,6 +158,29 @@ def test_horizon_ends_the_episode(env_noimg):
         _, _, done, info = env_noimg.step(np.zeros(3))
         steps += 1
     assert steps == constants.HORIZON and info["failure"] == "horizon"
+    with pytest.raises(RuntimeError, match="after done: call reset"):  # done never flips back to False
+        env_noimg.step(np.zeros(3))
+
+
+def test_step_before_reset_is_refused():
+    from auginsert.env import make_env
+
+    env = make_env(seed=0, use_images=False)
+    with pytest.raises(RuntimeError, match=r"before reset\(\)"):
+        env.step(np.zeros(3))
+    env.close()
+
+
+def test_the_peg_target_stays_in_the_workspace(env_noimg):
+    env_noimg.reset(ALIGNED)
+    done = False
+    while not done:  # slow enough to trip no limit: 200 steps carry the target 0.18 m per axis
+        _, _, done, info = env_noimg.step(np.array([0.3, -0.3, 0.3]))
+    assert info["failure"] == "horizon"
+    offset = env_noimg.target("peg") - constants.PEG_CENTRE
+    np.testing.assert_allclose(offset, [constants.WORKSPACE_HALF_M, -constants.WORKSPACE_HALF_M,
+                                        constants.WORKSPACE_HALF_M])  # fmt: skip
+    assert np.abs(env_noimg.object_pose("peg")[:3] - constants.PEG_CENTRE).max() < constants.WORKSPACE_HALF_M + 0.005
 
 
 def test_bad_actions_are_rejected(env_noimg):
