@@ -33,6 +33,7 @@ from auginsert.config import AugmentConfig
 from auginsert.demos import io
 from auginsert.demos.collect import mj_state
 from auginsert.env import InitialCondition, InsertionEnv
+from auginsert.utils.atomic import atomic_path
 from auginsert.utils.seeding import episode_rng
 from auginsert.variations.base import VariationSet
 
@@ -164,10 +165,17 @@ def merge(
     for path in shards:
         with h5py.File(path, "r") as f:
             entries += [(int(k[5:]), path) for k in f["data"]]
+    with atomic_path(out) as tmp_out, atomic_path(summary_out) as tmp_summary:  # a kill leaves neither
+        summary = _merge_into(sorted(entries), summaries, tmp_out, tmp_summary)
+    log.info("merged %d shards: %s", len(shards), json.dumps(summary, sort_keys=True))
+    return summary
+
+
+def _merge_into(entries: list, summaries: Sequence[Mapping], out: pathlib.Path, summary_out: pathlib.Path) -> dict:
     total, masks, env_args = 0, collections.defaultdict(list), None
     with h5py.File(out, "w") as dst:
         data = dst.create_group("data")
-        for index, path in sorted(entries):
+        for index, path in entries:
             with h5py.File(path, "r") as src:
                 key = io.demo_key(index)
                 src.copy(src["data"][key], data, name=key)
@@ -182,7 +190,6 @@ def merge(
             dst.create_dataset(f"mask/{name}", data=np.array(masks[name], dtype="S"), track_times=False)
     summary = _sum_summaries(summaries)
     summary_out.write_text(json.dumps(summary, indent=2, sort_keys=True) + "\n")
-    log.info("merged %d shards: %s", len(shards), json.dumps(summary, sort_keys=True))
     return summary
 
 

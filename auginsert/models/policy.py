@@ -1,4 +1,9 @@
-"""A trained policy as a batched callable, and loading it from a checkpoint with clear errors."""
+"""A trained policy as a batched callable, and loading it from a checkpoint with clear errors.
+
+A checkpoint carries ``digest``, the SHA-256 of everything else in it
+(:func:`auginsert.utils.digest.content_sha256`), checked on load: flipped bytes that torch still
+reads as a checkpoint are refused instead of evaluated.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +15,7 @@ import torch
 
 from auginsert.models.registry import build_model
 from auginsert.models.scaling import InputScaling
+from auginsert.utils.digest import content_sha256
 
 CHECKPOINT_KEYS = ("model", "config", "model_config", "scaling", "provenance")
 
@@ -46,6 +52,12 @@ class TorchPolicy:
         return out
 
 
+def seal(state: dict) -> dict:
+    """``state`` with its content digest under ``digest`` (what :func:`load_checkpoint` checks)."""
+    body = {k: v for k, v in state.items() if k != "digest"}
+    return {**body, "digest": content_sha256(body)}
+
+
 def load_checkpoint(path: pathlib.Path) -> dict:
     """A training checkpoint (``checkpoint.pt``), checked for the keys a policy needs."""
     path = pathlib.Path(path)
@@ -54,12 +66,17 @@ def load_checkpoint(path: pathlib.Path) -> dict:
     try:
         state = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as err:  # torch raises several types for a corrupt or foreign file
-        raise ValueError(f"checkpoint {path} cannot be read by torch.load: {err}") from err
+        raise ValueError(f"checkpoint {path} cannot be read by torch.load (rerun train_policy): {err}") from err
     if not isinstance(state, dict):
         raise ValueError(f"checkpoint {path} holds a {type(state).__name__}, not a checkpoint dict")
     missing = [k for k in CHECKPOINT_KEYS if k not in state]
     if missing:
         raise ValueError(f"checkpoint {path} lacks {missing} (not written by auginsert.train?)")
+    body = {k: v for k, v in state.items() if k != "digest"}
+    if "digest" not in state:
+        raise ValueError(f"checkpoint {path} carries no content digest (written before digests: retrain it)")
+    if content_sha256(body) != state["digest"]:
+        raise ValueError(f"checkpoint {path} is corrupted: its content does not match its digest (rerun train_policy)")
     if state["model"] is None:
         raise ValueError(f"checkpoint {path} has no selected weights (no rollout round ran)")
     return state

@@ -16,6 +16,13 @@ import numpy as np
 
 from auginsert.demos import io
 
+REBUILD = "rebuild it: rerun the augment_merge rule that wrote it, e.g. snakemake --forcerun augment_merge"
+
+
+def _reason(err: Exception) -> str:
+    text = str(err).strip("'\"")
+    return f"unreadable or truncated HDF5 ({text})" if isinstance(err, OSError) else f"missing key ({text})"
+
 
 @dataclasses.dataclass
 class Trajectory:
@@ -36,28 +43,48 @@ class ReplayData:
 
     Raises:
         ValueError: ``k`` exceeds the copies stored for some demo, naming it.
+        io.DemoFileError: the file is unreadable or truncated, lacks a demo or key its masks name, or
+            holds non-finite actions or observations; one line naming the file, what is wrong and
+            the rule to rerun.
     """
 
     def __init__(self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...]) -> None:
         self.keys, self.k = keys, k
         self.demos: list[list[Trajectory]] = []
+        try:
+            self._read(path, split)
+        except (OSError, KeyError) as err:  # h5py: truncated file, missing group or dataset
+            raise io.DemoFileError(f"{path}: {_reason(err)} ({REBUILD})") from err
+        self.index = np.array([(d, t) for d, copies in enumerate(self.demos) for t in range(len(copies[0].actions))])
+
+    def _read(self, path: pathlib.Path, split: str) -> None:
+        k = self.k
         with h5py.File(path, "r") as f:
             masks = io.masks(f)
             if split not in masks:
                 raise ValueError(f"{path}: no mask/{split}; masks: {sorted(masks)}")
             by_demo: dict[str, dict[int, str]] = {}
             for key in masks[split]:
+                if key not in f["data"]:
+                    raise io.DemoFileError(f"{path}: mask/{split} names data/{key}, which the file lacks ({REBUILD})")
                 spec = io.read_attrs(f["data"][key])["episode"]
                 by_demo.setdefault(spec["source_demo"], {})[spec["copy"]] = key
             for source in sorted(by_demo, key=lambda s: int(s[5:])):
                 copies = by_demo[source]
                 if max(copies) < k:
                     raise ValueError(f"{path}: demo {source} has {max(copies)} augmented copies, k = {k} requested")
-                self.demos.append([self._load(f["data"][copies[j]]) for j in range(k + 1)])
-        self.index = np.array([(d, t) for d, copies in enumerate(self.demos) for t in range(len(copies[0].actions))])
+                self.demos.append([self._load(path, f["data"], copies[j]) for j in range(k + 1)])
 
-    def _load(self, group: h5py.Group) -> Trajectory:
-        return Trajectory({key: group[f"obs/{key}"][()] for key in self.keys}, group["actions"][()])
+    def _load(self, path: pathlib.Path, data: h5py.Group, name: str) -> Trajectory:
+        group = data[name]
+        for key in ("actions", *(f"obs/{k}" for k in self.keys)):
+            if key not in group:
+                raise io.DemoFileError(f"{path}: data/{name} lacks {key} ({REBUILD})")
+        traj = Trajectory({key: group[f"obs/{key}"][()] for key in self.keys}, group["actions"][()])
+        for key, value in (("actions", traj.actions), *((f"obs/{k}", v) for k, v in traj.obs.items())):
+            if value.dtype.kind == "f" and not np.all(np.isfinite(value)):
+                raise io.DemoFileError(f"{path}: data/{name}/{key} holds NaN or inf ({REBUILD})")
+        return traj
 
     def samples(self, key: str) -> np.ndarray:
         """Every step of every loaded copy of ``key``, stacked (the normalisation statistics' input)."""

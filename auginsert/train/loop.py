@@ -28,7 +28,7 @@ import torch
 from tqdm import tqdm
 
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
-from auginsert.models.policy import TorchPolicy, bf16_supported
+from auginsert.models.policy import TorchPolicy, bf16_supported, seal
 from auginsert.models.scaling import NORMALIZED_KEYS
 from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
@@ -225,7 +225,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     final.pop("optimizer")
     final["best"] = {k: v for k, v in trainer.best.items() if k != "model"}
     final["dataset_sha256"] = fingerprint["dataset_sha256"]
-    _save(final, out_dir / "checkpoint.pt")
+    _save(seal(final), out_dir / "checkpoint.pt")
     with atomic_path(out_dir / "metrics.jsonl") as tmp:
         tmp.write_text("".join(json.dumps(m) + "\n" for m in trainer.metrics))
     resume.unlink(missing_ok=True)  # finished: a later rerun trains afresh

@@ -5,6 +5,8 @@ imported and then logs every controller load (two lines per env); at laptop scal
 thousands of lines in the terminal. :func:`job_logging` imports robosuite with stderr pointed at the
 log file (so its import-time warnings land there), drops that console handler, keeps robosuite's
 warnings and errors only, and lets them propagate to the root logger, which writes to the same file.
+An uncaught exception is logged there with its traceback too (the file Snakemake names when a job
+fails); the terminal gets one line with the error and the log's path.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import pathlib
+import sys
 
 ROBOSUITE_LOGGER = "robosuite_logs"
 
@@ -24,6 +27,7 @@ def job_logging(path: str | pathlib.Path, robosuite: bool = True) -> None:
     logging.basicConfig(
         filename=path, level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s", force=True
     )
+    sys.excepthook = _log_uncaught(path)
     if not robosuite:
         return
     with open(path, "a") as log, contextlib.redirect_stderr(log):
@@ -34,3 +38,12 @@ def job_logging(path: str | pathlib.Path, robosuite: bool = True) -> None:
             logger.removeHandler(handler)
     logger.setLevel(logging.WARNING)
     logger.propagate = True
+
+
+def _log_uncaught(path: str | pathlib.Path):
+    def hook(kind, err, tb) -> None:
+        logging.getLogger("auginsert").critical("the job failed", exc_info=(kind, err, tb))
+        logging.shutdown()
+        sys.stderr.write(f"{kind.__name__}: {err}\n(traceback in {path})\n")
+
+    return hook

@@ -36,3 +36,19 @@ def test_without_robosuite_only_the_root_logger_is_set(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "a.log").exists()
+
+
+def test_an_uncaught_error_goes_to_the_job_log_with_its_traceback(tmp_path):
+    log = tmp_path / "job.log"
+    code = textwrap.dedent(f"""
+        from auginsert.utils.logs import job_logging
+        job_logging({str(log)!r}, robosuite=False)
+        def deep():
+            raise KeyError("data/demo_3")
+        deep()
+    """)
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 1
+    assert "Traceback" not in proc.stderr and f"traceback in {log}" in proc.stderr and "data/demo_3" in proc.stderr
+    text = log.read_text()
+    assert "Traceback" in text and "in deep" in text and "KeyError: 'data/demo_3'" in text

@@ -133,3 +133,11 @@ def test_robomimic_sequence_dataset_reads_it(dataset):
     with h5py.File(dataset / "dataset.hdf5", "r") as f:
         train = io.masks(f)["train"]
         assert len(data) == sum(int(f["data"][k].attrs["num_samples"]) for k in train)
+
+
+def test_a_failed_merge_leaves_no_output(dataset, tmp_path):
+    shard = tmp_path / "shard.hdf5"
+    shard.write_bytes((dataset / "dataset.hdf5").read_bytes())  # a merged file is a valid one-shard input
+    with pytest.raises(TypeError):
+        augment.merge([shard], [{"grasp_pose": "not a tally"}], tmp_path / "out.hdf5", tmp_path / "out.json")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["shard.hdf5"]

@@ -3,6 +3,7 @@
 import json
 import pathlib
 
+import h5py
 import numpy as np
 import pytest
 import torch
@@ -10,7 +11,9 @@ import yaml
 
 from auginsert import augment, demos
 from auginsert.config import AugmentConfig, DemosConfig
-from auginsert.models import InputScaling, load_policy
+from auginsert.demos.io import DemoFileError
+from auginsert.models import InputScaling, load_checkpoint, load_policy
+from auginsert.models.policy import seal
 from auginsert.train import TrainConfig, loop, resume
 from auginsert.train.data import ReplayData
 from auginsert.variations.catalog import load_catalog
@@ -151,7 +154,7 @@ def test_normalisation_statistics_come_from_the_training_split_and_travel_with_t
     assert np.abs(policy.scaling(obs, ("proprio",))["proprio"].numpy().mean(0)).max() < 5.0
 
     ckpt["scaling"]["stats"]["proprio"]["std"][0] = float("inf")
-    torch.save(ckpt, tmp_path / "broken.pt")
+    torch.save(seal(ckpt), tmp_path / "broken.pt")
     with pytest.raises(ValueError, match=r"broken\.pt: input scaling is not usable.*not finite"):
         load_policy(tmp_path / "broken.pt")
 
@@ -160,3 +163,54 @@ def test_normalisation_can_be_switched_off(dataset, tmp_path):
     loop.run(_cfg(steps=2, normalize=False), dataset, ENTRIES, tmp_path)
     scaling = torch.load(tmp_path / "checkpoint.pt", weights_only=False)["scaling"]
     assert scaling["normalize"] is False and scaling["stats"] == {}
+
+
+def test_a_checkpoint_whose_content_changed_is_refused(dataset, tmp_path):
+    loop.run(_cfg(steps=2), dataset, ENTRIES, tmp_path)
+    load_checkpoint(tmp_path / "checkpoint.pt")
+    ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    name = next(iter(ckpt["model"]))
+    ckpt["model"][name].view(-1)[0] += 1.0  # one weight differs, the file is a valid torch file
+    torch.save(ckpt, tmp_path / "edited.pt")
+    with pytest.raises(ValueError, match=r"edited\.pt is corrupted: its content does not match its digest"):
+        load_checkpoint(tmp_path / "edited.pt")
+    raw = bytearray((tmp_path / "checkpoint.pt").read_bytes())
+    for i in range(64):  # 64 flipped bytes in the middle of the file (the tensor data)
+        raw[len(raw) // 2 + i] ^= 0xFF
+    (tmp_path / "flipped.pt").write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match=r"flipped\.pt (is corrupted|cannot be read)"):
+        load_checkpoint(tmp_path / "flipped.pt")
+    del ckpt["digest"]
+    torch.save(ckpt, tmp_path / "unsealed.pt")
+    with pytest.raises(ValueError, match="carries no content digest"):
+        load_checkpoint(tmp_path / "unsealed.pt")
+
+
+def _edited_copy(dataset, path, edit):
+    path.write_bytes(dataset.read_bytes())
+    with h5py.File(path, "r+") as f:
+        edit(f)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda f: f["data"].__delitem__("demo_1"), "mask/train names data/demo_1, which the file lacks"),
+        (lambda f: f["data/demo_0/obs"].__delitem__("proprio"), "data/demo_0 lacks obs/proprio"),
+        (lambda f: f["data/demo_0/actions"].__setitem__((3, 1), np.nan), "data/demo_0/actions holds NaN or inf"),
+        (lambda f: f["data/demo_0/obs/proprio"].__setitem__((0, 0), np.inf), "data/demo_0/obs/proprio holds NaN"),
+    ],
+)
+def test_a_broken_dataset_is_named_with_what_is_wrong_and_the_rule_to_rerun(dataset, tmp_path, edit, message):
+    broken = _edited_copy(dataset, tmp_path / "dataset.hdf5", edit)
+    with pytest.raises(DemoFileError, match="augment_merge") as err:
+        ReplayData(broken, "train", 1, ("proprio",))
+    assert str(err.value).startswith(f"{broken}: ") and message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_truncated_dataset_is_named(dataset, tmp_path):
+    truncated = tmp_path / "dataset.hdf5"
+    truncated.write_bytes(dataset.read_bytes()[: dataset.stat().st_size // 2])
+    with pytest.raises(DemoFileError, match=r"dataset\.hdf5: unreadable or truncated HDF5 .*augment_merge"):
+        ReplayData(truncated, "train", 1, ("proprio",))
