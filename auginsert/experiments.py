@@ -68,6 +68,9 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
         raise ValueError(
             f"scales.*.experiments: override(s) for unknown experiment(s) {unknown}; known: {sorted(section)}"
         )
+    repeated = sorted({s for s in seeds if list(seeds).count(s) > 1})
+    if repeated:
+        raise ValueError(f"scales.*.train_seeds: {list(seeds)} repeats seed(s) {repeated}; a seed is one training run")
     out = {}
     for name, spec in section.items():
         spec = {**spec, **overrides.get(name, {})}
@@ -106,3 +109,14 @@ def all_runs(experiments: Mapping[str, Experiment]) -> list[Run]:
 def datasets(experiments: Mapping[str, Experiment]) -> list[str]:
     """Training sets whose augmented datasets the runs need (``none`` for canonical-only runs)."""
     return sorted({r.train_set for r in all_runs(experiments)})
+
+
+def check_model(entry: Mapping, scale: str) -> None:
+    """Raise, naming the field, unless ``entry`` (``train.model`` with the scale's ``model``) is a
+    valid model config (imports torch: the model configs live beside their modules)."""
+    from auginsert.models import model_config
+
+    try:
+        model_config(entry)
+    except (KeyError, TypeError, ValueError) as err:
+        raise ValueError(f"train.model (with scales.{scale}.model): {err}") from err

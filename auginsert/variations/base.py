@@ -50,8 +50,14 @@ class Variation(abc.ABC):
         """Whether ``values`` could have been drawn from this entry's params (bounds check)."""
 
     def disjoint_from(self, other: Variation) -> bool:
-        """True when no instance of ``self`` can (almost surely) be an instance of ``other``."""
+        """True when an instance of ``other`` is (almost surely) never an instance of ``self``; the
+        catalog asks ``train.disjoint_from(eval)``, the per-episode check of evaluation. False
+        when unknown (the safe answer: a factor declared disjoint then fails to load)."""
         return False
+
+    def same_target(self, other: Variation) -> bool:
+        """Whether ``other`` sets what ``self`` sets (the same kind; a generic setter narrows it)."""
+        return type(self) is type(other)
 
 
 def register(name: str, *, kind: str, tags: Sequence[str], params: type) -> Callable[[type], type]:

@@ -80,10 +80,15 @@ class Catalog:
 
 def load_catalog(section: Mapping) -> Catalog:
     """Build and check the ``variations:`` section; every error names the factor and entry."""
-    factors = {}
+    factors, built_by_factor = {}, {}
     for name, spec in section["factors"].items():
         if name in (CANONICAL, ALL_VARIATIONS):
             raise ValueError(f"variations.factors: {name!r} is reserved for a derived evaluation condition")
+        if not spec["eval"]:
+            raise ValueError(
+                f"variations.factors.{name}.eval: no evaluation instance (the {name!r} condition would be the "
+                "canonical task under another name); list at least one entry, or remove the factor"
+            )
         factor = Factor(name, tuple(spec["train"]), tuple(spec["eval"]), bool(spec["disjoint"]))
         built = {}
         for split in ("train", "eval"):
@@ -97,7 +102,7 @@ def load_catalog(section: Mapping) -> Catalog:
                 f"variations.factors.{name}: training and evaluation instances overlap, but the factor is "
                 "declared disjoint (give them no shared choice or range, or set disjoint: false)"
             )
-        factors[name] = factor
+        factors[name], built_by_factor[name] = factor, built
     train_sets = {}
     for set_name, members in section["train_sets"].items():
         unknown = sorted(set(members) - set(factors))
@@ -106,7 +111,27 @@ def load_catalog(section: Mapping) -> Catalog:
                 f"variations.train_sets.{set_name}: unknown factor(s) {unknown}; factors: {sorted(factors)}"
             )
         train_sets[set_name] = tuple(members)
+        _check_foreign_training(set_name, members, factors, built_by_factor)
     return Catalog(factors, train_sets)
+
+
+def _check_foreign_training(set_name: str, members, factors: Mapping[str, Factor], built: Mapping) -> None:
+    """Raise if the training set trains on a disjoint factor's evaluation instances through another
+    factor's entry that sets the same thing (the per-factor check cannot see that)."""
+    for fname, factor in factors.items():
+        if not factor.disjoint:
+            continue
+        evals = [(k, v) for (split, k), v in built[fname].items() if split == "eval"]
+        for other in members:
+            if other == fname:
+                continue
+            for (split, tkey), tvar in built[other].items():
+                clash = [k for k, e in evals if split == "train" and tvar.same_target(e) and not tvar.disjoint_from(e)]
+                if clash:
+                    raise ValueError(
+                        f"variations.train_sets.{set_name}: training entry {tkey!r} of factor {other!r} overlaps "
+                        f"the evaluation instances {clash} of factor {fname!r}, which is declared disjoint"
+                    )
 
 
 def _disjoint(built: Mapping[tuple[str, str], object]) -> bool:

@@ -43,17 +43,36 @@ class PegHoleShape(Variation):
     """Values: ``{"shape": name}``."""
 
     def sample(self, rng: np.random.Generator) -> dict:
-        return {"shape": str(rng.choice(self.params.choices))}
+        shape = str(rng.choice(self.params.choices))
+        if shape in self.params.outlines:  # the points travel with the name: checks compare content
+            return {"shape": shape, "outline": [list(p) for p in self.params.outlines[shape]]}
+        return {"shape": shape}
 
     def apply(self, env: Any, values: Mapping) -> None:
         shape = values["shape"]
         env.set_structure(dataclasses.replace(env.next_structure, shape=shape, outline=self.params.outlines.get(shape)))
 
     def contains(self, values: Mapping) -> bool:
-        return values["shape"] in self.params.choices
+        """By outline, not name: a shape given as points equal to a choice's outline is that choice."""
+        if "outline" not in values and values["shape"] not in objects.SHAPES:
+            return values["shape"] in self.params.choices
+        drawn = objects.shape_outline(values.get("outline", values["shape"]))
+        return any(_same_outline(drawn, self._outline(c)) for c in self.params.choices)
 
     def disjoint_from(self, other: Variation) -> bool:
-        return isinstance(other, PegHoleShape) and not set(self.params.choices) & set(other.params.choices)
+        """No outline of ``other`` equals one of ours (whatever either is called)."""
+        if not isinstance(other, PegHoleShape):
+            return False
+        ours = [self._outline(c) for c in self.params.choices]
+        return not any(_same_outline(other._outline(c), mine) for c in other.params.choices for mine in ours)
+
+    def _outline(self, name: str):
+        return objects.shape_outline(self.params.outlines.get(name, name))
+
+
+def _same_outline(a, b) -> bool:
+    """Two cross-sections cover the same area (to 0.1 % of it: rounding in the point lists)."""
+    return a.symmetric_difference(b).area <= 1e-3 * max(a.area, b.area)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -184,6 +203,12 @@ class ModelAttribute(Variation):
         vals = values["values"]
         ok = [within(v, p.range) if p.range is not None else v in p.choices for v in vals]
         return len(vals) == len(p.names) and all(ok)
+
+    def same_target(self, other: Variation) -> bool:
+        return isinstance(other, ModelAttribute) and (self.params.field, self.params.names) == (
+            other.params.field,
+            other.params.names,
+        )
 
     def disjoint_from(self, other: Variation) -> bool:
         if not isinstance(other, ModelAttribute) or (self.params.field, self.params.names) != (

@@ -10,7 +10,7 @@ import numpy as np
 
 from auginsert.env import Grasp
 from auginsert.variations.base import RUNTIME, Variation, register
-from auginsert.variations.ranges import check_choices, check_range, degenerate, uniform, within
+from auginsert.variations.ranges import check_choices, check_range, misses, uniform, within
 
 OBJECTS = ("peg", "hole")
 
@@ -79,10 +79,11 @@ class GraspPose(Variation):
         )  # fmt: skip
 
     def disjoint_from(self, other: Variation) -> bool:
-        """Disjoint when exactly one of the two has y-rotation (a zero-width range never matches a
-        continuous one) or their z-rotation sets do not meet."""
+        """Disjoint when draws of ``other`` almost surely miss one of this entry's ranges (a
+        continuous y-rotation misses a training range of zero width; a zero-width one inside a
+        training range does not) or their z-rotation sets do not meet."""
         if not isinstance(other, GraspPose):
             return False
         a, b = self.params, other.params
-        y_split = degenerate(a.y_rot_deg) != degenerate(b.y_rot_deg)
-        return y_split or not set(a.z_rot_deg) & set(b.z_rot_deg)
+        ranges = any(misses(getattr(a, n), getattr(b, n)) for n in ("x_m", "z_m", "y_rot_deg"))
+        return ranges or not set(a.z_rot_deg) & set(b.z_rot_deg)

@@ -38,3 +38,13 @@ def within(value: float | Sequence[float], lo_hi: Sequence[float], tol: float = 
 def degenerate(lo_hi: Sequence[float]) -> bool:
     """A range of zero width (the factor is effectively off)."""
     return lo_hi[0] == lo_hi[1]
+
+
+def misses(support: Sequence[float], draws: Sequence[float]) -> bool:
+    """Whether a value drawn from U[``draws``] almost surely lies outside [``support``]: a point
+    draw outside it, or a continuous draw overlapping it over zero width (a point or a touching
+    end). Not symmetric: a point support misses a continuous draw, a point draw inside a
+    continuous support does not."""
+    if degenerate(draws):
+        return not within(draws[0], support)
+    return min(support[1], draws[1]) - max(support[0], draws[0]) <= 0.0

@@ -4,6 +4,7 @@ import pathlib
 import subprocess
 import sys
 
+import pytest
 import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -75,6 +76,60 @@ def test_wrong_type_unknown_kind_and_too_large_k_are_named(tmp_path):
     assert "camera_pose.eval[0]" in _broken(tmp_path, unknown_kind)
     assert "experiments.n_aug.k: [40] exceed the 6" in _broken(tmp_path, large_k)
     assert "experiments.canonical.train_sets: unknown training set" in _broken(tmp_path, unknown_set)
+
+
+def _cross_points_mm() -> list[list[float]]:
+    import numpy as np
+
+    from auginsert.env import objects
+
+    coords = np.asarray(objects.shape_outline("cross").exterior.coords)[:-1] / objects.MM
+    return [[round(float(x), 6), round(float(z), 6)] for x, z in coords]
+
+
+def _point_eval_rotation(cfg):
+    cfg["variations"]["factors"]["grasp_pose"]["train"][0]["y_rot_deg"] = [-10.0, 10.0]
+    cfg["variations"]["factors"]["grasp_pose"]["eval"][0]["y_rot_deg"] = [0.0, 0.0]
+
+
+def _renamed_cross(cfg):
+    cfg["variations"]["factors"]["peg_hole_shape"]["eval"] = [
+        {"type": "peg_hole_shape", "choices": ["plus"], "outlines": {"plus": _cross_points_mm()}}
+    ]
+
+
+def _foreign_training(cfg):
+    entry = {"type": "peg_hole_shape", "choices": ["arrow"]}
+    cfg["variations"]["factors"]["more_shapes"] = {"disjoint": False, "train": [entry], "eval": [entry]}
+    cfg["variations"]["train_sets"]["more"] = ["more_shapes"]
+
+
+def _no_eval(cfg):
+    cfg["variations"]["factors"]["camera_pose"]["eval"] = []
+
+
+def _repeated_seeds(cfg):
+    cfg["scales"][cfg["scale"]]["train_seeds"] = [0, 0]
+
+
+def _model_typo(cfg):
+    cfg["train"]["model"]["dimm"] = 32
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (_point_eval_rotation, "variations.factors.grasp_pose: training and evaluation instances overlap"),
+        (_renamed_cross, "variations.factors.peg_hole_shape: training and evaluation instances overlap"),
+        (_foreign_training, "variations.train_sets.more: training entry 'more_shapes/peg_hole_shape'"),
+        (_no_eval, "variations.factors.camera_pose.eval: no evaluation instance"),
+        (_repeated_seeds, "train_seeds: [0, 0] repeats seed(s) [0]"),
+        (_model_typo, "train.model (with scales.laptop.model): model 'perceiver_bc': unknown key(s) ['dimm']"),
+    ],
+    ids=lambda v: getattr(v, "__name__", ""),
+)
+def test_unsound_variation_sets_seeds_and_model_typos_fail_the_dry_run(tmp_path, edit, message):
+    assert message in _broken(tmp_path, edit)
 
 
 def test_each_experiment_is_a_target_that_plans_only_its_runs():

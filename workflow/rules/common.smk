@@ -16,6 +16,8 @@ SIZES = config["scales"][SCALE]
 # train/eval instances, unknown training set), naming the factor and entry.
 CATALOG = load_catalog(config["variations"])
 SHARDS = list(range(SIZES["shards"]))
+# A model field typo (train.model or the scale's model) fails here, not in the first training job.
+experiments.check_model({**config["train"]["model"], **SIZES["model"]}, SCALE)
 # Experiments -> training runs -> datasets (a config error names the experiment and field).
 EXPERIMENTS = experiments.resolve(config["experiments"], SIZES["experiments"], CATALOG, SIZES["copies"],
                                   SIZES["train_seeds"])  # fmt: skip

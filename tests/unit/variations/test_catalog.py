@@ -98,3 +98,72 @@ def test_a_new_factor_purely_in_yaml_is_sampled_applied_and_recorded(env_noimg):
         env_noimg.clear_variations()
         env_noimg.reset()
     assert env_noimg.mj_model.geom_friction[geom, 0] == pytest.approx(0.01)
+
+
+def _cross_points_mm() -> list[list[float]]:
+    from auginsert.env import objects
+
+    coords = np.asarray(objects.shape_outline("cross").exterior.coords)[:-1] / objects.MM
+    return [[round(float(x), 6), round(float(z), 6)] for x, z in coords]
+
+
+def _grasp_point_eval(section):
+    section["factors"]["grasp_pose"]["train"][0]["y_rot_deg"] = [-10.0, 10.0]
+    section["factors"]["grasp_pose"]["eval"][0]["y_rot_deg"] = [0.0, 0.0]
+
+
+def _renamed_training_shape(section):
+    section["factors"]["peg_hole_shape"]["eval"] = [
+        {"type": "peg_hole_shape", "choices": ["plus"], "outlines": {"plus": _cross_points_mm()}}
+    ]
+
+
+def _foreign_factor_trains_on_eval(section):
+    section["factors"]["more_shapes"] = {"disjoint": False, "train": [{"type": "peg_hole_shape", "choices": ["arrow"]}],
+                                         "eval": [{"type": "peg_hole_shape", "choices": ["arrow"]}]}  # fmt: skip
+    section["train_sets"]["more"] = ["more_shapes"]
+
+
+def _no_eval_instances(section):
+    section["factors"]["camera_pose"]["eval"] = []
+
+
+BROKEN_SECTIONS = [
+    (_grasp_point_eval, "variations.factors.grasp_pose: training and evaluation instances overlap"),
+    (_renamed_training_shape, "variations.factors.peg_hole_shape: training and evaluation instances overlap"),
+    (
+        _foreign_factor_trains_on_eval,
+        "variations.train_sets.more: training entry 'more_shapes/peg_hole_shape' of "
+        "factor 'more_shapes' overlaps the evaluation instances",
+    ),  # fmt: skip
+    (_no_eval_instances, "variations.factors.camera_pose.eval: no evaluation instance"),
+]
+
+
+@pytest.mark.parametrize(("edit", "message"), BROKEN_SECTIONS, ids=lambda v: getattr(v, "__name__", ""))
+def test_unsound_instance_sets_are_refused_naming_the_field(edit, message):
+    bad = copy.deepcopy(SECTION)
+    edit(bad)
+    with pytest.raises(ValueError, match=message.replace(".", r"\.").replace("(", r"\(")):
+        load_catalog(bad)
+
+
+def test_a_zero_width_range_is_disjoint_only_on_the_training_side(catalog):
+    grasp = catalog.factors["grasp_pose"]  # the paper's: training [0, 0], evaluation +-10 deg, loads
+    assert grasp.train[0]["y_rot_deg"] == [0.0, 0.0] and grasp.eval[0]["y_rot_deg"] == [-10.0, 10.0]
+    section = copy.deepcopy(SECTION)
+    _grasp_point_eval(section)
+    section["factors"]["grasp_pose"]["disjoint"] = False  # loads; every evaluation episode is a training one
+    flipped = load_catalog(section)
+    values = flipped.eval_condition("grasp_pose").sample(np.random.default_rng(0))
+    assert flipped.train_set("base").members[0][1].contains(values["grasp_pose/grasp_pose"])
+
+
+def test_a_shape_given_as_points_is_compared_by_outline_not_name():
+    section = copy.deepcopy(SECTION)
+    _renamed_training_shape(section)
+    section["factors"]["peg_hole_shape"]["disjoint"] = False
+    shapes = load_catalog(section)
+    values = shapes.eval_condition("peg_hole_shape").sample(np.random.default_rng(0))
+    assert values["peg_hole_shape/peg_hole_shape"]["shape"] == "plus"
+    assert shapes.train_set("base").members[1][1].contains(values["peg_hole_shape/peg_hole_shape"])
