@@ -2,11 +2,13 @@
 
 A checkpoint carries ``digest``, the SHA-256 of everything else in it
 (:func:`auginsert.utils.digest.content_sha256`), checked on load: flipped bytes that torch still
-reads as a checkpoint are refused instead of evaluated.
+reads as a checkpoint are refused instead of evaluated. Checkpoints written before digests existed
+load unverified, with a warning in the log.
 """
 
 from __future__ import annotations
 
+import logging
 import pathlib
 from collections.abc import Mapping
 
@@ -17,6 +19,7 @@ from auginsert.models.registry import build_model
 from auginsert.models.scaling import InputScaling
 from auginsert.utils.digest import content_sha256
 
+log = logging.getLogger(__name__)
 CHECKPOINT_KEYS = ("model", "config", "model_config", "scaling", "provenance")
 
 
@@ -73,9 +76,9 @@ def load_checkpoint(path: pathlib.Path) -> dict:
     if missing:
         raise ValueError(f"checkpoint {path} lacks {missing} (not written by auginsert.train?)")
     body = {k: v for k, v in state.items() if k != "digest"}
-    if "digest" not in state:
-        raise ValueError(f"checkpoint {path} carries no content digest (written before digests: retrain it)")
-    if content_sha256(body) != state["digest"]:
+    if "digest" not in state:  # the older format: loads, unverified
+        log.warning("checkpoint %s carries no content digest (written before digests existed): not verified", path)
+    elif content_sha256(body) != state["digest"]:
         raise ValueError(f"checkpoint {path} is corrupted: its content does not match its digest (rerun train_policy)")
     if state["model"] is None:
         raise ValueError(f"checkpoint {path} has no selected weights (no rollout round ran)")

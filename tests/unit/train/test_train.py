@@ -1,6 +1,7 @@
 """The train stage on a tiny model: sampling of k copies, determinism, selection and resume."""
 
 import json
+import logging
 import pathlib
 
 import h5py
@@ -165,7 +166,7 @@ def test_normalisation_can_be_switched_off(dataset, tmp_path):
     assert scaling["normalize"] is False and scaling["stats"] == {}
 
 
-def test_a_checkpoint_whose_content_changed_is_refused(dataset, tmp_path):
+def test_a_checkpoint_whose_content_changed_is_refused(dataset, tmp_path, caplog):
     loop.run(_cfg(steps=2), dataset, ENTRIES, tmp_path)
     load_checkpoint(tmp_path / "checkpoint.pt")
     ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
@@ -180,10 +181,12 @@ def test_a_checkpoint_whose_content_changed_is_refused(dataset, tmp_path):
     (tmp_path / "flipped.pt").write_bytes(bytes(raw))
     with pytest.raises(ValueError, match=r"flipped\.pt (is corrupted|cannot be read)"):
         load_checkpoint(tmp_path / "flipped.pt")
-    del ckpt["digest"]
-    torch.save(ckpt, tmp_path / "unsealed.pt")
-    with pytest.raises(ValueError, match="carries no content digest"):
+    older = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    del older["digest"]  # written before digests existed: loads, with a warning
+    torch.save(older, tmp_path / "unsealed.pt")
+    with caplog.at_level(logging.WARNING, logger="auginsert.models.policy"):
         load_checkpoint(tmp_path / "unsealed.pt")
+    assert "carries no content digest" in caplog.text
 
 
 def _edited_copy(dataset, path, edit):
