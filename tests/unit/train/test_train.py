@@ -1,8 +1,10 @@
 """The train stage on a tiny model: sampling of k copies, determinism, selection and resume."""
 
 import json
+import logging
 import pathlib
 
+import h5py
 import numpy as np
 import pytest
 import torch
@@ -10,8 +12,10 @@ import yaml
 
 from auginsert import augment, demos
 from auginsert.config import AugmentConfig, DemosConfig
-from auginsert.models import InputScaling, load_policy
-from auginsert.train import TrainConfig, loop
+from auginsert.demos.io import DemoFileError
+from auginsert.models import InputScaling, load_checkpoint, load_policy
+from auginsert.models.policy import seal
+from auginsert.train import TrainConfig, loop, resume
 from auginsert.train.data import ReplayData
 from auginsert.variations.catalog import load_catalog
 
@@ -75,6 +79,55 @@ def test_same_seed_same_weights_and_resume_after_a_kill(dataset, tmp_path, monke
     for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
         torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
     assert (tmp_path / "a/metrics.jsonl").read_text() == (tmp_path / "c/metrics.jsonl").read_text()
+    assert not (tmp_path / "a/resume.pt").exists() and not (tmp_path / "c/resume.pt").exists()
+
+
+def _kill_at_step_4(monkeypatch, cfg, dataset, out):
+    real_step = loop.Trainer.train_step
+
+    def dying_step(self):
+        if self.step == 4:
+            raise KeyboardInterrupt("killed")
+        return real_step(self)
+
+    monkeypatch.setattr(loop.Trainer, "train_step", dying_step)
+    with pytest.raises(KeyboardInterrupt):
+        loop.run(cfg, dataset, ENTRIES, out)
+    monkeypatch.setattr(loop.Trainer, "train_step", real_step)
+    assert (out / "resume.pt").exists()
+
+
+def test_a_resume_checkpoint_of_another_run_is_discarded_with_the_reason(dataset, tmp_path, monkeypatch, caplog):
+    loop.run(_cfg(lr=3e-4), dataset, ENTRIES, tmp_path / "fresh")
+    _kill_at_step_4(monkeypatch, _cfg(lr=1e-3), dataset, tmp_path / "stale")
+    with caplog.at_level("WARNING"):
+        loop.run(_cfg(lr=3e-4), dataset, ENTRIES, tmp_path / "stale")
+    assert "resume.pt discarded" in caplog.text and "train.lr 0.001 -> 0.0003" in caplog.text
+    for name, value in _weights(tmp_path / "fresh/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "stale/checkpoint.pt")[name], value, rtol=0, atol=0)
+    assert (tmp_path / "fresh/metrics.jsonl").read_text() == (tmp_path / "stale/metrics.jsonl").read_text()
+
+
+def test_a_resume_fingerprint_names_a_changed_dataset_steps_or_entries(dataset, tmp_path):
+    base = resume.fingerprint(_cfg(), dataset, ENTRIES)
+    other = tmp_path / "dataset.hdf5"
+    other.write_bytes(dataset.read_bytes()[:-1] + b"x")  # one byte of content differs
+    assert resume.differences(base, resume.fingerprint(_cfg(), dataset, ENTRIES)) == []
+    assert [d.split(" (")[0] for d in resume.differences(base, resume.fingerprint(_cfg(), other, ENTRIES))] == [
+        "dataset content differs"
+    ]
+    assert resume.differences(base, resume.fingerprint(_cfg(steps=8), dataset, ENTRIES)) == ["train.steps 6 -> 8"]
+    assert resume.differences(base, resume.fingerprint(_cfg(), dataset, [])) == ["training variation entries differ"]
+
+
+def test_a_truncated_resume_checkpoint_is_named_and_discarded(dataset, tmp_path, monkeypatch, caplog):
+    _kill_at_step_4(monkeypatch, _cfg(), dataset, tmp_path)
+    data = (tmp_path / "resume.pt").read_bytes()
+    (tmp_path / "resume.pt").write_bytes(data[: len(data) // 2])
+    with caplog.at_level("WARNING"):
+        loop.run(_cfg(steps=2), dataset, ENTRIES, tmp_path)
+    assert f"{tmp_path / 'resume.pt'} discarded" in caplog.text and "cannot be read" in caplog.text
+    assert torch.load(tmp_path / "checkpoint.pt", weights_only=False)["metrics"][0]["step"] == 2
 
 
 def test_checkpoint_is_an_explicit_dict(dataset, tmp_path):
@@ -102,7 +155,7 @@ def test_normalisation_statistics_come_from_the_training_split_and_travel_with_t
     assert np.abs(policy.scaling(obs, ("proprio",))["proprio"].numpy().mean(0)).max() < 5.0
 
     ckpt["scaling"]["stats"]["proprio"]["std"][0] = float("inf")
-    torch.save(ckpt, tmp_path / "broken.pt")
+    torch.save(seal(ckpt), tmp_path / "broken.pt")
     with pytest.raises(ValueError, match=r"broken\.pt: input scaling is not usable.*not finite"):
         load_policy(tmp_path / "broken.pt")
 
@@ -111,3 +164,56 @@ def test_normalisation_can_be_switched_off(dataset, tmp_path):
     loop.run(_cfg(steps=2, normalize=False), dataset, ENTRIES, tmp_path)
     scaling = torch.load(tmp_path / "checkpoint.pt", weights_only=False)["scaling"]
     assert scaling["normalize"] is False and scaling["stats"] == {}
+
+
+def test_a_checkpoint_whose_content_changed_is_refused(dataset, tmp_path, caplog):
+    loop.run(_cfg(steps=2), dataset, ENTRIES, tmp_path)
+    load_checkpoint(tmp_path / "checkpoint.pt")
+    ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    name = next(iter(ckpt["model"]))
+    ckpt["model"][name].view(-1)[0] += 1.0  # one weight differs, the file is a valid torch file
+    torch.save(ckpt, tmp_path / "edited.pt")
+    with pytest.raises(ValueError, match=r"edited\.pt is corrupted: its content does not match its digest"):
+        load_checkpoint(tmp_path / "edited.pt")
+    raw = bytearray((tmp_path / "checkpoint.pt").read_bytes())
+    for i in range(64):  # 64 flipped bytes in the middle of the file (the tensor data)
+        raw[len(raw) // 2 + i] ^= 0xFF
+    (tmp_path / "flipped.pt").write_bytes(bytes(raw))
+    with pytest.raises(ValueError, match=r"flipped\.pt (is corrupted|cannot be read)"):
+        load_checkpoint(tmp_path / "flipped.pt")
+    older = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    del older["digest"]  # written before digests existed: loads, with a warning
+    torch.save(older, tmp_path / "unsealed.pt")
+    with caplog.at_level(logging.WARNING, logger="auginsert.models.policy"):
+        load_checkpoint(tmp_path / "unsealed.pt")
+    assert "carries no content digest" in caplog.text
+
+
+def _edited_copy(dataset, path, edit):
+    path.write_bytes(dataset.read_bytes())
+    with h5py.File(path, "r+") as f:
+        edit(f)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda f: f["data"].__delitem__("demo_1"), "mask/train names data/demo_1, which the file lacks"),
+        (lambda f: f["data/demo_0/obs"].__delitem__("proprio"), "data/demo_0 lacks obs/proprio"),
+        (lambda f: f["data/demo_0/actions"].__setitem__((3, 1), np.nan), "data/demo_0/actions holds NaN or inf"),
+        (lambda f: f["data/demo_0/obs/proprio"].__setitem__((0, 0), np.inf), "data/demo_0/obs/proprio holds NaN"),
+    ],
+)
+def test_a_broken_dataset_is_named_with_what_is_wrong_and_the_rule_to_rerun(dataset, tmp_path, edit, message):
+    broken = _edited_copy(dataset, tmp_path / "dataset.hdf5", edit)
+    with pytest.raises(DemoFileError, match="augment_merge") as err:
+        ReplayData(broken, "train", 1, ("proprio",))
+    assert str(err.value).startswith(f"{broken}: ") and message in str(err.value) and "\n" not in str(err.value)
+
+
+def test_a_truncated_dataset_is_named(dataset, tmp_path):
+    truncated = tmp_path / "dataset.hdf5"
+    truncated.write_bytes(dataset.read_bytes()[: dataset.stat().st_size // 2])
+    with pytest.raises(DemoFileError, match=r"dataset\.hdf5: unreadable or truncated HDF5 .*augment_merge"):
+        ReplayData(truncated, "train", 1, ("proprio",))
