@@ -75,6 +75,8 @@ def test_whole_dag_tables_and_figures(smoke):
         assert (smoke / f"results/figures/{name}.pdf").read_bytes()[:4] == b"%PDF"
     table = pd.read_csv(smoke / "results/evaluate/none/k0/full/seed0/grasp_pose.csv")
     assert len(table) == CONFIG["scales"]["smoke"]["eval_episodes"] and table.variations.str.contains("grasp").all()
+    curve = smoke / "results/figures/learning_curves/none/k0/full/seed0.png"  # one per training run
+    assert curve.read_bytes()[:4] == b"\x89PNG"
     report = _snakemake(smoke, "--report", str(smoke / "report.html"))
     assert report.returncode == 0, report.stderr[-3000:]
     html = (smoke / "report.html").read_text()
