@@ -33,7 +33,8 @@ def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str])
     catalog = load_catalog(config["variations"])
     entries = [e for f in catalog.train_sets[train_set] for e in catalog.factors[f].entries("train")]
     cfg = {"modalities": modalities, "k": k, "seed": 0, "steps": sizes["train_steps"],
-           "batch_size": sizes["batch_size"], "lr": sizes["lr"], "eval_every": sizes["eval_every"], "rollout_episodes": sizes["rollout_episodes"],
+           "batch_size": sizes["batch_size"], "lr": sizes["lr"], "eval_every": sizes["eval_every"],
+           "rollout_episodes": sizes["rollout_episodes"],
            "rollout_seed": train["rollout_seed"], "rollout_envs": train["rollout_envs"],
            "rollout_workers": train["rollout_workers"], "model": {**train["model"], **sizes["model"]},
            "precision": train["precision"], "threads": train["threads"], "normalize": train["normalize"]}  # fmt: skip
