@@ -303,8 +303,9 @@ class InsertionEnv(TwoArmEnv):
         for noise in self._noise:
             noise.reset()
         self._peak, self._first_limit = (0.0, 0.0), None
-        self._record_wrench(self.wrench())
-        self._history = np.repeat(self._noisy_ft(self.wrench())[None], const.FT_HISTORY, axis=0)
+        ft = self.wrench()
+        self._record_wrench(ft)
+        self._history = np.repeat(self._noisy_ft(ft)[None], const.FT_HISTORY, axis=0)
         return self._observe()
 
     def step(self, action: np.ndarray) -> tuple[dict[str, np.ndarray], float, bool, dict[str, Any]]:
