@@ -203,15 +203,17 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     bar = tqdm(total=cfg.steps, initial=trainer.step, desc="train", unit="step", mininterval=10, disable=None)
     every = max(1, cfg.eval_every // CURVE_POINTS_PER_ROUND)
     try:
-        losses, curve = [], []
+        losses, window, curve = [], [], []
         while trainer.step < cfg.steps:
             losses.append(trainer.train_step())
+            window.append(losses[-1])
             bar.update(1)
             at_round = trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps
             if trainer.step % every == 0 or at_round:
-                window = losses[sum(p["steps"] for p in curve) :]
-                curve.append({"step": trainer.step, "steps": len(window), "loss": float(np.mean(window)),
-                              "valid_loss": trainer.validation_loss()})  # fmt: skip
+                curve.append(
+                    {"step": trainer.step, "loss": float(np.mean(window)), "valid_loss": trainer.validation_loss()}
+                )
+                window = []
             if at_round:
                 _round(trainer, losses, curve)
                 losses, curve = [], []
@@ -239,7 +241,7 @@ def _round(trainer: Trainer, losses: list[float], curve: list[dict]) -> None:
     row = {"step": trainer.step, "loss": float(np.mean(losses)), "valid_loss": curve[-1]["valid_loss"],
            "rollout_success": success, "rollout_episodes": len(results),
            "rollout_failures": dict(sorted(failures.items())),
-           "curve": [{k: v for k, v in p.items() if k != "steps"} for p in curve]}  # fmt: skip
+           "curve": curve}  # fmt: skip
     trainer.metrics.append(row)
     if success > trainer.best["success"]:  # strictly better: the earliest best wins ties
         trainer.best = {"success": success, "step": trainer.step, "model": copy.deepcopy(trainer.model.state_dict())}
