@@ -28,6 +28,7 @@ older format: no normalisation, and without ``proprio_origin_m`` raw proprio pos
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 
 import numpy as np
@@ -87,19 +88,28 @@ class InputScaling:
             if key.endswith("_rgb"):
                 out[key] = x.permute(0, 3, 1, 2).float() / self.image
                 continue
+            constants = self._constants
             if key == "ft_history":
-                div = torch.tensor([self.force_n] * 3 + [self.torque_nm] * 3, dtype=torch.float32).repeat(2)
-                x = (x.float() / div).clamp(-self.clip, self.clip)
+                x = (x.float() / constants["ft_divisor"]).clamp(-self.clip, self.clip)
             elif key == "proprio":
-                origin = torch.tensor([*self.proprio_origin_m, 0.0, 0.0, 0.0, 0.0] * 2)  # quaternions stay
-                x = x.float() - origin
+                x = x.float() - constants["proprio_origin"]
             else:
                 x = x.float()
             if self.normalize and key in self.stats:
-                mean = torch.tensor(self.stats[key]["mean"], dtype=torch.float32)
-                std = torch.tensor(self.stats[key]["std"], dtype=torch.float32)
+                mean, std = constants[key]
                 x = ((x - mean) / std).clamp(-self.norm_clip, self.norm_clip)
             out[key] = x
+        return out
+
+    @functools.cached_property
+    def _constants(self) -> dict:
+        """The tensors of the scaling, built once per instance (``__call__`` runs every training step)."""
+        out = {
+            "ft_divisor": torch.tensor([self.force_n] * 3 + [self.torque_nm] * 3, dtype=torch.float32).repeat(2),
+            "proprio_origin": torch.tensor([*self.proprio_origin_m, 0.0, 0.0, 0.0, 0.0] * 2),  # quaternions stay
+        }
+        for key, entry in self.stats.items():
+            out[key] = tuple(torch.tensor(entry[s], dtype=torch.float32) for s in ("mean", "std"))
         return out
 
     def fitted(self, samples: Mapping[str, np.ndarray]) -> InputScaling:
