@@ -1,11 +1,16 @@
-"""Benchmark: our training step against a plain fp32 PyTorch reference of the same model, and the
-policy-rollout throughput, in one run on this machine.
+"""Benchmark: our training step against a plain fp32 PyTorch reference of the same model and against
+the previous version of ours, where the step's time goes, and the policy-rollout throughput, in one
+run on this machine.
 
     .venv/bin/python benchmarks/train_speed.py [--batch 128] [--steps 10] [--episodes 16] [--side-by-side]
 
 Training: the authors' full model (6.78 M parameters), batch of real-shaped random inputs,
-forward + backward + optimizer step, 2 threads. Ours = bf16 autocast (where the CPU has AMX or
-AVX512-bf16) + fused AdamW; reference = fp32 + default AdamW. Rollouts: ``--envs`` envs in
+forward + backward + optimizer step, 2 threads (``--threads``). Ours = bf16 autocast (where the
+CPU has AMX or AVX512-bf16) + fused AdamW + attention on torch's math backend + the patch
+embedding as one matrix product; previous = the same before issue 20 (torch's default attention
+backend, flash, and the patch embedding as a conv); reference = fp32 + default AdamW + the
+previous model code. The breakdown times the step's phases (input scaling, forward, backward,
+optimizer) and lists the operators with the most self time (torch's profiler). Rollouts: ``--envs`` envs in
 lockstep over ``--workers`` processes, one batched forward per step, canonical episodes.
 ``--side-by-side`` also times two 1-thread trainings running at once in two processes (how the
 workflow runs trainings on 2 cores, ``train.threads: 1``) against one 2-thread training.
@@ -16,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import concurrent.futures
+import contextlib
 import json
 import multiprocessing
 import time
@@ -23,7 +29,7 @@ import time
 import numpy as np
 import torch
 
-from auginsert.models import InputScaling, build_model, input_keys
+from auginsert.models import InputScaling, build_model, input_keys, perceiver
 from auginsert.models.policy import bf16_supported
 
 
@@ -37,8 +43,20 @@ def _batch(n: int) -> dict[str, np.ndarray]:
     }
 
 
-def samples_per_s(batch: int, steps: int, bf16: bool, fused: bool, model_fields: dict | None = None) -> float:
-    """Training throughput of the full model (``model_fields`` override the paper's architecture)."""
+@contextlib.contextmanager
+def previous_model_code():
+    """The model's code before issue 20: torch's default attention backend, the patch conv."""
+    kernel, embed = perceiver.sdpa_kernel, perceiver.PerceiverBC.embed_patches
+    perceiver.sdpa_kernel = lambda *_: contextlib.nullcontext()
+    perceiver.PerceiverBC.embed_patches = lambda self, image: self.patch_embed(image).flatten(2).transpose(1, 2)
+    try:
+        yield
+    finally:
+        perceiver.sdpa_kernel, perceiver.PerceiverBC.embed_patches = kernel, embed
+
+
+def _training_step(batch: int, bf16: bool, fused: bool, model_fields: dict | None = None, clock=None):
+    """A closure running one training step; ``clock(phase)`` is called after each phase when given."""
     torch.manual_seed(0)
     model = build_model({"type": "perceiver_bc", **(model_fields or {})})
     opt = (
@@ -48,22 +66,68 @@ def samples_per_s(batch: int, steps: int, bf16: bool, fused: bool, model_fields:
     )
     keys, scaling = input_keys("full"), InputScaling()
     raw, target = _batch(batch), torch.zeros(batch, 3)
+    tick = clock or (lambda _: None)
 
     def step() -> None:
         obs = scaling(raw, keys)
+        tick("input scaling")
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
             pred = model(obs)
         loss = torch.nn.functional.mse_loss(pred.float(), target)
+        tick("forward")
         opt.zero_grad(set_to_none=True)
         loss.backward()
+        tick("backward")
         opt.step()
+        tick("optimizer")
 
+    return step
+
+
+def samples_per_s(
+    batch: int, steps: int, bf16: bool, fused: bool, model_fields: dict | None = None, previous: bool = False
+) -> float:
+    """Training throughput of the full model (``model_fields`` override the paper's architecture;
+    ``previous``: the model code before issue 20)."""
+    with previous_model_code() if previous else contextlib.nullcontext():
+        step = _training_step(batch, bf16, fused, model_fields)
+        for _ in range(3):
+            step()
+        start = time.perf_counter()
+        for _ in range(steps):
+            step()
+        return batch * steps / (time.perf_counter() - start)
+
+
+def breakdown(batch: int, steps: int, top: int = 8) -> tuple[dict[str, float], list[tuple[str, float]]]:
+    """(ms per step of each phase, [(operator, ms per step)] of the ``top`` operators by self time)."""
+    phases: dict[str, float] = {}
+    last, timing = [0.0], [True]
+
+    def clock(phase: str) -> None:
+        if not timing[0]:
+            return
+        now = time.perf_counter()
+        phases[phase] = phases.get(phase, 0.0) + now - last[0]
+        last[0] = now
+
+    step = _training_step(batch, bf16_supported(), True, clock=clock)
     for _ in range(3):
+        last[0] = time.perf_counter()
         step()
-    start = time.perf_counter()
-    for _ in range(steps):
+    phases.clear()
+    for _ in range(steps):  # phases unprofiled (the profiler slows small operators)
+        last[0] = time.perf_counter()
         step()
-    return batch * steps / (time.perf_counter() - start)
+    timing[0] = False
+    with torch.profiler.profile(activities=[torch.profiler.ProfilerActivity.CPU]) as prof:
+        for _ in range(steps):
+            step()
+    ops = sorted(prof.key_averages(), key=lambda e: e.self_cpu_time_total, reverse=True)[:top]
+    return (
+        {k: 1e3 * v / steps for k, v in phases.items()},
+        [(e.key, e.self_cpu_time_total / 1e3 / steps) for e in ops],
+    )
 
 
 def _one_thread_samples_per_s(batch: int, steps: int) -> float:
@@ -78,27 +142,37 @@ def side_by_side_samples_per_s(batch: int, steps: int, jobs: int = 2) -> float:
         return sum(pool.map(_one_thread_samples_per_s, [batch] * jobs, [steps] * jobs))
 
 
-def rollout_steps_per_s(envs: int, workers: int, episodes: int) -> float:
-    """Policy steps per second of batched rollouts of the (untrained) full model."""
+def rollout_steps_per_s(envs: int, workers: int, episodes: int, runs: int = 1) -> list[tuple[float, float]]:
+    """[(policy steps per second, share of the wall time in the policy's batched forward)] of
+    ``runs`` timed passes of batched rollouts of the (untrained) full model; the rest of the time
+    is env stepping, rendering and, with workers, their pipes."""
     from auginsert.train.rollout import RolloutRunner, plan_episodes
     from auginsert.variations.base import VariationSet
 
     model = build_model({"type": "perceiver_bc"}).eval()
     keys, scaling, bf16 = input_keys("full"), InputScaling(), bf16_supported()
+    in_policy = [0.0]
 
     @torch.no_grad()
     def policy(obs):
+        start = time.perf_counter()
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-            return model(scaling(obs, keys)).float().numpy()
+            actions = model(scaling(obs, keys)).float().numpy()
+        in_policy[0] += time.perf_counter() - start
+        return actions
 
     runner = RolloutRunner([], envs, workers, use_images=True)
     plan = plan_episodes(VariationSet("canonical", ()), 0, "evaluate", episodes)
     runner.run(policy, plan[: max(1, envs)])  # warm-up: worker start-up and first renders
-    start = time.perf_counter()
-    results = runner.run(policy, plan)
-    elapsed = time.perf_counter() - start
+    rates = []
+    for _ in range(runs):
+        in_policy[0] = 0.0
+        start = time.perf_counter()
+        results = runner.run(policy, plan)
+        elapsed = time.perf_counter() - start
+        rates.append((sum(r["steps"] for r in results) / elapsed, in_policy[0] / elapsed))
     runner.close()
-    return sum(r["steps"] for r in results) / elapsed
+    return rates
 
 
 def main() -> None:
@@ -109,15 +183,26 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=16)
     parser.add_argument("--envs", type=int, default=16)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--rollout-runs", type=int, default=3, help="timed rollout passes (median reported)")
+    parser.add_argument("--threads", type=int, default=2, help="torch threads of the single-process timings")
     parser.add_argument("--side-by-side", action="store_true", help="also time two 1-thread trainings at once")
     parser.add_argument("--variant", action="append", default=[], metavar="JSON",
                         help='also time a variant of the model, e.g. \'{"latent_depth": 2}\' (repeatable)')  # fmt: skip
     args = parser.parse_args()
-    torch.set_num_threads(2)
+    torch.set_num_threads(args.threads)
     ours = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True)
-    ref = samples_per_s(args.batch, args.steps, bf16=False, fused=False)
-    print(f"training, batch {args.batch}, 2 threads: ours {ours:.0f} samples/s (bf16={bf16_supported()}, fused AdamW), "
-          f"fp32 reference {ref:.0f} samples/s, ratio {ours / ref:.2f}x")  # fmt: skip
+    previous = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, previous=True)
+    ref = samples_per_s(args.batch, args.steps, bf16=False, fused=False, previous=True)
+    print(f"training, batch {args.batch}, {args.threads} threads: ours {ours:.0f} samples/s (bf16={bf16_supported()}, "
+          f"fused AdamW), previous ours {previous:.0f} samples/s ({ours / previous:.2f}x), "
+          f"fp32 reference {ref:.0f} samples/s ({ours / ref:.2f}x)")  # fmt: skip
+    phases, ops = breakdown(args.batch, max(2, args.steps // 2))
+    total = sum(phases.values())
+    print(
+        f"one step of ours, {total:.0f} ms: "
+        + ", ".join(f"{k} {v:.0f} ms ({v / total:.0%})" for k, v in phases.items())
+    )
+    print("  most self time: " + ", ".join(f"{name} {ms:.0f} ms" for name, ms in ops))
     if args.side_by_side:
         rate = side_by_side_samples_per_s(args.batch, args.steps)
         print(f"two 1-thread trainings side by side: {rate:.0f} samples/s together ({rate / ours:.2f}x one 2-thread)")
@@ -125,8 +210,10 @@ def main() -> None:
         fields = json.loads(variant)
         rate = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=fields)
         print(f"variant {fields}: {rate:.0f} samples/s ({rate / ours:.2f}x the paper's model, same run)")
-    rate = rollout_steps_per_s(args.envs, args.workers, args.episodes)
-    print(f"rollouts: {rate:.0f} policy steps/s ({args.envs} envs in lockstep, {args.workers} worker processes)")
+    rates = rollout_steps_per_s(args.envs, args.workers, args.episodes, args.rollout_runs)
+    runs = ", ".join(f"{r:.0f} ({share:.0%} in the policy)" for r, share in rates)
+    print(f"rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} runs: {runs} "
+          f"({args.envs} envs in lockstep, {args.workers} worker processes)")  # fmt: skip
 
 
 if __name__ == "__main__":

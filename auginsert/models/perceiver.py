@@ -19,6 +19,7 @@ import dataclasses
 import torch
 import torch.nn.functional as F  # noqa: N812
 from torch import nn
+from torch.nn.attention import SDPBackend, sdpa_kernel
 
 from auginsert.models.registry import register_model
 
@@ -80,7 +81,12 @@ class PerceiverBCConfig:
 
 
 class Attention(nn.Module):
-    """Multi-head attention with torch's fused kernel; no q/k/v bias, output projection with bias."""
+    """Multi-head attention with torch's kernel; no q/k/v bias, output projection with bias.
+
+    On CPU the kernel's math backend runs: with 8 queries over <= 104 keys it trains 1.2x faster
+    than the flash backend torch picks by default (``benchmarks/train_speed.py``, issue 20); on
+    other devices torch chooses.
+    """
 
     def __init__(self, dim: int, heads: int) -> None:
         super().__init__()
@@ -94,7 +100,11 @@ class Attention(nn.Module):
         b, n, d = x.shape
         q = self.q(x).view(b, n, self.heads, -1).transpose(1, 2)
         k, v = self.kv(context).view(b, context.shape[1], 2, self.heads, -1).permute(2, 0, 3, 1, 4)
-        y = F.scaled_dot_product_attention(q, k, v)  # scale 1/sqrt(head dim), as the authors
+        if x.device.type == "cpu":
+            with sdpa_kernel(SDPBackend.MATH):
+                y = F.scaled_dot_product_attention(q, k, v)  # scale 1/sqrt(head dim), as the authors
+        else:
+            y = F.scaled_dot_product_attention(q, k, v)
         return self.out(y.transpose(1, 2).reshape(b, n, d))
 
 
@@ -171,12 +181,24 @@ class PerceiverBC(nn.Module):
             width = hidden
         self.actor = nn.Sequential(*layers, nn.Linear(width, 3), nn.Tanh())
 
+    def embed_patches(self, image: torch.Tensor) -> torch.Tensor:
+        """(B, 3, H, W) -> (B, (H/p)(W/p), D) patch tokens, row-major over patches.
+
+        The ``patch_embed`` conv (kernel = stride = p) as one matrix product over the image cut into
+        its non-overlapping patches: the same weights and result, 1.04x faster to train on CPU
+        than the conv (``benchmarks/train_speed.py``, issue 20).
+        """
+        b, c, h, w = image.shape
+        p = self.cfg.patch
+        patches = image.view(b, c, h // p, p, w // p, p).permute(0, 2, 4, 1, 3, 5).reshape(b, -1, c * p * p)
+        return F.linear(patches, self.patch_embed.weight.flatten(1), self.patch_embed.bias)
+
     def encode_tokens(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
         """(B, N, D) image and/or F/T tokens (inputs already scaled, see ``InputScaling``)."""
         parts = []
         if "vision" in self.cfg.uses:
             for i, key in enumerate(("left_wrist_rgb", "right_wrist_rgb")):
-                tokens = self.patch_embed(obs[key]).flatten(2).transpose(1, 2) + self.image_pos
+                tokens = self.embed_patches(obs[key]) + self.image_pos
                 parts.append(tokens + self.camera_emb[i] if self.camera_emb is not None else tokens)
         if "touch" in self.cfg.uses:
             parts.append(self.ft_embed(obs["ft_history"]) + self.ft_pos)

@@ -83,3 +83,23 @@ def test_scaling_of_an_older_checkpoint_keeps_raw_proprio_and_no_normalisation()
     centred = InputScaling.from_dict({**raw, "proprio_origin_m": [0.0, 0.0, 0.625]})  # before normalisation
     assert centred.proprio_origin_m == (0.0, 0.0, 0.625) and not centred.normalize and centred.version == 1
     assert InputScaling.from_dict(InputScaling().as_dict()) == InputScaling()
+
+
+def test_patch_embedding_is_the_conv_as_one_matrix_product():
+    model = PerceiverBC(PerceiverBCConfig())
+    image = torch.rand(3, 3, 84, 84)
+    conv = model.patch_embed(image).flatten(2).transpose(1, 2)  # the conv it replaces, same weights
+    assert torch.allclose(model.embed_patches(image), conv, atol=1e-5)
+
+
+def test_cpu_attention_backend_gives_the_flash_kernels_result(monkeypatch):
+    from torch.nn.attention import SDPBackend, sdpa_kernel
+
+    from auginsert.models import perceiver
+
+    torch.manual_seed(0)
+    attn = PerceiverBC(PerceiverBCConfig()).cross.attn
+    x, context = torch.randn(4, 8, 384), torch.randn(4, 104, 384)
+    chosen = attn(x, context)  # the math backend on CPU
+    monkeypatch.setattr(perceiver, "sdpa_kernel", lambda _: sdpa_kernel(SDPBackend.FLASH_ATTENTION))
+    assert torch.allclose(chosen, attn(x, context), atol=1e-5)  # flash: torch's own choice on CPU
