@@ -158,6 +158,15 @@ def _modality_means(summary: pd.DataFrame) -> pd.DataFrame:
     return rows.groupby(["train_set", "modalities"])["success_mean"].mean().unstack("modalities")
 
 
+def _complete_panels(means: pd.DataFrame, needed: set[str]) -> tuple[pd.DataFrame, list[str]]:
+    """(the panels where every ``needed`` setting was run, the names of the others): a partial
+    table (``auginsert.aggregate.progress``) may hold a panel without some of its models."""
+    if means.empty or not needed <= set(means.columns):
+        return means.iloc[0:0], list(means.index)
+    complete = means[sorted(needed)].notna().all(axis=1)
+    return means[complete], list(means.index[~complete])
+
+
 def _modality_errors(summary: pd.DataFrame) -> pd.DataFrame:
     """Standard error of each condition-averaged success (the episodes of all its conditions)."""
     rows = summary[summary["experiment"] == "modality_ablation"]
@@ -168,13 +177,14 @@ def _modality_errors(summary: pd.DataFrame) -> pd.DataFrame:
 
 def no_touch_worst(summary: pd.DataFrame) -> dict:
     finding, paper = "No Touch the worst modality ablation", "largest % drop for most conditions, both panels"
-    means = _modality_means(summary)
-    if means.empty or "no_touch" not in means.columns or means.shape[1] < 2:
+    means, partial = _complete_panels(_modality_means(summary), {"no_touch"})
+    means = means[means.notna().sum(axis=1) >= 2]
+    if means.empty:
         return _row(finding, paper, "", NOT_RUN)
     ours = "; ".join(
-        f"{panel}: " + ", ".join(f"{m} {v:.2f}" for m, v in row.dropna().sort_values(kind="stable").items())
-        for panel, row in means.iterrows()
-    )
+        [f"{panel}: " + ", ".join(f"{m} {v:.2f}" for m, v in row.dropna().sort_values(kind="stable").items())
+         for panel, row in means.iterrows()] + [f"{panel}: not run" for panel in partial]
+    )  # fmt: skip
     errors = _modality_errors(summary)
     verdicts = []
     for panel, row in means.iterrows():
@@ -188,14 +198,13 @@ def no_touch_worst(summary: pd.DataFrame) -> dict:
 
 def no_vision_close(summary: pd.DataFrame) -> dict:
     finding, paper = "No Vision close to the full model", "comparable or better % change than the full model"
-    means = _modality_means(summary)
-    needed = {"full", "no_vision", "no_touch"}
-    if means.empty or not needed <= set(means.columns):
+    means, partial = _complete_panels(_modality_means(summary), {"full", "no_vision", "no_touch"})
+    if means.empty:
         return _row(finding, paper, "", NOT_RUN)
     ours = "; ".join(
-        f"{panel}: full {r['full']:.2f}, no_vision {r['no_vision']:.2f}, no_touch {r['no_touch']:.2f}"
-        for panel, r in means.iterrows()
-    )
+        [f"{panel}: full {r['full']:.2f}, no_vision {r['no_vision']:.2f}, no_touch {r['no_touch']:.2f}"
+         for panel, r in means.iterrows()] + [f"{panel}: not run" for panel in partial]
+    )  # fmt: skip
     errors = _modality_errors(summary)
     verdicts = []
     for panel, r in means.iterrows():

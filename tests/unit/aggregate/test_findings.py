@@ -110,3 +110,12 @@ def test_the_noise_of_a_rate_shrinks_with_its_episodes():
 
     assert standard_error(0.0, 20) > 0 and standard_error(1.0, 20) > 0  # 0/20 is not exact
     assert standard_error(0.5, 100) < standard_error(0.5, 20)
+
+
+def test_a_modality_panel_with_a_model_missing_is_judged_on_the_others():
+    summary = _paper_like()  # what a partial run (auginsert.aggregate.progress) gives: base has no no_touch
+    partial = summary[~((summary["experiment"] == "modality_ablation") & (summary["train_set"] == "base")
+                        & (summary["modalities"] == "no_touch"))]  # fmt: skip
+    table = findings_table(partial)
+    assert list(table.loc[[4, 5], "holds"]) == ["yes", "yes"], to_markdown(table)
+    assert table.loc[4, "ours"].endswith("base: not run") and table.loc[5, "ours"].endswith("base: not run")

@@ -1,0 +1,80 @@
+"""The aggregate stage on what has been evaluated so far: the tables and findings of a partial run.
+
+    python -m auginsert.aggregate.progress [--config config/config.yaml] [--results results]
+        [--scale laptop] [--out results/aggregate_so_far]
+
+While a long ``snakemake`` run is under way (or after a run of a few targets), this resolves the
+experiments of the config at its scale exactly as the workflow does, keeps every member whose
+evaluation tables all exist under ``--results/evaluate``, and writes ``success.csv``,
+``summary.csv`` and ``findings.csv`` of those members to ``--out`` (never into
+``results/aggregate``, which belongs to the workflow). It prints the findings as Markdown and the
+training runs still missing; a finding whose models are missing reads ``not run``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+from collections.abc import Mapping
+
+import yaml
+
+from auginsert import experiments
+from auginsert.aggregate import success_table, summary_table, write_csv
+from auginsert.aggregate.findings import findings_table, to_markdown
+from auginsert.variations.catalog import load_catalog
+
+
+def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None = None) -> tuple[list[dict], list]:
+    """(members whose every evaluation table exists, as the aggregate stage's ``runs``; the
+    training runs with a table missing) of the experiments of ``config`` at ``scale``."""
+    sizes = config["scales"][scale or config["scale"]]
+    catalog = load_catalog(config["variations"])
+    resolved = experiments.resolve(
+        config["experiments"], sizes["experiments"], catalog, sizes["copies"], sizes["train_seeds"]
+    )
+    done, missing = [], set()
+    for exp in resolved.values():
+        for m in exp.members:
+            tables = [results / "evaluate" / m.run.path / f"{c}.csv" for c in exp.conditions]
+            if all(t.is_file() for t in tables):
+                done.append({"experiment": m.experiment, "train_set": m.train_set, "n_aug": m.n_aug,
+                             "modalities": m.modalities, "seed": m.seed, "tables": tables})  # fmt: skip
+            else:
+                missing.add(m.run)
+    return done, sorted(missing)
+
+
+def run(config: Mapping, results: pathlib.Path, out: pathlib.Path, scale: str | None = None) -> tuple[str, list]:
+    """Write the three tables of the evaluated members to ``out``; (findings Markdown, missing runs)."""
+    members, missing = evaluated_members(config, results, scale)
+    if not members:
+        raise ValueError(f"no experiment member has all its evaluation tables under {results / 'evaluate'}")
+    out.mkdir(parents=True, exist_ok=True)
+    success = success_table(members)
+    summary = summary_table(success)
+    findings = findings_table(summary)
+    write_csv(success, out / "success.csv")
+    write_csv(summary, out / "summary.csv")
+    write_csv(findings, out / "findings.csv")
+    return to_markdown(findings), missing
+
+
+def main() -> None:
+    """Print the findings of the evaluated members and the runs still missing."""
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", type=pathlib.Path, default=pathlib.Path("config/config.yaml"))
+    parser.add_argument("--results", type=pathlib.Path, default=pathlib.Path("results"))
+    parser.add_argument("--scale", default=None, help="default: the config's scale")
+    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results/aggregate_so_far"))
+    args = parser.parse_args()
+    config = yaml.safe_load(args.config.read_text())
+    markdown, missing = run(config, args.results, args.out, args.scale)
+    print(markdown)
+    print(f"\nwritten to {args.out}/; training runs with an evaluation table missing ({len(missing)}):")
+    for r in missing:
+        print(f"  {r.path}")
+
+
+if __name__ == "__main__":
+    main()
