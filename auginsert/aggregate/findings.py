@@ -27,9 +27,11 @@ standard errors of their difference (~95 %; 20 episodes each: ~0.13 apart at 0 a
    holds the grasp variation and is left out of the comparison);
 4. Grasp Pose success rising with augmentations per demo: success under ``grasp_pose`` never falls
    by a separated amount as k grows and ends separated above its k = 0 value;
-5. No Touch the worst modality ablation: in every panel (training set), ``no_touch`` has the lowest
-   success averaged over the evaluation conditions, separated from the next lowest (its n: the
-   episodes of every condition);
+5. No Touch the worst modality ablation, as the paper reads its Fig. 6 ("the highest success rate
+   drop for many of the variations (Peg/Hole Shape and Sensor Noise being the only exceptions)"):
+   in every panel (training set), ``no_touch`` has the lowest % change of the settings run in more
+   than half of the non-canonical conditions, and is separated from the next lowest in more than
+   half (else ``within noise``); ``ours`` also gives the success averaged over conditions;
 6. No Vision close to the full model: in every panel, ``no_vision`` is nearer the full model's
    condition-averaged success than ``no_touch`` is, by a separated amount.
 """
@@ -175,25 +177,58 @@ def _modality_errors(summary: pd.DataFrame) -> pd.DataFrame:
     return frame.apply(lambda r: standard_error(r["rate"], r["n"]), axis=1).unstack("modalities")
 
 
+def _pct_errors(rows: pd.DataFrame) -> pd.Series:
+    """Standard error of each row's % change: 100 x that of its success / its model's canonical success."""
+    keys = ["train_set", "modalities"]
+    canonical = rows[rows["eval_condition"] == "canonical"].set_index(keys)["success_mean"]
+    base = rows.join(canonical.rename("canonical_rate"), on=keys)["canonical_rate"]
+    return pd.Series(
+        [100.0 * standard_error(r, n) / b if b > 0 else math.nan
+         for r, n, b in zip(rows["success_mean"], rows["n_episodes"], base, strict=True)], index=rows.index
+    )  # fmt: skip
+
+
 def no_touch_worst(summary: pd.DataFrame) -> dict:
-    finding, paper = "No Touch the worst modality ablation", "largest % drop for most conditions, both panels"
+    """No Touch's % change the lowest of the modality settings in most evaluation conditions (the
+    paper's reading of Fig. 6: "the highest success rate drop for many of the variations (Peg/Hole
+    Shape and Sensor Noise being the only exceptions)"), in every panel; a condition counts as
+    separated when the gap to the next lowest setting exceeds 2 standard errors of the % changes."""
+    finding = "No Touch the largest % drop in most conditions"
+    paper = "largest % drop for many variations (Peg/Hole Shape, Sensor Noise the exceptions), both panels"
+    rows = summary[(summary["experiment"] == "modality_ablation") & (summary["eval_condition"] != "canonical")]
+    rows = rows.assign(pct_error=_pct_errors(summary[summary["experiment"] == "modality_ablation"]))
     means, partial = _complete_panels(_modality_means(summary), {"no_touch"})
     means = means[means.notna().sum(axis=1) >= 2]
     if means.empty:
         return _row(finding, paper, "", NOT_RUN)
-    ours = "; ".join(
-        [f"{panel}: " + ", ".join(f"{m} {v:.2f}" for m, v in row.dropna().sort_values(kind="stable").items())
-         for panel, row in means.iterrows()] + [f"{panel}: not run" for panel in partial]
-    )  # fmt: skip
-    errors = _modality_errors(summary)
-    verdicts = []
-    for panel, row in means.iterrows():
-        row = row.dropna()
-        others = row.drop("no_touch")
-        runner_up = others.idxmin()
-        margin = _margin(errors.loc[panel, "no_touch"], errors.loc[panel, runner_up])
-        verdicts.append(_judge(bool(row["no_touch"] < others.min()), others.min() - row["no_touch"], margin))
-    return _row(finding + " (mean success over conditions)", paper, ours, _worst_verdict(verdicts))
+    verdicts, parts = [], []
+    for panel in means.index:
+        pct = rows[rows["train_set"] == panel].pivot(
+            index="eval_condition", columns="modalities", values="pct_change_mean"
+        )
+        err = rows[rows["train_set"] == panel].pivot(index="eval_condition", columns="modalities", values="pct_error")
+        others = [m for m in pct.columns if m != "no_touch"]
+        lowest, separated = [], 0
+        for cond in pct.index:
+            runner_up = pct.loc[cond, others].idxmin() if pct.loc[cond, others].notna().any() else None
+            if runner_up is None or pd.isna(pct.loc[cond, "no_touch"]):
+                continue
+            gap = pct.loc[cond, runner_up] - pct.loc[cond, "no_touch"]
+            if gap > 0:
+                lowest.append(cond)
+                separated += gap > _margin(err.loc[cond, "no_touch"], err.loc[cond, runner_up])
+        total = len(pct.index)
+        mean = ", ".join(f"{m} {v:.2f}" for m, v in means.loc[panel].dropna().sort_values(kind="stable").items())
+        parts.append(f"{panel}: lowest in {len(lowest)} of {total} ({', '.join(lowest) or '-'}; {separated} "
+                     f"separated); mean success {mean}")  # fmt: skip
+        if 2 * len(lowest) <= total:
+            verdicts.append("no")
+        elif 2 * separated > total:
+            verdicts.append("yes")
+        else:
+            verdicts.append(f"within noise (lowest in {len(lowest)} of {total}, separated in {separated})")
+    ours = "; ".join(parts + [f"{panel}: not run" for panel in partial])
+    return _row(finding, paper, ours, _worst_verdict(verdicts))
 
 
 def no_vision_close(summary: pd.DataFrame) -> dict:

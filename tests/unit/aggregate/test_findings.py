@@ -39,7 +39,7 @@ def _paper_like() -> pd.DataFrame:
     for train_set, k in (("none", 0), ("base", 6)):
         rows += _rows("modality_ablation", train_set, k, "full", _rates(0.95, 0.6))
         rows += _rows("modality_ablation", train_set, k, "no_vision", _rates(0.9, 0.6))
-        rows += _rows("modality_ablation", train_set, k, "no_touch", _rates(0.3, 0.1, others=0.2))
+        rows += _rows("modality_ablation", train_set, k, "no_touch", _rates(0.9, 0.05, others=0.4, all_variations=0.02))
     return summary_table(pd.DataFrame(rows))
 
 
@@ -61,9 +61,10 @@ def test_each_finding_fails_when_its_pattern_is_broken():
     set_rate(("canonical", "none", 0, "full", "camera_pose"), 0.0)  # 2: camera breaks it more
     grid.loc[("train_sets", "visual", 6, "full", "grasp_pose"), "pct_change_mean"] = 0.0  # 3: visual helps most
     set_rate(("n_aug", "base", 6, "full", "grasp_pose"), 0.0)  # 4: falls from k=3 to k=6
-    set_rate(("modality_ablation", "base", 6, "no_vision", "canonical"), 0.0)  # 5 and 6 (base panel)
+    set_rate(("modality_ablation", "base", 6, "no_vision", "canonical"), 0.0)  # 6 (base panel)
     for cond in ("grasp_pose", *FACTORS[1:], "all_variations"):
         set_rate(("modality_ablation", "base", 6, "no_vision", cond), 0.0)
+        grid.loc[("modality_ablation", "base", 6, "no_touch", cond), "pct_change_mean"] = 0.0  # 5: no drop
     table = findings_table(grid.reset_index())
     assert list(table["holds"]) == ["no"] * 6, to_markdown(table)
 
@@ -98,6 +99,7 @@ def test_patterns_within_the_episode_noise_are_not_called_held():
     for cond in ("canonical", "grasp_pose", *FACTORS[1:], "all_variations"):  # all-zero panel: a tie
         for modalities in ("full", "no_vision", "no_touch"):
             grid.loc[("modality_ablation", "none", 0, modalities, cond), "success_mean"] = 0.0
+            grid.loc[("modality_ablation", "none", 0, modalities, cond), "pct_change_mean"] = float("nan")
     table = findings_table(grid.reset_index())
     assert table.loc[0, "holds"].startswith("within noise (by 0.05, 2 SE 0.1")
     assert table.loc[1, "holds"].startswith("within noise (by 0.05")
