@@ -40,6 +40,7 @@ NORMALIZED_KEYS = {"ft_history": 12, "proprio": 14}  # key -> channels (last axi
 _FT_FLOOR = [0.1 / 100.0] * 3 + [0.01 / 6.0] * 3
 _PROPRIO_FLOOR = [1e-3] * 3 + [1e-2] * 4
 STD_FLOOR = {"ft_history": tuple(_FT_FLOOR * 2), "proprio": tuple(_PROPRIO_FLOOR * 2)}
+FORCE_CHANNELS, TORQUE_CHANNELS = (0, 1, 2, 6, 7, 8), (3, 4, 5, 9, 10, 11)  # of an F/T row, both arms
 
 
 @dataclasses.dataclass(frozen=True)
@@ -112,16 +113,27 @@ class InputScaling:
             out[key] = tuple(torch.tensor(entry[s], dtype=torch.float32) for s in ("mean", "std"))
         return out
 
-    def fitted(self, samples: Mapping[str, np.ndarray]) -> InputScaling:
+    def fitted(self, samples: Mapping[str, np.ndarray], ft_std: str = "channel") -> InputScaling:
         """This scaling, normalising with the per-channel statistics of ``samples`` (raw observations,
-        sample axis first) for each of its keys in :data:`NORMALIZED_KEYS`."""
+        sample axis first) for each of its keys in :data:`NORMALIZED_KEYS`.
+
+        ``ft_std="quantity"``: every F/T force channel gets one std, the root mean square of the six
+        force channels' stds, and every torque channel that of the six torques (means stay per
+        channel), so F/T channels keep their relative size as under the authors' fixed divisors
+        instead of a near-constant channel being magnified (``"channel"``, the default)."""
+        if ft_std not in ("channel", "quantity"):
+            raise ValueError(f"ft_std must be 'channel' or 'quantity', got {ft_std!r}")
         unit = dataclasses.replace(self, normalize=False, stats={})
         stats = {}
         for key in sorted(set(samples) & set(NORMALIZED_KEYS)):
             if len(samples[key]) == 0:
                 raise ValueError(f"no samples of {key!r} to compute normalisation statistics from")
             x = unit({key: samples[key]}, (key,))[key].double().numpy().reshape(-1, NORMALIZED_KEYS[key])
-            std = np.maximum(x.std(axis=0), STD_FLOOR[key])
+            std = x.std(axis=0)
+            if key == "ft_history" and ft_std == "quantity":
+                for group in (FORCE_CHANNELS, TORQUE_CHANNELS):
+                    std[list(group)] = np.sqrt(np.mean(std[list(group)] ** 2))
+            std = np.maximum(std, STD_FLOOR[key])
             stats[key] = {"mean": tuple(x.mean(axis=0).tolist()), "std": tuple(std.tolist())}
         return dataclasses.replace(self, normalize=True, stats=stats)
 

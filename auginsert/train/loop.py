@@ -62,6 +62,8 @@ class TrainConfig:
         threads: torch intra-op threads.
         normalize: normalise F/T and proprio by the training split's per-channel statistics
             (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
+        ft_std: ``channel`` (a std per F/T channel) or ``quantity`` (one std for all forces, one
+            for all torques; ``InputScaling.fitted``).
     """
 
     modalities: str
@@ -79,8 +81,11 @@ class TrainConfig:
     precision: str = "auto"
     threads: int = 2
     normalize: bool = True
+    ft_std: str = "channel"
 
     def __post_init__(self) -> None:
+        if self.ft_std not in ("channel", "quantity"):
+            raise ValueError(f"train.ft_std must be channel or quantity, got {self.ft_std!r}")
         if self.precision not in ("auto", "bf16", "fp32"):
             raise ValueError(f"train.precision must be auto, bf16 or fp32, got {self.precision!r}")
         if min(self.steps, self.batch_size, self.eval_every, self.rollout_envs) < 1 or self.k < 0:
@@ -107,7 +112,8 @@ class Trainer:
         self.rng = np.random.default_rng([cfg.seed, 3])
         self.scaling = InputScaling()
         if cfg.normalize:  # statistics of the data this run trains on (never of validation or evaluation)
-            self.scaling = self.scaling.fitted({k: self.data.samples(k) for k in self.keys if k in NORMALIZED_KEYS})
+            samples = {k: self.data.samples(k) for k in self.keys if k in NORMALIZED_KEYS}
+            self.scaling = self.scaling.fitted(samples, cfg.ft_std)
         self.bf16 = cfg.precision == "bf16" or (cfg.precision == "auto" and bf16_supported())
         self.entries = list(train_entries)
         self.step, self.metrics, self.best = 0, [], {"success": -1.0, "step": 0, "model": None}
