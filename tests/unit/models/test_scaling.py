@@ -66,3 +66,21 @@ def test_broken_or_missing_stats_are_refused_by_name():
     with pytest.raises(ValueError, match=r"no statistics for \['ft_history'\]"):
         InputScaling.from_dict(no_ft).require(("ft_history", "proprio"))
     InputScaling.from_dict(no_ft).require(("left_wrist_rgb", "proprio"))  # a no_touch model needs no F/T stats
+
+
+def test_one_std_per_quantity_keeps_the_f_t_channels_relative_size():
+    samples = _samples(np.random.default_rng(3))
+    per_channel = InputScaling().fitted(samples)
+    per_quantity = InputScaling().fitted(samples, ft_std="quantity")
+    std = np.array(per_quantity.stats["ft_history"]["std"])
+    forces, torques = [0, 1, 2, 6, 7, 8], [3, 4, 5, 9, 10, 11]
+    assert np.allclose(std[forces], std[0]) and np.allclose(std[torques], std[3])
+    channel = np.array(per_channel.stats["ft_history"]["std"])
+    assert std[0] == pytest.approx(
+        np.sqrt(np.mean(np.array(samples["ft_history"]).reshape(-1, 12)[:, forces].std(0) ** 2)) / 100, rel=1e-3
+    )
+    assert std[0] > 10 * channel[0]  # the lateral force is no longer magnified to unit std
+    assert per_quantity.stats["ft_history"]["mean"] == per_channel.stats["ft_history"]["mean"]
+    assert per_quantity.stats["proprio"] == per_channel.stats["proprio"]
+    with pytest.raises(ValueError, match="ft_std must be 'channel' or 'quantity'"):
+        InputScaling().fitted(samples, ft_std="arm")
