@@ -92,7 +92,8 @@ def main() -> None:
               f"failures {row['rollout_failures']}")  # fmt: skip
     print("selected", selected)
     if conditions:
-        evaluate_checkpoint(out, {"train_set": train_set, "k": k, "modalities": modalities, "seed": 0}, conditions)
+        model_id = {"train_set": train_set, "k": k, "modalities": modalities, "seed": cfg["seed"]}
+        evaluate_checkpoint(out, model_id, conditions)
 
 
 if __name__ == "__main__":
