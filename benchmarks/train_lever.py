@@ -43,7 +43,8 @@ def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str])
            "rollout_episodes": sizes["rollout_episodes"],
            "rollout_seed": train["rollout_seed"], "rollout_envs": train["rollout_envs"],
            "rollout_workers": train["rollout_workers"], "model": {**train["model"], **sizes["model"]},
-           "precision": train["precision"], "threads": train["threads"], "normalize": train["normalize"]}  # fmt: skip
+           "precision": train["precision"], "threads": train["threads"], "normalize": train["normalize"],
+           "ft_std": train["ft_std"]}  # fmt: skip
     known = set(cfg) | {f.name for f in dataclasses.fields(TrainConfig)}
     for item in overrides:
         field, _, value = item.partition("=")

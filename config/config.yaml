@@ -85,6 +85,8 @@ train:
                                 # side train 1.37x more samples/s on 2 cores than one with 2 threads
   normalize: true               # F/T and proprio by per-channel mean/std of the training split
                                 # (saved in the checkpoint; README: what it changed)
+  ft_std: channel               # channel: a std per F/T channel; quantity: one for all forces, one
+                                # for all torques (README: measured against sensor noise)
 
 evaluate:
   seed: 20262027     # the authors' evaluation seed: every model meets the same episodes

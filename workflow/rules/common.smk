@@ -101,7 +101,7 @@ def train_params(wildcards):
             "eval_every": SIZES["eval_every"], "rollout_episodes": SIZES["rollout_episodes"],
             "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"], "rollout_workers": t["rollout_workers"],
             "model": {**t["model"], **SIZES["model"]}, "precision": t["precision"], "threads": t["threads"],
-            "normalize": t["normalize"]}  # fmt: skip
+            "normalize": t["normalize"], "ft_std": t["ft_std"]}  # fmt: skip
 
 
 @sorted_params

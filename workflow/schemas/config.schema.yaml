@@ -39,7 +39,7 @@ properties:
   train:
     type: object
     additionalProperties: false
-    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, threads, normalize]
+    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, threads, normalize, ft_std]
     properties:
       model: {type: object, required: [type]}
       rollout_seed: {type: integer, minimum: 0}
@@ -48,6 +48,7 @@ properties:
       precision: {enum: [auto, bf16, fp32]}
       threads: {type: integer, minimum: 1}
       normalize: {type: boolean}
+      ft_std: {enum: [channel, quantity]}
   evaluate:
     type: object
     additionalProperties: false
