@@ -17,40 +17,40 @@ import torch
 
 from auginsert.models.registry import build_model
 from auginsert.models.scaling import InputScaling
+from auginsert.utils.device import autocast, bf16_supported, use_bf16  # noqa: F401  (bf16_supported re-exported)
 from auginsert.utils.digest import content_sha256
 
 log = logging.getLogger(__name__)
 CHECKPOINT_KEYS = ("model", "config", "model_config", "scaling", "provenance")
 
 
-def bf16_supported() -> bool:
-    """AMX or AVX512-bf16 on this CPU (bf16 autocast then runs ~1.7x faster, performance facts)."""
-    try:
-        flags = pathlib.Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return False
-    return "amx_bf16" in flags or "avx512_bf16" in flags
-
-
 class TorchPolicy:
-    """Batched observations (the env's keys, batch first) -> (B, 3) float32 actions.
+    """Batched observations (the env's keys, batch first, NumPy on the CPU) -> (B, 3) float32 actions.
+
+    The envs stay on the CPU; each batch goes to the model's device, one forward runs there and
+    the actions come back as a NumPy array.
 
     Args:
-        model: the policy network.
+        model: the policy network, on ``device``.
         scaling: the input scaling it was trained with.
         keys: observation keys it reads (``input_keys(modalities)``).
         bf16: run under bf16 autocast.
+        device: where the model's weights are.
     """
 
-    def __init__(self, model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool) -> None:
+    def __init__(
+        self, model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
+        device: torch.device | str = "cpu",
+    ) -> None:  # fmt: skip
         self.model, self.scaling, self.keys, self.bf16 = model, scaling, keys, bf16
+        self.device = torch.device(device)
 
     @torch.no_grad()
     def __call__(self, batch: Mapping[str, np.ndarray]) -> np.ndarray:
         was_training = self.model.training
         self.model.eval()
-        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.bf16):
-            out = self.model(self.scaling(batch, self.keys)).float().numpy()
+        with autocast(self.device, self.bf16):
+            out = self.model(self.scaling(batch, self.keys, self.device)).float().cpu().numpy()
         self.model.train(was_training)
         return out
 
@@ -85,10 +85,19 @@ def load_checkpoint(path: pathlib.Path) -> dict:
     return state
 
 
-def load_policy(path: pathlib.Path, precision: str = "auto") -> tuple[TorchPolicy, dict]:
-    """(policy, checkpoint dict) from a training checkpoint; the weights are its selected ones."""
+def load_policy(
+    path: pathlib.Path, precision: str = "auto", device: torch.device | str = "cpu"
+) -> tuple[TorchPolicy, dict]:
+    """(policy, checkpoint dict) from a training checkpoint; the weights are its selected ones.
+
+    Args:
+        path: ``checkpoint.pt`` (its tensors are read onto the CPU, wherever it was trained).
+        precision: ``auto`` (bf16 where ``device`` runs it natively), ``bf16`` or ``fp32``.
+        device: where the policy runs (a resolved device, :func:`auginsert.utils.device.resolve_device`).
+    """
     from auginsert.models import input_keys  # the package imports this module
 
+    device = torch.device(device)
     state = load_checkpoint(path)
     fields = {k: tuple(v) if isinstance(v, list) else v for k, v in state["model_config"].items()}
     model = build_model({"type": state["config"]["model"]["type"], **fields})
@@ -96,12 +105,12 @@ def load_policy(path: pathlib.Path, precision: str = "auto") -> tuple[TorchPolic
         model.load_state_dict(state["model"])
     except RuntimeError as err:
         raise ValueError(f"checkpoint {path}: weights do not fit its model_config: {err}") from err
-    model.eval()
-    bf16 = precision == "bf16" or (precision == "auto" and bf16_supported())
+    model.to(device).eval()
+    bf16 = use_bf16(precision, device)
     keys = input_keys(fields["modalities"])
     try:
         scaling = InputScaling.from_dict(state["scaling"])
         scaling.require(keys)
     except (TypeError, ValueError) as err:
         raise ValueError(f"checkpoint {path}: input scaling is not usable: {err}") from err
-    return TorchPolicy(model, scaling, keys, bf16), state
+    return TorchPolicy(model, scaling, keys, bf16, device), state

@@ -34,6 +34,8 @@ from collections.abc import Mapping
 import numpy as np
 import torch
 
+from auginsert.utils.device import to_device
+
 VERSION = 2
 NORMALIZED_KEYS = {"ft_history": 12, "proprio": 14}  # key -> channels (last axis)
 # Smallest std per channel, in the unit-scaled inputs: 0.1 N / 100 N, 0.01 N m / 6 N m; 1 mm, 0.01.
@@ -80,15 +82,23 @@ class InputScaling:
             if not (np.isfinite(mean).all() and np.isfinite(std).all() and (std > 0).all()):
                 raise ValueError(f"scaling stats of {key!r} are not finite with positive std: mean {mean}, std {std}")
 
-    def __call__(self, obs: Mapping[str, np.ndarray | torch.Tensor], keys: tuple[str, ...]) -> dict[str, torch.Tensor]:
-        """Batched observations (B, ...) -> scaled float32 tensors of the requested keys."""
+    def __call__(
+        self, obs: Mapping[str, np.ndarray | torch.Tensor], keys: tuple[str, ...], device: torch.device | None = None
+    ) -> dict[str, torch.Tensor]:
+        """Batched observations (B, ...) -> scaled float32 tensors of the requested keys on ``device``.
+
+        Each observation travels to ``device`` as it is (images as uint8, a quarter of their float
+        size) and is scaled there; ``device`` None keeps a tensor where it is and puts an array on
+        the CPU. To a CUDA device an array is copied through pinned memory without blocking, so the
+        next batch can be sampled while the GPU computes.
+        """
         out = {}
         for key in keys:
-            x = torch.as_tensor(np.asarray(obs[key]) if not isinstance(obs[key], torch.Tensor) else obs[key])
+            x = to_device(obs[key], device)
             if key.endswith("_rgb"):
                 out[key] = x.permute(0, 3, 1, 2).float() / self.image
                 continue
-            constants = self._constants
+            constants = self._constants_on(x.device)
             if key == "ft_history":
                 x = (x.float() / constants["ft_divisor"]).clamp(-self.clip, self.clip)
             elif key == "proprio":
@@ -111,6 +121,21 @@ class InputScaling:
         for key, entry in self.stats.items():
             out[key] = tuple(torch.tensor(entry[s], dtype=torch.float32) for s in ("mean", "std"))
         return out
+
+    @functools.cached_property
+    def _constants_by_device(self) -> dict[torch.device, dict]:
+        return {}
+
+    def _constants_on(self, device: torch.device) -> dict:
+        """:attr:`_constants` on ``device``, copied there once per instance and device."""
+        if device.type == "cpu":
+            return self._constants
+        if device not in self._constants_by_device:
+            self._constants_by_device[device] = {
+                k: tuple(t.to(device) for t in v) if isinstance(v, tuple) else v.to(device)
+                for k, v in self._constants.items()
+            }
+        return self._constants_by_device[device]
 
     def fitted(self, samples: Mapping[str, np.ndarray]) -> InputScaling:
         """This scaling, normalising with the per-channel statistics of ``samples`` (raw observations,
