@@ -17,7 +17,6 @@ import numpy as np
 from auginsert import __version__
 from auginsert.config import DemosConfig
 from auginsert.demos import io
-from auginsert.demos.collect import scripted_demo, split_train_valid
 
 log = logging.getLogger(__name__)
 
@@ -30,6 +29,8 @@ def env_args() -> dict:
 
 def run(cfg: DemosConfig, out: pathlib.Path) -> dict:
     """Write the demonstration file ``out``; returns a summary (also logged)."""
+    from auginsert.demos.collect import split_train_valid  # the simulator (training reads io without it)
+
     episodes = _imported(cfg) if cfg.source == "import" else _scripted(cfg)
     keys = [ep["key"] for ep in episodes]
     masks = split_train_valid(keys, cfg.n_valid, np.random.default_rng([cfg.seed, 7]))
@@ -42,6 +43,7 @@ def run(cfg: DemosConfig, out: pathlib.Path) -> dict:
 
 
 def _scripted(cfg: DemosConfig) -> list[dict]:
+    from auginsert.demos.collect import scripted_demo
     from auginsert.env import make_env
 
     env = make_env(seed=cfg.seed, use_images=False)

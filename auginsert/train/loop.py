@@ -1,9 +1,13 @@
 """Behaviour cloning with rollout-based checkpoint selection (paper §V-A, facts §6.2).
 
 L2 loss between the tanh output and the recorded action, AdamW (constant lr, fused), bf16
-autocast on CPUs with AMX/AVX512-bf16. Every ``eval_every`` steps: validation loss on
-``mask/valid`` and ``rollout_episodes`` rollouts on the *training* variation set with fixed seeds;
-the best checkpoint by rollout success (earliest on ties) is kept. Each round's row of
+autocast where the device runs it natively (CUDA GPUs from Ampere on, CPUs with AMX/AVX512-bf16).
+The model, its optimizer state and every batch live on ``device`` (:mod:`auginsert.utils.device`;
+images travel as uint8 and are scaled there); the envs of the rollouts stay on the CPU and every
+checkpoint holds CPU tensors. Every ``eval_every`` steps: validation loss on ``mask/valid`` and
+``rollout_episodes`` rollouts on the *training* variation set with fixed seeds; the best checkpoint
+by rollout success (earliest on ties) is kept. Without rollouts (``rollout_episodes: 0``) the last
+round's weights are kept and nothing imports the simulator (``benchmarks/gpu_check.py``). Each round's row of
 ``metrics.jsonl`` also holds its learning-curve points: every ``eval_every / 10`` steps the mean
 training loss since the previous point and the validation loss. F/T and proprio inputs are
 normalised by the training split's per-channel statistics (``normalize``), saved with the
@@ -25,18 +29,16 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 import torch
-from tqdm import tqdm
 
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
-from auginsert.models.policy import TorchPolicy, bf16_supported, seal
+from auginsert.models.policy import TorchPolicy, seal
 from auginsert.models.scaling import NORMALIZED_KEYS
 from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
-from auginsert.train.rollout import RolloutRunner, plan_episodes
+from auginsert.utils import device as devices
 from auginsert.utils.atomic import atomic_path
 from auginsert.utils.params import params_from_dict
 from auginsert.utils.provenance import provenance
-from auginsert.variations.base import VariationSet
 
 log = logging.getLogger(__name__)
 CURVE_POINTS_PER_ROUND = 10  # learning-curve points (training loss of the window, validation loss) per round
@@ -54,12 +56,15 @@ class TrainConfig:
         batch_size: samples per step (paper: 128).
         lr: AdamW learning rate (paper: 1e-4, constant, no weight decay).
         eval_every: steps between rollout rounds (paper: 1,250).
-        rollout_episodes: rollouts per round (paper: 50).
+        rollout_episodes: rollouts per round (paper: 50); 0: none, the last round's weights are kept
+            (a training without the simulator, e.g. ``benchmarks/gpu_check.py``).
         rollout_seed: seed of the rollout episodes, the same every round (authors: 20252025).
         rollout_envs: envs stepped in lockstep; rollout_workers: processes holding them.
         model: model entry ``{type: ..., fields}`` (modalities is set from ``modalities``).
-        precision: ``auto`` (bf16 where the CPU supports it), ``bf16`` or ``fp32``.
+        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32``.
         threads: torch intra-op threads.
+        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``
+            (:func:`auginsert.utils.device.resolve_device`).
         normalize: normalise F/T and proprio by the training split's per-channel statistics
             (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
     """
@@ -79,12 +84,16 @@ class TrainConfig:
     precision: str = "auto"
     threads: int = 2
     normalize: bool = True
+    device: str = "auto"
 
     def __post_init__(self) -> None:
         if self.precision not in ("auto", "bf16", "fp32"):
             raise ValueError(f"train.precision must be auto, bf16 or fp32, got {self.precision!r}")
+        devices.check_setting(self.device, "train.device")
         if min(self.steps, self.batch_size, self.eval_every, self.rollout_envs) < 1 or self.k < 0:
             raise ValueError("train: steps, batch_size, eval_every, rollout_envs must be >= 1 and k >= 0")
+        if self.rollout_episodes < 0:
+            raise ValueError(f"train.rollout_episodes must be >= 0, got {self.rollout_episodes}")
 
     @classmethod
     def from_dict(cls, values: Mapping) -> TrainConfig:
@@ -97,39 +106,56 @@ class Trainer:
 
     def __init__(self, cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping]) -> None:
         self.cfg = cfg
+        self.device = devices.resolve_device(cfg.device, "train.device")
+        devices.configure_determinism(self.device)  # before the first CUDA kernel
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(cfg.seed)
         self.keys = input_keys(cfg.modalities)
         self.data = ReplayData(dataset, "train", cfg.k, self.keys)
         self.valid = ReplayData(dataset, "valid", 0, self.keys)
-        self.model = build_model({**cfg.model, "modalities": cfg.modalities})
+        # built on the CPU from the seed and then moved: the initial weights do not depend on the device
+        self.model = build_model({**cfg.model, "modalities": cfg.modalities}).to(self.device)
         self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.lr, weight_decay=0.0, fused=True)
         self.rng = np.random.default_rng([cfg.seed, 3])
         self.scaling = InputScaling()
         if cfg.normalize:  # statistics of the data this run trains on (never of validation or evaluation)
             self.scaling = self.scaling.fitted({k: self.data.samples(k) for k in self.keys if k in NORMALIZED_KEYS})
-        self.bf16 = cfg.precision == "bf16" or (cfg.precision == "auto" and bf16_supported())
+        self.bf16 = devices.use_bf16(cfg.precision, self.device)
         self.entries = list(train_entries)
         self.step, self.metrics, self.best = 0, [], {"success": -1.0, "step": 0, "model": None}
-        self.policy = TorchPolicy(self.model, self.scaling, self.keys, self.bf16)  # batched actions for rollouts
-        self._runner: RolloutRunner | None = None
+        # batched actions for rollouts: envs on the CPU, the forward on the device
+        self.policy = TorchPolicy(self.model, self.scaling, self.keys, self.bf16, self.device)
+        self._runner = None  # a RolloutRunner, made at the first round (it imports the simulator)
 
     # ------------------------------------------------------------------ one step
     def _autocast(self):
-        return torch.autocast("cpu", dtype=torch.bfloat16, enabled=self.bf16)
+        return devices.autocast(self.device, self.bf16)
 
-    def train_step(self) -> float:
-        """One AdamW step on a fresh batch; returns the L2 loss."""
-        obs, actions = self.data.batch(self.rng, self.cfg.batch_size)
+    def inputs(self, obs: dict[str, np.ndarray], actions: np.ndarray) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
+        """A sampled batch as scaled model inputs and (B, 3) float32 targets on the device."""
+        return self.scaling(obs, self.keys, self.device), devices.to_device(actions, self.device)
+
+    def train_step(self) -> torch.Tensor:
+        """One AdamW step on a fresh batch; returns the L2 loss, a 0-d tensor on the device.
+
+        Nothing here waits for the device: reading the loss does (``float``), so the loop reads it
+        only at learning-curve points and on a GPU the next batch is sampled while this one runs.
+        """
+        loss = self.optimize(*self.inputs(*self.data.batch(self.rng, self.cfg.batch_size)))
+        self.step += 1
+        return loss
+
+    def optimize(self, obs: dict[str, torch.Tensor], targets: torch.Tensor) -> torch.Tensor:
+        """One AdamW step on scaled inputs and (B, 3) targets already on the device (the step
+        counter is :meth:`train_step`'s); returns the detached L2 loss."""
         self.model.train()
         with self._autocast():
-            pred = self.model(self.scaling(obs, self.keys))
-        loss = torch.nn.functional.mse_loss(pred.float(), torch.from_numpy(actions))
+            pred = self.model(obs)
+        loss = torch.nn.functional.mse_loss(pred.float(), targets)
         self.opt.zero_grad(set_to_none=True)
         loss.backward()
         self.opt.step()
-        self.step += 1
-        return float(loss.detach())
+        return loss.detach()
 
     @torch.no_grad()
     def validation_loss(self) -> float | None:
@@ -139,18 +165,26 @@ class Trainer:
         self.model.eval()
         total, n = 0.0, 0
         for obs, actions in self.valid.ordered(256):
+            inputs, targets = self.inputs(obs, actions)
             with self._autocast():
-                pred = self.model(self.scaling(obs, self.keys)).float()
-            total += float(torch.nn.functional.mse_loss(pred, torch.from_numpy(actions), reduction="sum")) / 3
+                pred = self.model(inputs).float()
+            total += float(torch.nn.functional.mse_loss(pred, targets, reduction="sum")) / 3
             n += len(actions)
         return total / n
 
-    def rollout_success(self) -> tuple[float, list[dict]]:
-        """Success rate over the fixed rollout episodes of the training variation set."""
+    def rollout_success(self) -> tuple[float | None, list[dict]]:
+        """Success rate over the fixed rollout episodes of the training variation set (None without
+        rollouts)."""
+        if self.cfg.rollout_episodes == 0:
+            return None, []
+        from auginsert.train.rollout import RolloutRunner, plan_episodes  # the simulator, only for rollouts
+        from auginsert.variations.base import VariationSet
+
         if self._runner is None:
             envs = min(self.cfg.rollout_envs, self.cfg.rollout_episodes)
             use_images = "vision" in self.model.cfg.uses
             self._runner = RolloutRunner(self.entries, envs, self.cfg.rollout_workers, use_images=use_images)
+            log.info("rollouts: %s", self._runner.renderer())
         varset = VariationSet.from_entries("train", self.entries)
         plan = plan_episodes(varset, self.cfg.rollout_seed, "train", self.cfg.rollout_episodes)
         results = self._runner.run(self.policy, plan)
@@ -159,12 +193,14 @@ class Trainer:
     # ------------------------------------------------------------------ checkpoints
     def state(self) -> dict:
         """The resume checkpoint (explicit dict, no pickled objects beyond tensors and plain data)."""
+        cpu = devices.to_cpu  # a checkpoint written on a GPU loads on a CPU-only machine
         return {
-            "model": self.model.state_dict(), "optimizer": self.opt.state_dict(), "step": self.step,
+            "model": cpu(self.model.state_dict()), "optimizer": cpu(self.opt.state_dict()), "step": self.step,
             "rng": {"numpy": self.rng.bit_generator.state, "torch": torch.get_rng_state()},
-            "metrics": self.metrics, "best": self.best, "config": _plain(dataclasses.asdict(self.cfg)),
+            "metrics": self.metrics, "best": cpu(self.best), "config": _plain(dataclasses.asdict(self.cfg)),
             "scaling": self.scaling.as_dict(), "model_config": _plain(dataclasses.asdict(self.model.cfg)),
-            "provenance": provenance(seed=self.cfg.seed, rollout_seed=self.cfg.rollout_seed),
+            "provenance": {**provenance(seed=self.cfg.seed, rollout_seed=self.cfg.rollout_seed),
+                           **devices.record(self.device)},
         }  # fmt: skip
 
     def load(self, state: dict) -> None:
@@ -195,12 +231,13 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     out_dir.mkdir(parents=True, exist_ok=True)
     resume = out_dir / "resume.pt"
     trainer = Trainer(cfg, dataset, train_entries)
-    fingerprint = resuming.fingerprint(cfg, dataset, train_entries)
+    fingerprint = resuming.fingerprint(cfg, dataset, train_entries, trainer.device)
     if (state := resuming.load(resume, fingerprint)) is not None:
         trainer.load(state)
         log.info("resumed at step %d from %s", trainer.step, resume)
+    log.info("device %s (train.device: %s)", devices.describe(trainer.device), cfg.device)
     log.info("model %s: %d parameters, bf16=%s", cfg.model.get("type"), parameter_count(trainer.model), trainer.bf16)
-    bar = tqdm(total=cfg.steps, initial=trainer.step, desc="train", unit="step", mininterval=10, disable=None)
+    bar = _progress(cfg.steps, trainer.step)
     every = max(1, cfg.eval_every // CURVE_POINTS_PER_ROUND)
     try:
         losses, window, curve = [], [], []
@@ -210,9 +247,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
             bar.update(1)
             at_round = trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps
             if trainer.step % every == 0 or at_round:
-                curve.append(
-                    {"step": trainer.step, "loss": float(np.mean(window)), "valid_loss": trainer.validation_loss()}
-                )
+                curve.append({"step": trainer.step, "loss": _mean(window), "valid_loss": trainer.validation_loss()})
                 window = []
             if at_round:
                 _round(trainer, losses, curve)
@@ -222,7 +257,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
         bar.close()
         trainer.close()
     final = trainer.state()
-    final["model"] = trainer.best["model"]
+    final["model"] = devices.to_cpu(trainer.best["model"])
     final["selected"] = {"step": trainer.best["step"], "success": trainer.best["success"]}
     final.pop("optimizer")
     final["best"] = {k: v for k, v in trainer.best.items() if k != "model"}
@@ -234,15 +269,38 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     return final["selected"]
 
 
-def _round(trainer: Trainer, losses: list[float], curve: list[dict]) -> None:
+def _mean(losses: Sequence[torch.Tensor]) -> float:
+    """Mean of per-step losses (each read as a Python float first, as the loop always has)."""
+    return float(np.mean([float(loss) for loss in losses]))
+
+
+class _NoBar:
+    def update(self, n: int) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, initial: int):
+    """tqdm's progress bar (on a terminal), or none where tqdm is not installed (a bare GPU node)."""
+    try:
+        from tqdm import tqdm
+    except ImportError:
+        return _NoBar()
+    return tqdm(total=total, initial=initial, desc="train", unit="step", mininterval=10, disable=None)
+
+
+def _round(trainer: Trainer, losses: list[torch.Tensor], curve: list[dict]) -> None:
     """A selection round: rollouts, and the round's metrics row (with its learning-curve points)."""
     success, results = trainer.rollout_success()
     failures = collections.Counter(r["failure"] for r in results if not r["success"])
-    row = {"step": trainer.step, "loss": float(np.mean(losses)), "valid_loss": curve[-1]["valid_loss"],
+    row = {"step": trainer.step, "loss": _mean(losses), "valid_loss": curve[-1]["valid_loss"],
            "rollout_success": success, "rollout_episodes": len(results),
            "rollout_failures": dict(sorted(failures.items())),
            "curve": curve}  # fmt: skip
     trainer.metrics.append(row)
-    if success > trainer.best["success"]:  # strictly better: the earliest best wins ties
+    # strictly better: the earliest best wins ties; without rollouts every round replaces the last
+    if success is None or success > trainer.best["success"]:
         trainer.best = {"success": success, "step": trainer.step, "model": copy.deepcopy(trainer.model.state_dict())}
     log.info("round %s", json.dumps(row))

@@ -1,7 +1,8 @@
 """Resume checkpoints of a training run: used only by the run that wrote them, removed when it ends.
 
 A resume checkpoint carries the run's fingerprint: its resolved config slice, training variation
-entries, the SHA-256 of the dataset file and of the code training depends on. A rerun whose
+entries, the device type it trains on (``auto`` resolves per machine; the same weights are promised
+only on the same device type), the SHA-256 of the dataset file and of the code training depends on. A rerun whose
 fingerprint differs (a new demos seed regenerated the dataset, an ``lr`` or ``steps`` edit, a code
 change) discards it with a log line saying what differs and trains from step 0; so does a rerun
 that finds it truncated or unreadable.
@@ -24,11 +25,13 @@ log = logging.getLogger(__name__)
 TRAINING_CODE = ("demos", "augment", "env", "models", "train", "utils", "variations")
 
 
-def fingerprint(cfg: object, dataset: pathlib.Path, entries: Sequence[Mapping]) -> dict:
-    """What makes two training runs the same run (``cfg`` is a ``TrainConfig``)."""
+def fingerprint(cfg: object, dataset: pathlib.Path, entries: Sequence[Mapping], device: torch.device) -> dict:
+    """What makes two training runs the same run (``cfg`` is a ``TrainConfig``, ``device`` the one
+    its ``device`` setting resolved to)."""
     return {
         "config": _plain(dataclasses.asdict(cfg)),
         "entries": _plain(list(entries)),
+        "device": torch.device(device).type,
         "dataset_sha256": file_sha256(dataset),
         "code_sha256": code_sha256(TRAINING_CODE),
     }
@@ -43,6 +46,8 @@ def differences(stored: Mapping, expected: Mapping) -> list[str]:
             out.append(f"train.{key} {old_cfg.get(key)!r} -> {new_cfg.get(key)!r}")
     if stored.get("entries") != expected["entries"]:
         out.append("training variation entries differ")
+    if stored.get("device") != expected["device"]:
+        out.append(f"device {stored.get('device')} -> {expected['device']}")
     for key, what in (("dataset_sha256", "dataset content"), ("code_sha256", "training code")):
         if stored.get(key) != expected[key]:
             out.append(f"{what} differs (sha256 {str(stored.get(key))[:12]} -> {expected[key][:12]})")

@@ -3,7 +3,9 @@
 Used for checkpoint selection (training variation set) and held-out evaluation. Episode ``i``
 draws its variation values and initial condition from ``episode_rng(seed, stage, i)``, so every
 policy sees the same episodes. Envs live in worker processes when ``workers > 0`` (one llvmpipe
-renderer per process); a finished env takes the next pending episode so the batch stays full.
+renderer per process); a finished env takes the next pending episode so the batch stays full. The
+envs always run on the CPU; the policy callable decides where its forward runs. The simulator is
+imported only when envs are made, so training without rollouts never needs it.
 """
 
 from __future__ import annotations
@@ -13,12 +15,15 @@ import subprocess
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.connection import Client, Listener
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from auginsert.env import InitialCondition
 from auginsert.utils.seeding import episode_rng
-from auginsert.variations.base import VariationSet
+
+if TYPE_CHECKING:
+    from auginsert.env import InitialCondition
+    from auginsert.variations.base import VariationSet
 
 WORKER_START_TIMEOUT_S = 300
 Policy = Callable[[dict[str, np.ndarray]], np.ndarray]  # batched obs -> (B, 3) actions
@@ -29,6 +34,8 @@ EPISODE_INFO = ("success", "failure", "strict_success", "limit_crossed", "peak_f
 
 def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) -> list[tuple[dict, InitialCondition]]:
     """(variation values, initial condition) of every episode, independent of scheduling."""
+    from auginsert.env import InitialCondition
+
     plan = []
     for i in range(episodes):
         rng = episode_rng(seed, stage, i, 0)
@@ -41,6 +48,7 @@ class _EnvGroup:
 
     def __init__(self, n: int, entries: Sequence[Mapping], use_images: bool, seed: int) -> None:
         from auginsert.env import make_env
+        from auginsert.variations.base import VariationSet
 
         self.envs = [make_env(seed=seed, use_images=use_images) for _ in range(n)]
         self.varset = VariationSet.from_entries("rollout", entries)
@@ -52,6 +60,10 @@ class _EnvGroup:
     def step(self, slot: int, action: np.ndarray) -> tuple[dict, bool, dict]:
         obs, _, done, info = self.envs[slot].step(action)
         return obs, done, {key: info[key] for key in EPISODE_INFO}
+
+    def renderer(self, slot: int) -> str:
+        """Which OpenGL implementation renders this process's cameras (``MUJOCO_GL``, vendor, renderer)."""
+        return self.envs[slot].renderer_info()
 
     def close(self) -> None:
         for env in self.envs:
@@ -122,6 +134,11 @@ class RolloutRunner:
             for (s, _), result in zip(items, self._pipes[w].recv(), strict=True):
                 out[s] = result
         return out
+
+    def renderer(self) -> str:
+        """The OpenGL renderer of the first env's process (for the job log: EGL may pick the NVIDIA
+        driver or Mesa's llvmpipe)."""
+        return self._call("renderer", {0: ()})[0]
 
     def run(self, policy: Policy, plan: Sequence[tuple[dict, InitialCondition]]) -> list[dict]:
         """Roll ``policy`` over every planned episode; one result dict per episode, in plan order."""

@@ -3,6 +3,8 @@
 import json
 import logging
 import pathlib
+import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -24,6 +26,26 @@ CATALOG = load_catalog(yaml.safe_load((ROOT / "config/config.yaml").read_text())
 TINY = {"type": "perceiver_bc", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 2,
         "head_hidden": [16, 8, 32, 16], "actor_hidden": [32, 32]}  # fmt: skip
 ENTRIES = [e for f in CATALOG.train_sets["noise"] for e in CATALOG.factors[f].entries("train")]
+CPU = torch.device("cpu")
+CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA is not available")
+# A fresh interpreter in which the simulator and the workflow's other dependencies cannot be imported
+# (as on a bare GPU node): the modules below are found but fail to load.
+BLOCKED = ("robosuite", "mujoco", "mink", "shapely", "OpenGL", "tqdm", "yaml", "snakemake", "pandas", "matplotlib")
+WITHOUT_SIMULATOR = f"""
+import importlib.abc, importlib.machinery, runpy, sys
+class Refuse(importlib.abc.Loader):
+    def create_module(self, spec):
+        raise ImportError("not installed here: " + spec.name)
+    def exec_module(self, module):
+        pass
+class Block(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name.split(".")[0] in {BLOCKED!r}:
+            return importlib.machinery.ModuleSpec(name, Refuse())
+sys.meta_path.insert(0, Block())
+sys.argv = sys.argv[1:]
+runpy.run_path(sys.argv[0], run_name="__main__")
+"""
 
 
 @pytest.fixture(scope="module")
@@ -108,16 +130,21 @@ def test_a_resume_checkpoint_of_another_run_is_discarded_with_the_reason(dataset
     assert (tmp_path / "fresh/metrics.jsonl").read_text() == (tmp_path / "stale/metrics.jsonl").read_text()
 
 
-def test_a_resume_fingerprint_names_a_changed_dataset_steps_or_entries(dataset, tmp_path):
-    base = resume.fingerprint(_cfg(), dataset, ENTRIES)
+def test_a_resume_fingerprint_names_a_changed_dataset_steps_entries_or_device(dataset, tmp_path):
+    def fingerprint(cfg, path=dataset, entries=ENTRIES, device=CPU):
+        return resume.fingerprint(cfg, path, entries, device)
+
+    base = fingerprint(_cfg())
     other = tmp_path / "dataset.hdf5"
     other.write_bytes(dataset.read_bytes()[:-1] + b"x")  # one byte of content differs
-    assert resume.differences(base, resume.fingerprint(_cfg(), dataset, ENTRIES)) == []
-    assert [d.split(" (")[0] for d in resume.differences(base, resume.fingerprint(_cfg(), other, ENTRIES))] == [
+    assert resume.differences(base, fingerprint(_cfg())) == []
+    assert [d.split(" (")[0] for d in resume.differences(base, fingerprint(_cfg(), other))] == [
         "dataset content differs"
     ]
-    assert resume.differences(base, resume.fingerprint(_cfg(steps=8), dataset, ENTRIES)) == ["train.steps 6 -> 8"]
-    assert resume.differences(base, resume.fingerprint(_cfg(), dataset, [])) == ["training variation entries differ"]
+    assert resume.differences(base, fingerprint(_cfg(steps=8))) == ["train.steps 6 -> 8"]
+    assert resume.differences(base, fingerprint(_cfg(), entries=[])) == ["training variation entries differ"]
+    # train.device: auto resolves per machine; a resume on another device type starts afresh
+    assert resume.differences(base, fingerprint(_cfg(), device=torch.device("cuda", 0))) == ["device cpu -> cuda"]
 
 
 def test_a_truncated_resume_checkpoint_is_named_and_discarded(dataset, tmp_path, monkeypatch, caplog):
@@ -217,3 +244,67 @@ def test_a_truncated_dataset_is_named(dataset, tmp_path):
     truncated.write_bytes(dataset.read_bytes()[: dataset.stat().st_size // 2])
     with pytest.raises(DemoFileError, match=r"dataset\.hdf5: unreadable or truncated HDF5 .*augment_merge"):
         ReplayData(truncated, "train", 1, ("proprio",))
+
+
+def _all_tensors(value):
+    if isinstance(value, torch.Tensor):
+        yield value
+    elif isinstance(value, dict):
+        for item in value.values():
+            yield from _all_tensors(item)
+    elif isinstance(value, list | tuple):
+        for item in value:
+            yield from _all_tensors(item)
+
+
+def test_without_rollouts_the_last_round_is_kept_and_the_checkpoint_round_trips(dataset, tmp_path, caplog):
+    cfg = _cfg(modalities="full", steps=4, rollout_episodes=0, device="cpu")
+    with caplog.at_level(logging.INFO, logger="auginsert.train.loop"):
+        selected = loop.run(cfg, dataset, ENTRIES, tmp_path)
+    assert selected == {"step": 4, "success": None} and "device cpu (" in caplog.text and "rollouts:" not in caplog.text
+    ckpt = torch.load(tmp_path / "checkpoint.pt", weights_only=False)
+    assert ckpt["provenance"]["device"] == "cpu" and {t.device.type for t in _all_tensors(ckpt)} == {"cpu"}
+    assert [r["rollout_success"] for r in (json.loads(x) for x in (tmp_path / "metrics.jsonl").open())] == [None, None]
+
+    trainer = loop.Trainer(cfg, dataset, ENTRIES)  # the same run in memory: same seed, same weights
+    while trainer.step < cfg.steps:
+        trainer.train_step()
+    policy, _ = load_policy(tmp_path / "checkpoint.pt", precision="fp32", device="cpu")
+    obs, _ = next(ReplayData(dataset, "valid", 0, policy.keys).ordered(16))
+    torch.testing.assert_close(policy(obs), trainer.policy(obs), rtol=0, atol=0)
+
+
+def test_training_imports_no_simulator_and_its_checkpoint_evaluates_on_the_cpu(dataset, tmp_path):
+    """benchmarks/gpu_check.py on the CPU, where the simulator, tqdm and PyYAML cannot be imported;
+    then its verify step, with a rollout, where they can."""
+    script, out = ROOT / "benchmarks/gpu_check.py", tmp_path / "check"
+    model = json.dumps({k: v for k, v in TINY.items() if k != "type"})
+    args = ["train", str(dataset), str(out), "--device", "cpu", "--steps", "4", "--bench-steps", "2", "--batch", "8",
+            "--k", "1", "--threads", "1", "--model", model]  # fmt: skip
+    proc = subprocess.run([sys.executable, "-c", WITHOUT_SIMULATOR, str(script), *args],
+                          capture_output=True, text=True, timeout=300, cwd=ROOT)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    report = json.loads((out / "gpu_check.json").read_text())
+    assert report["device"] == "cpu" and report["throughput"]["samples_per_s"] > 0
+    assert 0 <= report["throughput"]["data_wait_fraction"] < 1 and len(report["training"]["curve"]) == 4
+
+    verify = subprocess.run([sys.executable, str(script), "verify", str(out), str(dataset), "--episodes", "1"],
+                            capture_output=True, text=True, timeout=300, cwd=ROOT)  # fmt: skip
+    assert verify.returncode == 0, verify.stderr[-3000:]
+    result = json.loads((out / "verify.json").read_text())
+    assert result["max_abs_action_diff"] == {"fp32": 0.0, "run": 0.0} and result["cpu_rollouts"]["episodes"] == 1
+
+
+@CUDA
+def test_a_checkpoint_trained_on_the_gpu_loads_and_acts_on_the_cpu(dataset, tmp_path):
+    cfg = _cfg(modalities="full", steps=4, rollout_episodes=0, device="cuda", precision="fp32")
+    loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
+    loop.run(cfg, dataset, ENTRIES, tmp_path / "b")
+    a, b = (torch.load(tmp_path / f"{x}/checkpoint.pt", weights_only=False) for x in "ab")
+    assert {t.device.type for t in _all_tensors(a)} == {"cpu"} and a["provenance"]["device"].startswith("cuda")
+    for name, value in a["model"].items():  # same seed, same device type: same weights
+        torch.testing.assert_close(b["model"][name], value, rtol=0, atol=0)
+    on_gpu, _ = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cuda")
+    on_cpu, _ = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cpu")
+    obs, _ = next(ReplayData(dataset, "valid", 0, on_cpu.keys).ordered(16))
+    np.testing.assert_allclose(on_cpu(obs), on_gpu(obs), rtol=0, atol=2e-3)  # TF32 convolutions on the GPU
