@@ -38,6 +38,7 @@ compressive insertion force reads positive on both arms, so for it the two readi
 from __future__ import annotations
 
 import copy
+import os
 from collections import OrderedDict
 from functools import lru_cache
 from typing import Any, Protocol
@@ -152,6 +153,16 @@ class InsertionEnv(TwoArmEnv):
         self.sim, self.renderer_wrist = self._sims[structure]
         self.structure = structure
         self._ids = ElementIds(self.sim.model._model)
+
+    def renderer_info(self) -> str:
+        """One line for the job log: ``MUJOCO_GL`` and which OpenGL implementation draws the cameras
+        (EGL picks the NVIDIA driver on a GPU node where its EGL vendor library is installed, else
+        Mesa's llvmpipe on the CPU)."""
+        platform = os.environ.get("MUJOCO_GL", "?")
+        if self.renderer_wrist is None:
+            return f"MUJOCO_GL={platform}, no cameras rendered (the policy reads no images)"
+        gl = self.renderer_wrist.gl_strings()
+        return f"MUJOCO_GL={platform}, GL_VENDOR {gl['vendor']!r}, GL_RENDERER {gl['renderer']!r}, GL {gl['version']}"
 
     def close(self) -> None:
         """Free the GL contexts of every cached structure."""

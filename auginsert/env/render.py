@@ -100,6 +100,15 @@ class MultiCameraRenderer:
         upright = self._pixels[::-1]
         return [upright[:, i * self.width : (i + 1) * self.width].copy() for i in range(len(self.cameras))]
 
+    def gl_strings(self) -> dict[str, str]:
+        """``GL_VENDOR``, ``GL_RENDERER`` and ``GL_VERSION`` of the context this renderer draws in
+        (e.g. ``NVIDIA Corporation`` / ``NVIDIA H100 ...`` or ``Mesa`` / ``llvmpipe (LLVM ...)``)."""
+        from OpenGL import GL  # PyOpenGL, MuJoCo's own EGL and OSMesa bindings use it
+
+        self._gl.make_current()
+        names = {"vendor": GL.GL_VENDOR, "renderer": GL.GL_RENDERER, "version": GL.GL_VERSION}
+        return {key: (GL.glGetString(name) or b"?").decode(errors="replace") for key, name in names.items()}
+
     def _in_view(self, data: mujoco.MjData, camera: int) -> np.ndarray:
         rot = data.cam_xmat[camera].reshape(3, 3)  # columns: camera x (right), y (up), z (backward)
         rel = (data.geom_xpos[self._drawn] - data.cam_xpos[camera]) @ rot

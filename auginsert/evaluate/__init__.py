@@ -16,7 +16,10 @@ Interface (one job = one model x one condition):
   noise-free |force| / |torque| component, ``limit_crossed`` whether either exceeded 100 N /
   6 N m on any step, ``strict_success`` = success with no limit crossed), and
   ``{condition}.json`` beside it (config slice, model identity, selected checkpoint step,
-  strict success rate, provenance);
+  strict success rate, provenance with the device the policy ran on);
+* device: the envs run on the CPU, the policy's batched forward on ``device`` (``auto``: CUDA
+  when torch sees a GPU, else the CPU); a checkpoint holds CPU tensors, so one trained on a GPU
+  evaluates on a CPU-only machine;
 * check: after the rollouts the stored variation values are read back from the CSV and no
   episode may hold a training instance of a factor declared disjoint (``AssertionError``).
 
@@ -29,6 +32,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import logging
 import pathlib
 from collections.abc import Mapping
 
@@ -40,6 +44,7 @@ from auginsert.utils.provenance import provenance
 from auginsert.utils.seeding import STAGE_IDS
 from auginsert.variations.catalog import check_no_training_instance, load_catalog
 
+log = logging.getLogger(__name__)
 STAGE = "evaluate"
 COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "episode", "episode_seed", "success", "steps",
            "failure", "strict_success", "limit_crossed", "peak_force_n", "peak_torque_nm", "variations",
@@ -58,7 +63,9 @@ class EvaluateConfig:
         envs: envs stepped in lockstep (the policy's batch).
         workers: processes holding them (0: in this process).
         threads: torch intra-op threads.
-        precision: ``auto``, ``bf16`` or ``fp32`` inference.
+        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32`` inference.
+        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``: where the
+            policy's forward runs (the envs stay on the CPU).
         videos: episodes recorded as GIFs (0: none).
         video_every: keep every n-th step in a video.
     """
@@ -72,12 +79,15 @@ class EvaluateConfig:
     precision: str = "auto"
     videos: int = 0
     video_every: int = 2
+    device: str = "auto"
 
     def __post_init__(self) -> None:
         if min(self.episodes, self.envs, self.threads, self.video_every) < 1 or min(self.workers, self.videos) < 0:
             raise ValueError("evaluate: episodes, envs, threads, video_every must be >= 1; workers, videos >= 0")
         if self.precision not in ("auto", "bf16", "fp32"):
             raise ValueError(f"evaluate.precision must be auto, bf16 or fp32, got {self.precision!r}")
+        if self.device not in ("auto", "cpu", "cuda"):  # as auginsert.utils.device.DEVICES (no torch import here)
+            raise ValueError(f"evaluate.device must be one of auto, cpu, cuda, got {self.device!r}")
 
     @classmethod
     def from_dict(cls, values: Mapping) -> EvaluateConfig:
@@ -130,6 +140,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
 
     from auginsert.models import load_policy
     from auginsert.train.rollout import RolloutRunner, plan_episodes
+    from auginsert.utils.device import describe, record, resolve_device
 
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
@@ -141,10 +152,13 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     plan = plan_episodes(varset, cfg.seed, STAGE, cfg.episodes)
     for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
         check_no_training_instance(catalog, cfg.condition, values)
-    policy, state = load_policy(checkpoint, cfg.precision)
+    device = resolve_device(cfg.device, "evaluate.device")
+    policy, state = load_policy(checkpoint, cfg.precision, device)
+    log.info("policy on %s, bf16=%s (evaluate.device: %s)", describe(device), policy.bf16, cfg.device)
     use_images = "vision" in policy.model.cfg.uses
     runner = RolloutRunner(entries, min(cfg.envs, cfg.episodes), cfg.workers, use_images)
     try:
+        log.info("rollouts: %s", runner.renderer())
         results = runner.run(policy, plan)
     finally:
         runner.close()
@@ -155,7 +169,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
         "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
         "selected": state.get("selected"), "success_rate": success, "strict_success_rate": strict,
         "episodes": len(rows),
-        "checkpoint_provenance": state["provenance"], "provenance": provenance(seed=cfg.seed),
+        "checkpoint_provenance": state["provenance"], "provenance": {**provenance(seed=cfg.seed), **record(device)},
     }  # fmt: skip
     out_csv = pathlib.Path(out_csv)
     with atomic_path(out_csv) as tmp:

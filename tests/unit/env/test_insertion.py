@@ -242,3 +242,9 @@ def test_a_shape_given_as_points_builds_and_mates(env_noimg):
         assert env_noimg.structure.shape == "star" and result["success"], result["failure"]
     finally:
         env_noimg.set_structure(Structure())
+
+
+def test_the_renderer_is_named_for_the_job_log(env, env_noimg):
+    line = env.renderer_info()
+    assert line.startswith("MUJOCO_GL=") and "GL_VENDOR '" in line and "GL_RENDERER '" in line
+    assert "no cameras rendered" in env_noimg.renderer_info()

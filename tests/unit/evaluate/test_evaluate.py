@@ -39,11 +39,13 @@ def checkpoint(tmp_path_factory):
 
 def _cfg(condition, **over):
     return evaluate.EvaluateConfig.from_dict({"condition": condition, "episodes": 3, "seed": 7, "envs": 2,
-                                              "precision": "fp32", **over})  # fmt: skip
+                                              "precision": "fp32", "device": "cpu", **over})  # fmt: skip
 
 
-def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path):
-    result = evaluate.run(_cfg("grasp_pose"), checkpoint, VARIATIONS, MODEL, tmp_path / "grasp_pose.csv")
+def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path, caplog):
+    with caplog.at_level("INFO", logger="auginsert.evaluate"):
+        result = evaluate.run(_cfg("grasp_pose"), checkpoint, VARIATIONS, MODEL, tmp_path / "grasp_pose.csv")
+    assert "policy on cpu (" in caplog.text and "rollouts: MUJOCO_GL=" in caplog.text  # the device and renderer
     rows = evaluate.read_rows(tmp_path / "grasp_pose.csv")
     assert len(rows) == 3 == result["episodes"]
     assert [int(r["episode"]) for r in rows] == [0, 1, 2]
@@ -59,6 +61,7 @@ def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path):
         assert key.startswith("grasp_pose/") and set(row["variations"][key]) >= {"peg", "hole"}
     meta = json.loads((tmp_path / "grasp_pose.json").read_text())
     assert meta["model"] == MODEL and meta["episodes"] == 3 and meta["provenance"]["seed"] == 7
+    assert meta["provenance"]["device"] == "cpu" and meta["config"]["device"] == "cpu"
     assert meta["selected"]["step"] == 4
     assert meta["strict_success_rate"] == result["strict_success_rate"] <= result["success_rate"]
 
