@@ -37,7 +37,8 @@ def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str])
            "rollout_episodes": sizes["rollout_episodes"],
            "rollout_seed": train["rollout_seed"], "rollout_envs": train["rollout_envs"],
            "rollout_workers": train["rollout_workers"], "model": {**train["model"], **sizes["model"]},
-           "precision": train["precision"], "threads": train["threads"], "normalize": train["normalize"]}  # fmt: skip
+           "precision": train["precision"], "threads": train["threads"], "normalize": train["normalize"],
+           "device": train["device"]}  # fmt: skip
     for item in overrides:
         field, _, value = item.partition("=")
         if field not in cfg:

@@ -80,7 +80,10 @@ train:
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
   rollout_workers: 0            # processes holding them (0: in the training process)
-  precision: auto               # bf16 autocast where the CPU has AMX / AVX512-bf16
+  precision: auto               # bf16 autocast where the device runs it natively (CUDA GPUs from
+                                # Ampere on; CPUs with AMX / AVX512-bf16), else fp32
+  device: auto                  # auto: the GPU when torch sees one, else the CPU; cpu; cuda (an
+                                # error where there is none). Rollout envs always run on the CPU
   threads: 1                    # torch threads = the job's cores; two 1-thread trainings side by
                                 # side train 1.37x more samples/s on 2 cores than one with 2 threads
   normalize: true               # F/T and proprio by per-channel mean/std of the training split
@@ -92,6 +95,7 @@ evaluate:
   workers: 0         # env processes per job (0: in the job's process; jobs run side by side instead)
   threads: 1         # torch threads per job
   precision: auto
+  device: auto       # where the policy's forward runs (auto, cpu, cuda); the envs stay on the CPU
   videos: 0          # episodes per (model, condition) recorded as GIFs and shown in the report
 
 # The experiments behind the figures (paper Figs. 3-6). Each is the cross product of its training

@@ -101,7 +101,7 @@ def train_params(wildcards):
             "eval_every": SIZES["eval_every"], "rollout_episodes": SIZES["rollout_episodes"],
             "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"], "rollout_workers": t["rollout_workers"],
             "model": {**t["model"], **SIZES["model"]}, "precision": t["precision"], "threads": t["threads"],
-            "normalize": t["normalize"]}  # fmt: skip
+            "normalize": t["normalize"], "device": t["device"]}  # fmt: skip
 
 
 @sorted_params
@@ -115,7 +115,8 @@ def evaluate_params(wildcards):
     """The slice of one evaluation job (an EvaluateConfig)."""
     e = config["evaluate"]
     return {"condition": wildcards.condition, "episodes": SIZES["eval_episodes"], "seed": e["seed"], "envs": e["envs"],
-            "workers": e["workers"], "threads": e["threads"], "precision": e["precision"], "videos": e["videos"]}  # fmt: skip
+            "workers": e["workers"], "threads": e["threads"], "precision": e["precision"], "videos": e["videos"],
+            "device": e["device"]}  # fmt: skip
 
 
 @sorted_params

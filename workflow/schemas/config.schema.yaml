@@ -39,25 +39,27 @@ properties:
   train:
     type: object
     additionalProperties: false
-    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, threads, normalize]
+    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, device, threads, normalize]
     properties:
       model: {type: object, required: [type]}
       rollout_seed: {type: integer, minimum: 0}
       rollout_envs: {type: integer, minimum: 1}
       rollout_workers: {type: integer, minimum: 0}
       precision: {enum: [auto, bf16, fp32]}
+      device: {enum: [auto, cpu, cuda]}
       threads: {type: integer, minimum: 1}
       normalize: {type: boolean}
   evaluate:
     type: object
     additionalProperties: false
-    required: [seed, envs, workers, threads, precision, videos]
+    required: [seed, envs, workers, threads, precision, device, videos]
     properties:
       seed: {type: integer, minimum: 0}
       envs: {type: integer, minimum: 1}
       workers: {type: integer, minimum: 0}
       threads: {type: integer, minimum: 1}
       precision: {enum: [auto, bf16, fp32]}
+      device: {enum: [auto, cpu, cuda]}
       videos: {type: integer, minimum: 0}
   experiments:
     type: object
