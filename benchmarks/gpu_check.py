@@ -1,7 +1,7 @@
 """The GPU check of issue 18: the paper model's training speed on a device, a short training on a real
 augmented dataset there, and its checkpoint evaluated back on a CPU-only machine.
 
-    python benchmarks/gpu_check.py train DATASET OUT [--device cuda] [--steps 300] [--bench-steps 50]
+    python benchmarks/gpu_check.py train DATASET OUT [--device cuda] [--steps 300] [--bench-steps 20]
     python benchmarks/gpu_check.py verify OUT DATASET [--episodes 4]     # afterwards, on the CPU
 
 ``train`` needs only torch, h5py, NumPy and this package's model and training code (no simulator,
@@ -10,10 +10,11 @@ tqdm or PyYAML), so it runs on a bare GPU node with its own Python and CUDA torc
 
 1. throughput: the paper's model (``perceiver_bc`` defaults, 6.78 M parameters) at batch 128 with
    the run's own training step (``Trainer.train_step``: replay sampler, uint8 images to the device,
-   bf16 autocast where native, fused AdamW), ``--bench-steps`` steps after a warm-up; samples/s,
-   the projected time of the paper's 25,000 steps (training only: the selection rollouts run on
-   the CPU), and the fraction of step time spent waiting for data (1 - the rate with the sampler /
-   the rate with one batch already on the device);
+   bf16 autocast where native, fused AdamW), ``--rounds`` interleaved blocks of ``--bench-steps``
+   steps after a warm-up, the best block of each kind; samples/s, the projected time of the
+   paper's 25,000 steps (training only: the selection rollouts run on the CPU), and the fraction
+   of step time spent waiting for data (1 - the rate with the sampler / the rate with one batch
+   already on the device; beside it the sampler's own time per batch);
 2. training: ``--steps`` steps of ``auginsert.train.run`` on DATASET (the workflow's code path,
    without selection rollouts: the last round's weights are kept), its validation losses, and the
    policy's actions on the first 256 validation steps, computed on the device in fp32 and in the
@@ -73,8 +74,11 @@ def throughput(args) -> dict:
     trainer = Trainer(_cfg(args, PAPER_STEPS), args.dataset, [])
     fixed = trainer.inputs(*trainer.data.batch(np.random.default_rng(1), args.batch))
     _timed(trainer, 5, trainer.train_step)  # warm-up: kernels, allocator, first autocast casts
-    with_data = _timed(trainer, args.bench_steps, trainer.train_step)
-    held = _timed(trainer, args.bench_steps, lambda: trainer.optimize(*fixed))
+    rates: dict[str, list[float]] = {"with_data": [], "held": []}
+    for _ in range(args.rounds):  # interleaved, best block of each: a shared machine's load drifts
+        rates["with_data"].append(_timed(trainer, args.bench_steps, trainer.train_step))
+        rates["held"].append(_timed(trainer, args.bench_steps, lambda: trainer.optimize(*fixed)))
+    with_data, held = max(rates["with_data"]), max(rates["held"])
     sample_rng = np.random.default_rng(2)
     start = time.perf_counter()
     for _ in range(args.bench_steps):
@@ -83,7 +87,9 @@ def throughput(args) -> dict:
     return {
         "batch": args.batch, "bf16": trainer.bf16, "steps_per_s": with_data, "samples_per_s": with_data * args.batch,
         "samples_per_s_batch_on_device": held * args.batch, "data_wait_fraction": max(0.0, 1 - with_data / held),
-        "sampler_ms_per_batch": sampler_ms, "projected_paper_training_h": PAPER_STEPS / with_data / 3600,
+        "sampler_ms_per_batch": sampler_ms, "sampler_fraction_of_step": sampler_ms * with_data / 1e3,
+        "projected_paper_training_h": PAPER_STEPS / with_data / 3600,
+        "blocks_steps_per_s": {k: [round(r, 3) for r in v] for k, v in rates.items()},
     }  # fmt: skip
 
 
@@ -149,7 +155,8 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("out", type=pathlib.Path)
     run.add_argument("--device", default="cuda", choices=devices.DEVICES)
     run.add_argument("--steps", type=int, default=300, help="training steps of part 2")
-    run.add_argument("--bench-steps", type=int, default=50, help="timed steps of part 1 (each way)")
+    run.add_argument("--bench-steps", type=int, default=20, help="timed steps per block of part 1")
+    run.add_argument("--rounds", type=int, default=3, help="blocks of part 1, each way, interleaved")
     run.add_argument("--batch", type=int, default=128)
     run.add_argument("--k", type=int, default=0, help="augmented copies per demo sampled (<= those stored)")
     run.add_argument("--precision", default="auto", choices=("auto", "bf16", "fp32"))

@@ -25,14 +25,19 @@ default-resources:
   mem_mb: 4000                     # memory per job (sbatch --mem); rules that set mem_mb keep theirs
   cpus_per_task: 1                 # cores per job (sbatch --cpus-per-task)
 
+# What each job uses (README, "Devices"): train_policy trains on the GPU (train.device: auto) and
+# runs its selection rollouts' envs on the CPU beside it; augment and evaluate jobs use CPUs only
+# (evaluate.device: auto resolves to the CPU on a node without a GPU; the policy forward of 10 envs
+# is small next to their physics and rendering).
 set-resources:
   train_policy:
     gpu: 1                         # one GPU: the plugin adds --gpus=1 (and --ntasks-per-gpu=1)
     # slurm_partition: "gpu"       # if GPUs sit in their own partition
-    runtime: 720                   # paper scale trains 25,000 steps: give it 12 h
-    cpus_per_task: 2               # >= train.threads (torch threads; 1 by default, raise both on a cluster)
+    runtime: 720                   # paper scale, 25,000 steps + 20 rounds of 50 CPU rollouts: 12 h
+    cpus_per_task: 2               # train.threads (torch threads, the replay sampler) + one core for the
+                                   # rollout envs; add train.rollout_workers when they are > 0
   augment_replay:
     cpus_per_task: 1               # one env replay process per shard
   evaluate_policy:
-    cpus_per_task: 1               # one env process per job (evaluate.workers: 0)
+    cpus_per_task: 1               # one env process per job (evaluate.workers: 0, evaluate.threads: 1)
     runtime: 120                   # held-out rollouts of one model under one condition

@@ -18,6 +18,9 @@ rule train_policy:
     threads: config["train"]["threads"]
     resources:
         mem_mb=6000,
+        # the GPU it trains on where there is one (train.device: auto); Slurm: --gpus=1; a local run
+        # counts it only against --resources gpu=N
+        gpu=1,
     params:
         cfg=train_params,
         entries=train_entries,
