@@ -140,7 +140,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
 
     from auginsert.models import load_policy
     from auginsert.train.rollout import RolloutRunner, plan_episodes
-    from auginsert.utils.device import describe, record, resolve_device
+    from auginsert.utils.device import configure_determinism, describe, record, resolve_device
 
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
@@ -153,6 +153,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
         check_no_training_instance(catalog, cfg.condition, values)
     device = resolve_device(cfg.device, "evaluate.device")
+    configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)
     log.info("policy on %s, bf16=%s (evaluate.device: %s)", describe(device), policy.bf16, cfg.device)
     use_images = "vision" in policy.model.cfg.uses
