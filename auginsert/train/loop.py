@@ -7,8 +7,8 @@ images travel as uint8 and are scaled there); the envs of the rollouts stay on t
 checkpoint holds CPU tensors. Every ``eval_every`` steps: validation loss on ``mask/valid`` and
 ``rollout_episodes`` rollouts on the *training* variation set with fixed seeds; the best checkpoint
 by rollout success (earliest on ties) is kept. Without rollouts (``rollout_episodes: 0``) the last
-round's weights are kept and nothing imports the simulator (``benchmarks/gpu_check.py``). Each round's row of
-``metrics.jsonl`` also holds its learning-curve points: every ``eval_every / 10`` steps the mean
+round's weights are kept and nothing imports the simulator (``benchmarks/gpu_check.py``). Each
+round's row of ``metrics.jsonl`` also holds its learning-curve points: every ``eval_every / 10`` steps the mean
 training loss since the previous point and the validation loss. F/T and proprio inputs are
 normalised by the training split's per-channel statistics (``normalize``), saved with the
 checkpoint. A resume checkpoint (model, optimizer, RNG states, metrics so far, the run's
