@@ -17,8 +17,8 @@ tqdm or PyYAML), so it runs on a bare GPU node with its own Python and CUDA torc
    already on the device; beside it the sampler's own time per batch);
 2. training: ``--steps`` steps of ``auginsert.train.run`` on DATASET (the workflow's code path,
    without selection rollouts: the last round's weights are kept), its validation losses, and the
-   policy's actions on the first 256 validation steps, computed on the device in fp32 and in the
-   run's precision.
+   policy's actions on the first 256 validation steps, computed on the device in fp32 (TF32
+   convolutions off) and in the run's precision.
 
 ``verify`` loads that checkpoint on the CPU, recomputes the actions from DATASET and compares them
 (exit status 1 beyond the tolerance of the precision), and with ``--episodes`` rolls it out in
@@ -46,7 +46,7 @@ from auginsert.utils import device as devices
 from auginsert.utils.digest import file_sha256
 
 PAPER_STEPS = 25_000
-TOLERANCE = {"fp32": 2e-3, "run": 6e-2}  # max |action| difference device vs CPU (TF32 convs; bf16 rounding)
+TOLERANCE = {"fp32": 1e-4, "run": 6e-2}  # max |action| difference device vs CPU: fp32 order of sums; bf16
 
 
 def _cfg(args, steps: int, rollout_episodes: int = 0) -> train.TrainConfig:
@@ -98,7 +98,13 @@ def _actions(checkpoint: pathlib.Path, dataset: pathlib.Path, device: torch.devi
     obs, _ = next(ReplayData(dataset, "valid", 0, ("left_wrist_rgb", "right_wrist_rgb", "ft_history", "proprio"))
                   .ordered(256))  # fmt: skip
     precision = torch.load(checkpoint, map_location="cpu", weights_only=False)["config"]["precision"]
-    return {name: load_policy(checkpoint, p, device)[0](obs) for name, p in (("fp32", "fp32"), ("run", precision))}
+    tf32 = torch.backends.cudnn.allow_tf32
+    torch.backends.cudnn.allow_tf32 = False  # fp32 means fp32 here: cuDNN convolutions default to TF32
+    try:
+        fp32 = load_policy(checkpoint, "fp32", device)[0](obs)
+    finally:
+        torch.backends.cudnn.allow_tf32 = tf32
+    return {"fp32": fp32, "run": load_policy(checkpoint, precision, device)[0](obs)}
 
 
 def run_check(args) -> dict:

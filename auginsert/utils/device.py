@@ -86,9 +86,9 @@ def configure_determinism(device: torch.device) -> None:
 
     ``torch.use_deterministic_algorithms(True, warn_only=True)`` picks deterministic kernels where
     torch has a choice and logs a warning (not an error) for an op that has none, so the job log
-    names any op that can still make two runs differ. TF32 stays at torch's defaults (off for
-    matrix products, on for cuDNN convolutions: deterministic, but not fp32 precision). The CPU is
-    left as it always was (its kernels are deterministic for a fixed thread count).
+    names any op that can still make two runs differ (new memory is not filled). TF32 stays at
+    torch's defaults (off for matrix products, on for cuDNN convolutions: deterministic, but not
+    fp32 precision). The CPU is left as it always was (deterministic for a fixed thread count).
     """
     if device.type != "cuda":
         return
@@ -96,6 +96,9 @@ def configure_determinism(device: torch.device) -> None:
     torch.backends.cudnn.deterministic = True
     torch.backends.cudnn.benchmark = False
     torch.use_deterministic_algorithms(True, warn_only=True)
+    # Deterministic mode would also fill every new tensor (one more kernel per allocation); nothing
+    # here reads memory before writing it, so the fill buys no reproducibility.
+    torch.utils.deterministic.fill_uninitialized_memory = False
 
 
 def describe(device: torch.device) -> str:

@@ -74,6 +74,7 @@ def test_cuda_resolves_and_sets_the_determinism_flags():
     devices.configure_determinism(device)
     assert torch.backends.cudnn.deterministic and not torch.backends.cudnn.benchmark
     assert torch.are_deterministic_algorithms_enabled() and os.environ["CUBLAS_WORKSPACE_CONFIG"]
+    assert not torch.utils.deterministic.fill_uninitialized_memory
     assert "GiB" in devices.describe(device) and devices.record(device)["gpu"]
     x = devices.to_device(torch.arange(6, dtype=torch.uint8).numpy(), device)
     assert x.device == device and x.dtype == torch.uint8

@@ -15,10 +15,11 @@ import yaml
 from auginsert import augment, demos
 from auginsert.config import AugmentConfig, DemosConfig
 from auginsert.demos.io import DemoFileError
-from auginsert.models import InputScaling, load_checkpoint, load_policy
+from auginsert.models import InputScaling, input_keys, load_checkpoint, load_policy
 from auginsert.models.policy import seal
 from auginsert.train import TrainConfig, loop, resume
 from auginsert.train.data import ReplayData
+from auginsert.utils import device as devices
 from auginsert.variations.catalog import load_catalog
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
@@ -296,7 +297,7 @@ def test_training_imports_no_simulator_and_its_checkpoint_evaluates_on_the_cpu(d
 
 
 @CUDA
-def test_a_checkpoint_trained_on_the_gpu_loads_and_acts_on_the_cpu(dataset, tmp_path):
+def test_a_checkpoint_trained_on_the_gpu_loads_and_acts_on_the_cpu(dataset, tmp_path, monkeypatch):
     cfg = _cfg(modalities="full", steps=4, rollout_episodes=0, device="cuda", precision="fp32")
     loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
     loop.run(cfg, dataset, ENTRIES, tmp_path / "b")
@@ -304,7 +305,11 @@ def test_a_checkpoint_trained_on_the_gpu_loads_and_acts_on_the_cpu(dataset, tmp_
     assert {t.device.type for t in _all_tensors(a)} == {"cpu"} and a["provenance"]["device"].startswith("cuda")
     for name, value in a["model"].items():  # same seed, same device type: same weights
         torch.testing.assert_close(b["model"][name], value, rtol=0, atol=0)
-    on_gpu, _ = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cuda")
-    on_cpu, _ = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cpu")
-    obs, _ = next(ReplayData(dataset, "valid", 0, on_cpu.keys).ordered(16))
-    np.testing.assert_allclose(on_cpu(obs), on_gpu(obs), rtol=0, atol=2e-3)  # TF32 convolutions on the GPU
+    obs, _ = next(ReplayData(dataset, "valid", 0, input_keys("full")).ordered(16))
+    on_cpu = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cpu")[0](obs)
+    monkeypatch.setattr(torch.backends.cudnn, "allow_tf32", False)  # fp32 convolutions (torch's default: TF32)
+    on_gpu = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cuda")[0](obs)
+    np.testing.assert_allclose(on_cpu, on_gpu, rtol=0, atol=1e-4)  # fp32: only the order of sums differs
+    if devices.bf16_supported("cuda"):
+        bf16 = load_policy(tmp_path / "a/checkpoint.pt", precision="bf16", device="cuda")[0](obs)
+        np.testing.assert_allclose(on_cpu, bf16, rtol=0, atol=6e-2)  # bf16 autocast: 8 mantissa bits
