@@ -9,7 +9,9 @@ import pathlib  # noqa: E402
 from auginsert import train  # noqa: E402
 from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
 
-cfg = train.TrainConfig.from_dict(snakemake.params.cfg)  # noqa: F821
+# the device comes from the config, not params: where a model trains does not change it (up to the
+# precision), so moving a workflow to a GPU reruns nothing already trained
+cfg = train.TrainConfig.from_dict({**snakemake.params.cfg, "device": snakemake.config["train"]["device"]})  # noqa: F821
 out_dir = pathlib.Path(snakemake.output.checkpoint).parent  # noqa: F821
 train.run(cfg, pathlib.Path(snakemake.input[0]), snakemake.params.entries, out_dir)  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821
