@@ -68,13 +68,13 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
         raise ValueError(
             f"scales.*.experiments: override(s) for unknown experiment(s) {unknown}; known: {sorted(section)}"
         )
-    repeated = sorted({s for s in seeds if list(seeds).count(s) > 1})
-    if repeated:
-        raise ValueError(f"scales.*.train_seeds: {list(seeds)} repeats seed(s) {repeated}; a seed is one training run")
+    _check_seeds(seeds, "scales.*.train_seeds")
     out = {}
     for name, spec in section.items():
         spec = {**spec, **overrides.get(name, {})}
         where = f"experiments.{name}"
+        exp_seeds = spec.get("seeds", seeds)  # a scale may give an experiment fewer (or other) seeds
+        _check_seeds(exp_seeds, f"scales.*.experiments.{name}.seeds")
         bad = sorted(set(spec["train_sets"]) - set(catalog.train_sets))
         if bad:
             raise ValueError(
@@ -92,13 +92,19 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
             varied = bool(catalog.train_sets[train_set])
             for k in dict.fromkeys(spec["k"] if varied else [0]):
                 for modalities in spec["modalities"]:
-                    for seed in seeds:
+                    for seed in exp_seeds:
                         run = Run(train_set, k, modalities, seed) if k > 0 else Run(CANONICAL_SET, 0, modalities, seed)
                         members.append(Member(name, train_set, k, modalities, seed, run))
         if any(m.run.train_set == CANONICAL_SET for m in members) and catalog.train_sets.get(CANONICAL_SET) != ():
             raise ValueError(f"{where}: k = 0 needs variations.train_sets.{CANONICAL_SET}: [] (the canonical data)")
         out[name] = Experiment(name, spec["title"], spec["caption"], tuple(members), conditions, dict(spec["plot"]))
     return out
+
+
+def _check_seeds(seeds: Sequence[int], where: str) -> None:
+    repeated = sorted({s for s in seeds if list(seeds).count(s) > 1})
+    if repeated:
+        raise ValueError(f"{where}: {list(seeds)} repeats seed(s) {repeated}; a seed is one training run")
 
 
 def all_runs(experiments: Mapping[str, Experiment]) -> list[Run]:

@@ -44,3 +44,13 @@ def test_scale_overrides_and_errors_name_the_field():
         _resolve(overrides={"fig9": {"k": [1]}})
     with pytest.raises(ValueError, match="conditions: unknown condition"):
         _resolve(overrides={"canonical": {"conditions": ["canonical", "gravity"]}})
+
+
+def test_an_experiment_may_have_its_own_seeds_at_a_scale():
+    exps = _resolve(overrides={"modality_ablation": {"seeds": [0]}}, seeds=(0, 1))
+    assert {m.seed for m in exps["modality_ablation"].members} == {0}
+    assert {m.seed for m in exps["canonical"].members} == {0, 1}
+    runs = experiments.all_runs(exps)
+    assert experiments.Run("none", 0, "no_touch", 1) not in runs and experiments.Run("none", 0, "full", 1) in runs
+    with pytest.raises(ValueError, match=r"scales.\*.experiments.canonical.seeds: \[3, 3\] repeats seed"):
+        _resolve(overrides={"canonical": {"seeds": [3, 3]}})

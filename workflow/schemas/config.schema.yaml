@@ -110,6 +110,11 @@ $defs:
             k: {$ref: "#/$defs/ks"}
             modalities: {$ref: "#/$defs/modalities"}
             conditions: {$ref: "#/$defs/names"}
+            seeds:
+              description: this experiment's seeds at this scale (default train_seeds)
+              type: array
+              items: {type: integer, minimum: 0}
+              minItems: 1
       demonstrator_episodes: {type: integer, minimum: 1}
       n_train_demos: {type: integer, minimum: 1}
       n_valid_demos: {type: integer, minimum: 0}
