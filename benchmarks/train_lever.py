@@ -45,7 +45,7 @@ def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str])
            "rollout_workers": train["rollout_workers"], "model": {**train["model"], **sizes["model"]},
            "precision": train["precision"], "threads": train["threads"], "normalize": train["normalize"],
            "ft_std": train["ft_std"], "device": train["device"]}  # fmt: skip
-    known = set(cfg) | {f.name for f in dataclasses.fields(TrainConfig)}
+    known = {f.name for f in dataclasses.fields(TrainConfig)}
     for item in overrides:
         field, _, value = item.partition("=")
         if field not in known:

@@ -30,7 +30,7 @@ import numpy as np
 import torch
 
 from auginsert.models import InputScaling, build_model, input_keys, perceiver
-from auginsert.models.policy import bf16_supported
+from auginsert.utils.device import bf16_supported
 
 
 def _batch(n: int) -> dict[str, np.ndarray]:

@@ -14,6 +14,7 @@ A removed modality is not computed at all: its tokens or features are never buil
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 
 import torch
@@ -100,11 +101,8 @@ class Attention(nn.Module):
         b, n, d = x.shape
         q = self.q(x).view(b, n, self.heads, -1).transpose(1, 2)
         k, v = self.kv(context).view(b, context.shape[1], 2, self.heads, -1).permute(2, 0, 3, 1, 4)
-        if x.device.type == "cpu":
-            with sdpa_kernel(SDPBackend.MATH):
-                y = F.scaled_dot_product_attention(q, k, v)  # scale 1/sqrt(head dim), as the authors
-        else:
-            y = F.scaled_dot_product_attention(q, k, v)
+        with sdpa_kernel(SDPBackend.MATH) if x.device.type == "cpu" else contextlib.nullcontext():
+            y = F.scaled_dot_product_attention(q, k, v)  # scale 1/sqrt(head dim), as the authors
         return self.out(y.transpose(1, 2).reshape(b, n, d))
 
 

@@ -17,7 +17,7 @@ import torch
 
 from auginsert.models.registry import build_model
 from auginsert.models.scaling import InputScaling
-from auginsert.utils.device import autocast, bf16_supported, use_bf16  # noqa: F401  (bf16_supported re-exported)
+from auginsert.utils.device import autocast, use_bf16
 from auginsert.utils.digest import content_sha256
 
 log = logging.getLogger(__name__)

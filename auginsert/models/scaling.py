@@ -43,6 +43,7 @@ _FT_FLOOR = [0.1 / 100.0] * 3 + [0.01 / 6.0] * 3
 _PROPRIO_FLOOR = [1e-3] * 3 + [1e-2] * 4
 STD_FLOOR = {"ft_history": tuple(_FT_FLOOR * 2), "proprio": tuple(_PROPRIO_FLOOR * 2)}
 FORCE_CHANNELS, TORQUE_CHANNELS = (0, 1, 2, 6, 7, 8), (3, 4, 5, 9, 10, 11)  # of an F/T row, both arms
+FT_STD_MODES = ("channel", "quantity")  # how ``fitted`` gives F/T channels their stds
 
 
 @dataclasses.dataclass(frozen=True)
@@ -146,7 +147,7 @@ class InputScaling:
         force channels' stds, and every torque channel that of the six torques (means stay per
         channel), so F/T channels keep their relative size as under the authors' fixed divisors
         instead of a near-constant channel being magnified (``"channel"``, the default)."""
-        if ft_std not in ("channel", "quantity"):
+        if ft_std not in FT_STD_MODES:
             raise ValueError(f"ft_std must be 'channel' or 'quantity', got {ft_std!r}")
         unit = dataclasses.replace(self, normalize=False, stats={})
         stats = {}

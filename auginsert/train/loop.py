@@ -32,7 +32,7 @@ import torch
 
 from auginsert.models import InputScaling, build_model, input_keys, parameter_count
 from auginsert.models.policy import TorchPolicy, seal
-from auginsert.models.scaling import NORMALIZED_KEYS
+from auginsert.models.scaling import FT_STD_MODES, NORMALIZED_KEYS
 from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
 from auginsert.utils import device as devices
@@ -90,7 +90,7 @@ class TrainConfig:
     device: str = "auto"
 
     def __post_init__(self) -> None:
-        if self.ft_std not in ("channel", "quantity"):
+        if self.ft_std not in FT_STD_MODES:
             raise ValueError(f"train.ft_std must be channel or quantity, got {self.ft_std!r}")
         if self.precision not in ("auto", "bf16", "fp32"):
             raise ValueError(f"train.precision must be auto, bf16 or fp32, got {self.precision!r}")
