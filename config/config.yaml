@@ -36,13 +36,13 @@ scales:
     lr: 1.0e-4
     eval_every: 1000            # 3 selection rounds (a round of 20 rollouts costs ~1 min of one core)
     rollout_episodes: 20
-    train_seeds: [0]
+    train_seeds: [0, 1]         # two seeds of the models behind Figs. 3-5 (error bars) ...
     eval_episodes: 20
     model: {}                   # the paper's architecture (narrower ones learned slower per step)
-    experiments:                # 9 trainings, 72 evaluation jobs (README: why this grid)
+    experiments:                # 14 trainings, 112 evaluation jobs (README: why this grid)
       train_sets: {train_sets: [none, visual, noise, base]}
       n_aug: {k: [0, 3, 6]}
-      modality_ablation: {modalities: [full, no_vision, no_touch]}
+      modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
@@ -88,8 +88,9 @@ train:
                                 # side train 1.37x more samples/s on 2 cores than one with 2 threads
   normalize: true               # F/T and proprio by per-channel mean/std of the training split
                                 # (saved in the checkpoint; README: what it changed)
-  ft_std: channel               # channel: a std per F/T channel; quantity: one for all forces, one
-                                # for all torques (README: measured against sensor noise)
+  ft_std: quantity              # quantity: one std for all forces, one for all torques (the authors
+                                # scale forces / 100 and torques / 2 alike); channel: a std per F/T
+                                # channel (README: measured against sensor noise)
 
 evaluate:
   seed: 20262027     # the authors' evaluation seed: every model meets the same episodes
