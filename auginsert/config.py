@@ -1,17 +1,36 @@
-"""Stage configs: frozen dataclasses filled strictly from the resolved config slice of each rule.
+"""Every stage's config: frozen dataclasses filled strictly from the resolved config slice of each rule.
 
-The workflow resolves the ``scale`` preset before a rule sees its slice, so these hold plain
-values. ``from_dict`` rejects unknown keys and names the allowed ones; ``__post_init__`` checks
-ranges and says what is allowed.
+The workflow resolves the ``scale`` preset before a rule sees its slice (:mod:`auginsert.slices`),
+so these hold plain values. ``from_dict`` rejects unknown keys and names the allowed ones;
+``__post_init__`` checks ranges and says what is allowed, naming the config key. The closed choices
+shared by stages (precision, device, F/T std mode) are defined once here; this module imports
+neither torch nor MuJoCo.
 """
 
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
+from auginsert import modalities as modality_table
 from auginsert.utils.params import params_from_dict
+
+PRECISIONS = ("auto", "bf16", "fp32")  # auto: bf16 autocast where the device runs it natively
+DEVICES = ("auto", "cpu", "cuda")  # auto: CUDA when torch sees a GPU, else the CPU
+FT_STD_MODES = ("channel", "quantity")  # how ``InputScaling.fitted`` gives F/T channels their stds
+
+
+def check_choice(value: str, choices: Sequence[str], key: str) -> None:
+    """Raise ValueError unless ``value`` is one of ``choices`` (``key`` names the config field)."""
+    if value not in choices:
+        raise ValueError(f"{key} must be one of {', '.join(choices)}, got {value!r}")
+
+
+def check_precision(precision: str, key: str) -> None:
+    """Raise ValueError unless ``precision`` is one of :data:`PRECISIONS` (the bf16 choice itself is
+    :func:`auginsert.utils.device.use_bf16`, on the resolved device)."""
+    check_choice(precision, PRECISIONS, key)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -78,3 +97,105 @@ class AugmentConfig:
     def from_dict(cls, values: Mapping[str, Any]) -> AugmentConfig:
         """Strict construction (unknown keys raise)."""
         return params_from_dict(cls, values, where="augment")
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainConfig:
+    """One training run (the resolved slice of a train rule).
+
+    Attributes:
+        modalities: modality setting (``auginsert.modalities.MODALITIES``).
+        k: augmented copies per demo sampled besides the canonical replay.
+        seed: training seed (weights, batches).
+        steps: gradient steps (paper: 25,000).
+        batch_size: samples per step (paper: 128).
+        lr: AdamW learning rate (paper: 1e-4, constant, no weight decay).
+        eval_every: steps between rollout rounds (paper: 1,250).
+        rollout_episodes: rollouts per round (paper: 50); 0: none, the last round's weights are kept
+            (a training without the simulator, e.g. ``benchmarks/gpu_check.py``).
+        rollout_seed: seed of the rollout episodes, the same every round (authors: 20252025).
+        rollout_envs: envs stepped in lockstep; rollout_workers: processes holding them.
+        model: model entry ``{type: ..., fields}`` (modalities is set from ``modalities``).
+        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32``.
+        threads: torch intra-op threads.
+        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``
+            (:func:`auginsert.utils.device.resolve_device`).
+        normalize: normalise F/T and proprio by the training split's per-channel statistics
+            (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
+        ft_std: ``channel`` (a std per F/T channel) or ``quantity`` (one std for all forces, one
+            for all torques; ``InputScaling.fitted``).
+    """
+
+    modalities: str
+    k: int
+    seed: int
+    steps: int
+    batch_size: int
+    lr: float
+    eval_every: int
+    rollout_episodes: int
+    rollout_seed: int
+    rollout_envs: int
+    rollout_workers: int
+    model: Mapping
+    precision: str = "auto"
+    threads: int = 2
+    normalize: bool = True
+    ft_std: str = "channel"
+    device: str = "auto"
+
+    def __post_init__(self) -> None:
+        modality_table.check(self.modalities, "train.modalities")
+        check_choice(self.ft_std, FT_STD_MODES, "train.ft_std")
+        check_precision(self.precision, "train.precision")
+        check_choice(self.device, DEVICES, "train.device")
+        if min(self.steps, self.batch_size, self.eval_every, self.rollout_envs) < 1 or self.k < 0:
+            raise ValueError("train: steps, batch_size, eval_every, rollout_envs must be >= 1 and k >= 0")
+        if self.rollout_episodes < 0:
+            raise ValueError(f"train.rollout_episodes must be >= 0, got {self.rollout_episodes}")
+
+    @classmethod
+    def from_dict(cls, values: Mapping) -> TrainConfig:
+        """Strict construction (unknown keys raise)."""
+        return params_from_dict(cls, values, where="train")
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluateConfig:
+    """One evaluation job (the resolved slice of an evaluate rule).
+
+    Attributes:
+        condition: ``canonical``, a factor name or ``all_variations``.
+        episodes: rollouts (paper: 50).
+        seed: evaluation seed shared by every model (authors: 20262027).
+        envs: envs stepped in lockstep (the policy's batch).
+        workers: processes holding them (0: in this process).
+        threads: torch intra-op threads.
+        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32`` inference.
+        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``: where the
+            policy's forward runs (the envs stay on the CPU).
+        videos: episodes recorded as GIFs (0: none).
+        video_every: keep every n-th step in a video.
+    """
+
+    condition: str
+    episodes: int
+    seed: int
+    envs: int = 10
+    workers: int = 0
+    threads: int = 1
+    precision: str = "auto"
+    videos: int = 0
+    video_every: int = 2
+    device: str = "auto"
+
+    def __post_init__(self) -> None:
+        if min(self.episodes, self.envs, self.threads, self.video_every) < 1 or min(self.workers, self.videos) < 0:
+            raise ValueError("evaluate: episodes, envs, threads, video_every must be >= 1; workers, videos >= 0")
+        check_precision(self.precision, "evaluate.precision")
+        check_choice(self.device, DEVICES, "evaluate.device")
+
+    @classmethod
+    def from_dict(cls, values: Mapping) -> EvaluateConfig:
+        """Strict construction (unknown keys raise)."""
+        return params_from_dict(cls, values, where="evaluate")

@@ -39,6 +39,7 @@ import numpy as np
 import torch
 
 from auginsert import train
+from auginsert.config import TrainConfig
 from auginsert.models import load_policy
 from auginsert.train.data import ReplayData
 from auginsert.train.loop import Trainer
@@ -49,8 +50,8 @@ PAPER_STEPS = 25_000
 TOLERANCE = {"fp32": 1e-4, "run": 6e-2}  # max |action| difference device vs CPU: fp32 order of sums; bf16
 
 
-def _cfg(args, steps: int, rollout_episodes: int = 0) -> train.TrainConfig:
-    return train.TrainConfig(
+def _cfg(args, steps: int, rollout_episodes: int = 0) -> TrainConfig:
+    return TrainConfig(
         modalities="full", k=args.k, seed=0, steps=steps, batch_size=args.batch, lr=1e-4,
         eval_every=max(1, steps // 2), rollout_episodes=rollout_episodes, rollout_seed=20252025, rollout_envs=1,
         rollout_workers=0, model={"type": "perceiver_bc", **json.loads(args.model)}, precision=args.precision,
@@ -136,7 +137,7 @@ def verify(args) -> dict:
     result = {"trained_on": report["description"], "max_abs_action_diff": diff,
               "within_tolerance": all(diff[n] <= TOLERANCE[n] for n in diff)}  # fmt: skip
     if args.episodes:
-        from auginsert.train.rollout import RolloutRunner, plan_episodes
+        from auginsert.rollout import RolloutRunner, plan_episodes
         from auginsert.variations.base import VariationSet
 
         policy, _ = load_policy(args.out / "train/checkpoint.pt", "auto", "cpu")

@@ -26,9 +26,10 @@ import time
 import numpy as np
 import torch
 
+from auginsert.config import TrainConfig
 from auginsert.models import InputScaling
 from auginsert.train.data import ReplayData
-from auginsert.train.loop import TrainConfig, Trainer
+from auginsert.train.loop import Trainer
 from auginsert.utils.logs import job_logging
 
 

@@ -29,7 +29,8 @@ import time
 import numpy as np
 import torch
 
-from auginsert.models import InputScaling, build_model, input_keys, perceiver
+from auginsert.modalities import input_keys
+from auginsert.models import InputScaling, build_model, perceiver
 from auginsert.utils.device import bf16_supported
 
 
@@ -146,7 +147,7 @@ def rollout_steps_per_s(envs: int, workers: int, episodes: int, runs: int = 1) -
     """[(policy steps per second, share of the wall time in the policy's batched forward)] of
     ``runs`` timed passes of batched rollouts of the (untrained) full model; the rest of the time
     is env stepping, rendering and, with workers, their pipes."""
-    from auginsert.train.rollout import RolloutRunner, plan_episodes
+    from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.variations.base import VariationSet
 
     model = build_model({"type": "perceiver_bc"}).eval()

@@ -12,7 +12,7 @@ so every canonical replay passes. Failed replays are retried with new samples up
 Nothing vanishes silently: ``summary.json`` counts kept and dropped replays and demos per reason
 and per variation.
 
-Output (robomimic layout, ``auginsert.demos.io``): group ``demo_<k * (T + 1) + j>`` is copy ``j``
+Output (robomimic layout, ``auginsert.dataset``): group ``demo_<k * (T + 1) + j>`` is copy ``j``
 of demo ``k``; its ``episode`` attribute holds the source demo, copy index, seed and variation
 values. ``mask/train`` / ``mask/valid`` list every copy of the train / valid demos.
 """
@@ -29,16 +29,15 @@ from collections.abc import Mapping, Sequence
 import h5py
 import numpy as np
 
+from auginsert import dataset
 from auginsert.config import AugmentConfig
-from auginsert.demos import io
-from auginsert.demos.collect import mj_state
 from auginsert.env import InitialCondition, InsertionEnv
 from auginsert.utils.atomic import atomic_path
 from auginsert.utils.seeding import episode_rng
 from auginsert.variations.base import VariationSet
 
 log = logging.getLogger(__name__)
-OBS_KEYS = tuple(io.OBS_SHAPES)
+OBS_KEYS = tuple(dataset.OBS_SHAPES)
 
 
 @dataclasses.dataclass
@@ -72,7 +71,7 @@ def replay(env: InsertionEnv, actions: np.ndarray, initial: InitialCondition) ->
     for action in actions:
         for key in OBS_KEYS:
             record[key].append(obs[key])
-        states.append(mj_state(env))
+        states.append(dataset.mj_state(env))
         obs, _, done, info = env.step(action)
         if done:
             break
@@ -121,17 +120,17 @@ def run_shard(cfg: AugmentConfig, demos_path: pathlib.Path, shard: int, out: pat
     varset = VariationSet.from_entries(cfg.train_set, cfg.entries)
     copies = cfg.copies if varset.members else 0  # nothing to vary: the canonical replay only
     cfg = dataclasses.replace(cfg, copies=copies)
-    keys = io.validate_demo_file(demos_path)
+    keys = dataset.validate_demo_file(demos_path)
     env = make_env(seed=cfg.seed)
     tallies, demos, episodes = {"replays": Tally()}, Tally(), []
     with h5py.File(demos_path, "r") as f:
-        source_masks = io.masks(f)
+        source_masks = dataset.masks(f)
         env_args = {**json.loads(f["data"].attrs["env_args"]), "augment": _augment_args(cfg)}
         for k, key in enumerate(keys):
             if k % cfg.shards != shard:
                 continue
             group = f["data"][key]
-            spec = io.read_attrs(group)["episode"]
+            spec = dataset.read_attrs(group)["episode"]
             replays, reason = _demo_replays(env, cfg, varset, k, group["actions"][()], spec, tallies)
             demos.add(reason)
             if reason:
@@ -141,11 +140,12 @@ def run_shard(cfg: AugmentConfig, demos_path: pathlib.Path, shard: int, out: pat
                 attrs = {
                     "episode": {**spec, **meta, "replay": realized, "source_demo": key, "train_set": cfg.train_set}
                 }
-                episodes.append({**episode, "key": io.demo_key(k * (cfg.copies + 1) + meta["copy"]), "attrs": attrs})
+                key_out = dataset.demo_key(k * (cfg.copies + 1) + meta["copy"])
+                episodes.append({**episode, "key": key_out, "attrs": attrs})
     env.close()
     masks = {name: [ep["key"] for ep in episodes if ep["attrs"]["episode"]["source_demo"] in listed]
              for name, listed in source_masks.items()}  # fmt: skip
-    io.write_dataset(out, episodes, env_args, masks)
+    dataset.write_dataset(out, episodes, env_args, masks)
     summary = {"demos": demos.as_dict(), **{k: t.as_dict() for k, t in tallies.items()},
                "steps": int(sum(len(ep["actions"]) for ep in episodes))}  # fmt: skip
     log.info("shard %d of %s: %s", shard, cfg.train_set, json.dumps(summary, sort_keys=True))
@@ -164,7 +164,7 @@ def merge(
     entries = []
     for path in shards:
         with h5py.File(path, "r") as f:
-            entries += [(int(k[5:]), path) for k in f["data"]]
+            entries += [(dataset.demo_index(k), path) for k in f["data"]]
     with atomic_path(out) as tmp_out, atomic_path(summary_out) as tmp_summary:  # a kill leaves neither
         summary = _merge_into(sorted(entries), summaries, tmp_out, tmp_summary)
     log.info("merged %d shards: %s", len(shards), json.dumps(summary, sort_keys=True))
@@ -177,11 +177,11 @@ def _merge_into(entries: list, summaries: Sequence[Mapping], out: pathlib.Path, 
         data = dst.create_group("data")
         for index, path in entries:
             with h5py.File(path, "r") as src:
-                key = io.demo_key(index)
+                key = dataset.demo_key(index)
                 src.copy(src["data"][key], data, name=key)
                 total += int(src["data"][key].attrs["num_samples"])
                 env_args = src["data"].attrs["env_args"]
-                for name, listed in io.masks(src).items():
+                for name, listed in dataset.masks(src).items():
                     if key in listed:
                         masks[name].append(key)
         data.attrs["total"] = total

@@ -7,18 +7,13 @@ from collections.abc import Callable
 
 import numpy as np
 
+from auginsert.dataset import mj_state
 from auginsert.env import InitialCondition, InsertionEnv
 from auginsert.env import constants as const
 from auginsert.env.demonstrator import DemonstratorParams, ScriptedDemonstrator
 from auginsert.utils.seeding import episode_rng
 
 MAX_ATTEMPTS_PER_DEMO = 5  # the scripted demonstrator succeeds ~always; a bound keeps failures loud
-
-
-def mj_state(env: InsertionEnv) -> np.ndarray:
-    """(1 + nq + nv,) MuJoCo time, qpos, qvel (robomimic's ``states`` row)."""
-    d = env.mj_data
-    return np.concatenate([[d.time], d.qpos, d.qvel])
 
 
 def episode_spec(env: InsertionEnv, seed: list, source: str) -> dict:

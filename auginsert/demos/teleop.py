@@ -24,7 +24,8 @@ import pathlib
 
 import numpy as np
 
-from auginsert.demos import env_args, io
+from auginsert import dataset
+from auginsert.demos import env_args
 from auginsert.demos.collect import EpisodeRecorder, episode_spec, split_train_valid
 from auginsert.env import InitialCondition, InsertionEnv
 from auginsert.utils.seeding import episode_rng
@@ -150,7 +151,7 @@ class TeleopSession:
             spec = {**self._spec, "success": True, "failure": None, "steps": self.steps,
                     "limit_crossed": bool(info["limit_crossed"]), "peak_force_n": float(info["peak_force_n"]),
                     "peak_torque_nm": float(info["peak_torque_nm"])}  # fmt: skip
-            self.episodes.append(self._recorder.episode(io.demo_key(len(self.episodes)), spec))
+            self.episodes.append(self._recorder.episode(dataset.demo_key(len(self.episodes)), spec))
             return self._finish("success", saved=True)
         return self._finish(info["failure"], saved=False)
 
@@ -181,7 +182,7 @@ class TeleopSession:
     def save(self, path: pathlib.Path, n_valid: int) -> None:
         """Write the kept episodes (robomimic layout, seeded train/valid split)."""
         masks = split_train_valid([ep["key"] for ep in self.episodes], n_valid, np.random.default_rng([self.seed, 7]))
-        io.write_dataset(path, self.episodes, env_args(), masks)
+        dataset.write_dataset(path, self.episodes, env_args(), masks)
 
 
 def main() -> None:  # pragma: no cover - interactive (tests/unit/demos/test_teleop_window.py drives it)

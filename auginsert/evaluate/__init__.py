@@ -38,8 +38,9 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from auginsert.config import EvaluateConfig
 from auginsert.utils.atomic import atomic_path
-from auginsert.utils.params import params_from_dict
+from auginsert.utils.plain import json_default
 from auginsert.utils.provenance import provenance
 from auginsert.utils.seeding import STAGE_IDS
 from auginsert.variations.catalog import check_no_training_instance, load_catalog
@@ -52,49 +53,6 @@ COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "episode", "epis
 MODEL_ID = ("train_set", "k", "modalities", "seed")
 
 
-@dataclasses.dataclass(frozen=True)
-class EvaluateConfig:
-    """One evaluation job (the resolved slice of an evaluate rule).
-
-    Attributes:
-        condition: ``canonical``, a factor name or ``all_variations``.
-        episodes: rollouts (paper: 50).
-        seed: evaluation seed shared by every model (authors: 20262027).
-        envs: envs stepped in lockstep (the policy's batch).
-        workers: processes holding them (0: in this process).
-        threads: torch intra-op threads.
-        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32`` inference.
-        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``: where the
-            policy's forward runs (the envs stay on the CPU).
-        videos: episodes recorded as GIFs (0: none).
-        video_every: keep every n-th step in a video.
-    """
-
-    condition: str
-    episodes: int
-    seed: int
-    envs: int = 10
-    workers: int = 0
-    threads: int = 1
-    precision: str = "auto"
-    videos: int = 0
-    video_every: int = 2
-    device: str = "auto"
-
-    def __post_init__(self) -> None:
-        if min(self.episodes, self.envs, self.threads, self.video_every) < 1 or min(self.workers, self.videos) < 0:
-            raise ValueError("evaluate: episodes, envs, threads, video_every must be >= 1; workers, videos >= 0")
-        if self.precision not in ("auto", "bf16", "fp32"):
-            raise ValueError(f"evaluate.precision must be auto, bf16 or fp32, got {self.precision!r}")
-        if self.device not in ("auto", "cpu", "cuda"):  # as auginsert.utils.device.DEVICES (no torch import here)
-            raise ValueError(f"evaluate.device must be one of auto, cpu, cuda, got {self.device!r}")
-
-    @classmethod
-    def from_dict(cls, values: Mapping) -> EvaluateConfig:
-        """Strict construction (unknown keys raise)."""
-        return params_from_dict(cls, values, where="evaluate")
-
-
 def episode_rows(model_id: Mapping, cfg: EvaluateConfig, plan: list, results: list[dict]) -> list[dict]:
     """One CSV row per episode."""
     rows = []
@@ -105,8 +63,8 @@ def episode_rows(model_id: Mapping, cfg: EvaluateConfig, plan: list, results: li
             "success": int(bool(r["success"])), "steps": r["steps"], "failure": r["failure"] or "",
             "strict_success": int(bool(r["strict_success"])), "limit_crossed": int(bool(r["limit_crossed"])),
             "peak_force_n": round(float(r["peak_force_n"]), 3), "peak_torque_nm": round(float(r["peak_torque_nm"]), 4),
-            "variations": json.dumps(values, sort_keys=True, default=_plain),
-            "initial": json.dumps(dataclasses.asdict(initial), default=_plain),
+            "variations": json.dumps(values, sort_keys=True, default=json_default),
+            "initial": json.dumps(dataclasses.asdict(initial), default=json_default),
         })  # fmt: skip
     return rows
 
@@ -139,7 +97,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     import torch
 
     from auginsert.models import load_policy
-    from auginsert.train.rollout import RolloutRunner, plan_episodes
+    from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.utils.device import configure_determinism, describe, record, resolve_device
 
     missing = [k for k in MODEL_ID if k not in model_id]
@@ -180,7 +138,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
             writer.writerows(rows)
         check_rows(catalog, read_rows(tmp))  # from the stored values, as they will be aggregated
         with atomic_path(out_csv.with_suffix(".json")) as meta_tmp:
-            meta_tmp.write_text(json.dumps(meta, indent=1, default=_plain) + "\n")
+            meta_tmp.write_text(json.dumps(meta, indent=1, default=json_default) + "\n")
     if cfg.videos and video_dir is not None:
         from auginsert.evaluate.video import record
 
@@ -188,14 +146,4 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
 
 
-def _plain(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (tuple, set)):
-        return list(value)
-    raise TypeError(f"cannot store {type(value).__name__} in an evaluation table")
-
-
-__all__ = ["COLUMNS", "EvaluateConfig", "check_rows", "episode_rows", "read_rows", "run"]
+__all__ = ["COLUMNS", "check_rows", "episode_rows", "read_rows", "run"]

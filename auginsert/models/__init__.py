@@ -14,26 +14,19 @@ maps them to model inputs and is saved in the checkpoint):
   (``auginsert.models.scaling``; older checkpoints have none and skip this step).
 
 Action: float32 (B, 3) in [-1, 1], world-frame delta of the peg arm's target, 3 mm per unit
-(x, y = insertion axis toward the hole, z up). Modality ablations (``modalities``): ``full``,
-``no_vision`` (F/T tokens only), ``no_touch`` (image tokens only), ``no_prop`` (no proprio MLP),
-``vision_only``; a removed modality's keys are not needed and nothing is computed for them.
+(x, y = insertion axis toward the hole, z up). Modality ablations (``modalities``, the table
+:mod:`auginsert.modalities`): ``full``, ``no_vision`` (F/T tokens only), ``no_touch`` (image tokens
+only), ``no_prop`` (no proprio MLP), ``vision_only``; a removed modality's keys are not needed and
+nothing is computed for them.
 """
 
 from auginsert.models import perceiver  # noqa: F401  (registration)
-from auginsert.models.perceiver import MODALITIES, PerceiverBC, PerceiverBCConfig, parameter_count
+from auginsert.models.perceiver import PerceiverBC, PerceiverBCConfig, parameter_count
 from auginsert.models.policy import TorchPolicy, load_checkpoint, load_policy  # noqa: E402  (after registration)
 from auginsert.models.registry import build_model, model_config, model_names
 from auginsert.models.scaling import InputScaling
 
-OBS_KEYS = {"vision": ("left_wrist_rgb", "right_wrist_rgb"), "touch": ("ft_history",), "prop": ("proprio",)}
-
-
-def input_keys(modalities: str) -> tuple[str, ...]:
-    """Observation keys a modality setting needs (rendering can be skipped without images)."""
-    return tuple(k for m in MODALITIES[modalities] for k in OBS_KEYS[m])
-
-
 __all__ = [
-    "MODALITIES", "OBS_KEYS", "InputScaling", "PerceiverBC", "PerceiverBCConfig", "build_model", "input_keys",
-    "TorchPolicy", "load_checkpoint", "load_policy", "model_config", "model_names", "parameter_count",
+    "InputScaling", "PerceiverBC", "PerceiverBCConfig", "build_model", "TorchPolicy", "load_checkpoint",
+    "load_policy", "model_config", "model_names", "parameter_count",
 ]  # fmt: skip

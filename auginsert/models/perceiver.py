@@ -22,15 +22,8 @@ import torch.nn.functional as F  # noqa: N812
 from torch import nn
 from torch.nn.attention import SDPBackend, sdpa_kernel
 
+from auginsert.modalities import MODALITIES
 from auginsert.models.registry import register_model
-
-MODALITIES = {
-    "full": ("vision", "touch", "prop"),
-    "no_vision": ("touch", "prop"),
-    "no_touch": ("vision", "prop"),
-    "no_prop": ("vision", "touch"),
-    "vision_only": ("vision",),
-}
 
 
 @dataclasses.dataclass(frozen=True)
@@ -38,7 +31,7 @@ class PerceiverBCConfig:
     """Architecture (defaults: the authors').
 
     Attributes:
-        modalities: one of ``full``, ``no_vision``, ``no_touch``, ``no_prop``, ``vision_only``.
+        modalities: a setting of :data:`auginsert.modalities.MODALITIES`.
         dim: token and latent width.
         latents: number of learned latents.
         heads: attention heads (dim / heads per head).

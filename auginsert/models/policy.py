@@ -15,6 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 import torch
 
+from auginsert.modalities import input_keys
 from auginsert.models.registry import build_model
 from auginsert.models.scaling import InputScaling
 from auginsert.utils.device import autocast, use_bf16
@@ -95,8 +96,6 @@ def load_policy(
         precision: ``auto`` (bf16 where ``device`` runs it natively), ``bf16`` or ``fp32``.
         device: where the policy runs (a resolved device, :func:`auginsert.utils.device.resolve_device`).
     """
-    from auginsert.models import input_keys  # the package imports this module
-
     device = torch.device(device)
     state = load_checkpoint(path)
     fields = {k: tuple(v) if isinstance(v, list) else v for k, v in state["model_config"].items()}

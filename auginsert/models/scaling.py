@@ -34,6 +34,7 @@ from collections.abc import Mapping
 import numpy as np
 import torch
 
+from auginsert.config import FT_STD_MODES
 from auginsert.utils.device import to_device
 
 VERSION = 2
@@ -43,7 +44,6 @@ _FT_FLOOR = [0.1 / 100.0] * 3 + [0.01 / 6.0] * 3
 _PROPRIO_FLOOR = [1e-3] * 3 + [1e-2] * 4
 STD_FLOOR = {"ft_history": tuple(_FT_FLOOR * 2), "proprio": tuple(_PROPRIO_FLOOR * 2)}
 FORCE_CHANNELS, TORQUE_CHANNELS = (0, 1, 2, 6, 7, 8), (3, 4, 5, 9, 10, 11)  # of an F/T row, both arms
-FT_STD_MODES = ("channel", "quantity")  # how ``fitted`` gives F/T channels their stds
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,10 +1,11 @@
 """The train stage: behaviour cloning with rollout-based checkpoint selection (paper §V-A).
 
-``data.py`` samples (demo, step) pairs and one of the first k copies per element; ``rollout.py``
-steps several envs in lockstep with one batched forward; ``loop.py`` trains, selects by rollout
-success on the training variation set, and resumes after a kill.
+``data.py`` samples (demo, step) pairs and one of the first k copies per element; ``loop.py``
+trains, selects by rollout success on the training variation set (the rollout engine
+:mod:`auginsert.rollout`, shared with evaluate), and resumes after a kill (``resume.py``). The run's
+config is :class:`auginsert.config.TrainConfig`.
 """
 
-from auginsert.train.loop import TrainConfig, run
+from auginsert.train.loop import run
 
-__all__ = ["TrainConfig", "run"]
+__all__ = ["run"]

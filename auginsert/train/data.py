@@ -14,7 +14,7 @@ import pathlib
 import h5py
 import numpy as np
 
-from auginsert.demos import io
+from auginsert import dataset
 
 REBUILD = "rebuild it: rerun the augment_merge rule that wrote it, e.g. snakemake --forcerun augment_merge"
 
@@ -43,7 +43,7 @@ class ReplayData:
 
     Raises:
         ValueError: ``k`` exceeds the copies stored for some demo, naming it.
-        io.DemoFileError: the file is unreadable or truncated, lacks a demo or key its masks name, or
+        dataset.DemoFileError: the file is unreadable or truncated, lacks a demo or key its masks name, or
             holds non-finite actions or observations; one line naming the file, what is wrong and
             the rule to rerun.
     """
@@ -54,22 +54,24 @@ class ReplayData:
         try:
             self._read(path, split)
         except (OSError, KeyError) as err:  # h5py: truncated file, missing group or dataset
-            raise io.DemoFileError(f"{path}: {_reason(err)} ({REBUILD})") from err
+            raise dataset.DemoFileError(f"{path}: {_reason(err)} ({REBUILD})") from err
         self.index = np.array([(d, t) for d, copies in enumerate(self.demos) for t in range(len(copies[0].actions))])
 
     def _read(self, path: pathlib.Path, split: str) -> None:
         k = self.k
         with h5py.File(path, "r") as f:
-            masks = io.masks(f)
+            masks = dataset.masks(f)
             if split not in masks:
                 raise ValueError(f"{path}: no mask/{split}; masks: {sorted(masks)}")
             by_demo: dict[str, dict[int, str]] = {}
             for key in masks[split]:
                 if key not in f["data"]:
-                    raise io.DemoFileError(f"{path}: mask/{split} names data/{key}, which the file lacks ({REBUILD})")
-                spec = io.read_attrs(f["data"][key])["episode"]
+                    raise dataset.DemoFileError(
+                        f"{path}: mask/{split} names data/{key}, which the file lacks ({REBUILD})"
+                    )
+                spec = dataset.read_attrs(f["data"][key])["episode"]
                 by_demo.setdefault(spec["source_demo"], {})[spec["copy"]] = key
-            for source in sorted(by_demo, key=lambda s: int(s[5:])):
+            for source in sorted(by_demo, key=dataset.demo_index):
                 copies = by_demo[source]
                 if max(copies) < k:
                     raise ValueError(f"{path}: demo {source} has {max(copies)} augmented copies, k = {k} requested")
@@ -79,11 +81,11 @@ class ReplayData:
         group = data[name]
         for key in ("actions", *(f"obs/{k}" for k in self.keys)):
             if key not in group:
-                raise io.DemoFileError(f"{path}: data/{name} lacks {key} ({REBUILD})")
+                raise dataset.DemoFileError(f"{path}: data/{name} lacks {key} ({REBUILD})")
         traj = Trajectory({key: group[f"obs/{key}"][()] for key in self.keys}, group["actions"][()])
         for key, value in (("actions", traj.actions), *((f"obs/{k}", v) for k, v in traj.obs.items())):
             if value.dtype.kind == "f" and not np.all(np.isfinite(value)):
-                raise io.DemoFileError(f"{path}: data/{name}/{key} holds NaN or inf ({REBUILD})")
+                raise dataset.DemoFileError(f"{path}: data/{name}/{key} holds NaN or inf ({REBUILD})")
         return traj
 
     def samples(self, key: str) -> np.ndarray:

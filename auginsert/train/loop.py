@@ -30,80 +30,20 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import torch
 
-from auginsert.models import InputScaling, build_model, input_keys, parameter_count
+from auginsert.config import TrainConfig
+from auginsert.modalities import input_keys
+from auginsert.models import InputScaling, build_model, parameter_count
 from auginsert.models.policy import TorchPolicy, seal
-from auginsert.models.scaling import FT_STD_MODES, NORMALIZED_KEYS
+from auginsert.models.scaling import NORMALIZED_KEYS
 from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
 from auginsert.utils import device as devices
 from auginsert.utils.atomic import atomic_path
-from auginsert.utils.params import params_from_dict
+from auginsert.utils.plain import plain
 from auginsert.utils.provenance import provenance
 
 log = logging.getLogger(__name__)
 CURVE_POINTS_PER_ROUND = 10  # learning-curve points (training loss of the window, validation loss) per round
-
-
-@dataclasses.dataclass(frozen=True)
-class TrainConfig:
-    """One training run (the resolved slice of a train rule).
-
-    Attributes:
-        modalities: modality setting (``auginsert.models.MODALITIES``).
-        k: augmented copies per demo sampled besides the canonical replay.
-        seed: training seed (weights, batches).
-        steps: gradient steps (paper: 25,000).
-        batch_size: samples per step (paper: 128).
-        lr: AdamW learning rate (paper: 1e-4, constant, no weight decay).
-        eval_every: steps between rollout rounds (paper: 1,250).
-        rollout_episodes: rollouts per round (paper: 50); 0: none, the last round's weights are kept
-            (a training without the simulator, e.g. ``benchmarks/gpu_check.py``).
-        rollout_seed: seed of the rollout episodes, the same every round (authors: 20252025).
-        rollout_envs: envs stepped in lockstep; rollout_workers: processes holding them.
-        model: model entry ``{type: ..., fields}`` (modalities is set from ``modalities``).
-        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32``.
-        threads: torch intra-op threads.
-        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``
-            (:func:`auginsert.utils.device.resolve_device`).
-        normalize: normalise F/T and proprio by the training split's per-channel statistics
-            (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
-        ft_std: ``channel`` (a std per F/T channel) or ``quantity`` (one std for all forces, one
-            for all torques; ``InputScaling.fitted``).
-    """
-
-    modalities: str
-    k: int
-    seed: int
-    steps: int
-    batch_size: int
-    lr: float
-    eval_every: int
-    rollout_episodes: int
-    rollout_seed: int
-    rollout_envs: int
-    rollout_workers: int
-    model: Mapping
-    precision: str = "auto"
-    threads: int = 2
-    normalize: bool = True
-    ft_std: str = "channel"
-    device: str = "auto"
-
-    def __post_init__(self) -> None:
-        if self.ft_std not in FT_STD_MODES:
-            raise ValueError(f"train.ft_std must be channel or quantity, got {self.ft_std!r}")
-        if self.precision not in ("auto", "bf16", "fp32"):
-            raise ValueError(f"train.precision must be auto, bf16 or fp32, got {self.precision!r}")
-        devices.check_setting(self.device, "train.device")
-        if min(self.steps, self.batch_size, self.eval_every, self.rollout_envs) < 1 or self.k < 0:
-            raise ValueError("train: steps, batch_size, eval_every, rollout_envs must be >= 1 and k >= 0")
-        if self.rollout_episodes < 0:
-            raise ValueError(f"train.rollout_episodes must be >= 0, got {self.rollout_episodes}")
-
-    @classmethod
-    def from_dict(cls, values: Mapping) -> TrainConfig:
-        """Strict construction (unknown keys raise)."""
-        return params_from_dict(cls, values, where="train")
 
 
 class Trainer:
@@ -183,7 +123,7 @@ class Trainer:
         rollouts)."""
         if self.cfg.rollout_episodes == 0:
             return None, []
-        from auginsert.train.rollout import RolloutRunner, plan_episodes  # the simulator, only for rollouts
+        from auginsert.rollout import RolloutRunner, plan_episodes  # the simulator, only for rollouts
         from auginsert.variations.base import VariationSet
 
         if self._runner is None:
@@ -203,8 +143,8 @@ class Trainer:
         return {
             "model": cpu(self.model.state_dict()), "optimizer": cpu(self.opt.state_dict()), "step": self.step,
             "rng": {"numpy": self.rng.bit_generator.state, "torch": torch.get_rng_state()},
-            "metrics": self.metrics, "best": cpu(self.best), "config": _plain(dataclasses.asdict(self.cfg)),
-            "scaling": self.scaling.as_dict(), "model_config": _plain(dataclasses.asdict(self.model.cfg)),
+            "metrics": self.metrics, "best": cpu(self.best), "config": plain(dataclasses.asdict(self.cfg)),
+            "scaling": self.scaling.as_dict(), "model_config": plain(dataclasses.asdict(self.model.cfg)),
             "provenance": {**provenance(seed=self.cfg.seed, rollout_seed=self.cfg.rollout_seed),
                            **devices.record(self.device)},
         }  # fmt: skip
@@ -221,10 +161,6 @@ class Trainer:
         """Stop the rollout workers."""
         if self._runner is not None:
             self._runner.close()
-
-
-def _plain(value):
-    return json.loads(json.dumps(value, default=list))
 
 
 def _save(obj: dict, path: pathlib.Path) -> None:

@@ -11,7 +11,6 @@ that finds it truncated or unreadable.
 from __future__ import annotations
 
 import dataclasses
-import json
 import logging
 import pathlib
 from collections.abc import Mapping, Sequence
@@ -19,18 +18,19 @@ from collections.abc import Mapping, Sequence
 import torch
 
 from auginsert.utils.digest import code_sha256, file_sha256
+from auginsert.utils.plain import plain
 
 log = logging.getLogger(__name__)
 # the code a training result depends on (aggregate and figures read results only)
-TRAINING_CODE = ("demos", "augment", "env", "models", "train", "utils", "variations")
+TRAINING_CODE = ("demos", "augment", "env", "models", "rollout", "train", "utils", "variations")
 
 
 def fingerprint(cfg: object, dataset: pathlib.Path, entries: Sequence[Mapping], device: torch.device) -> dict:
     """What makes two training runs the same run (``cfg`` is a ``TrainConfig``, ``device`` the one
     its ``device`` setting resolved to)."""
     return {
-        "config": _plain(dataclasses.asdict(cfg)),
-        "entries": _plain(list(entries)),
+        "config": plain(dataclasses.asdict(cfg)),
+        "entries": plain(list(entries)),
         "device": torch.device(device).type,
         "dataset_sha256": file_sha256(dataset),
         "code_sha256": code_sha256(TRAINING_CODE),
@@ -75,7 +75,3 @@ def _discard(path: pathlib.Path, reason: str) -> None:
     log.warning("resume checkpoint %s discarded, training starts at step 0: %s", path, reason)
     path.unlink(missing_ok=True)
     return None
-
-
-def _plain(value):
-    return json.loads(json.dumps(value, default=list))

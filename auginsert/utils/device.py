@@ -17,16 +17,17 @@ import pathlib
 import numpy as np
 import torch
 
-DEVICES = ("auto", "cpu", "cuda")
+from auginsert.config import DEVICES, check_choice
+
 # cuBLAS reproducibility (CUDA docs, "Results reproducibility"): a fixed workspace per stream, read
 # when cuBLAS initialises, so it must be in the environment before the first matrix product.
 CUBLAS_WORKSPACE = ":4096:8"
 
 
 def check_setting(setting: str, key: str) -> None:
-    """Raise ValueError unless ``setting`` is one of :data:`DEVICES` (``key`` names the config field)."""
-    if setting not in DEVICES:
-        raise ValueError(f"{key} must be one of {', '.join(DEVICES)}, got {setting!r}")
+    """Raise ValueError unless ``setting`` is one of :data:`auginsert.config.DEVICES` (``key`` names the
+    config field)."""
+    check_choice(setting, DEVICES, key)
 
 
 def resolve_device(setting: str, key: str) -> torch.device:
@@ -72,7 +73,8 @@ def bf16_supported(device: torch.device | str = "cpu") -> bool:
 
 
 def use_bf16(precision: str, device: torch.device) -> bool:
-    """bf16 autocast for a precision setting (``auto``, ``bf16``, ``fp32``) on ``device``."""
+    """bf16 autocast for a precision setting (``auto``, ``bf16``, ``fp32``) on ``device``: the one
+    place the bf16 choice is made (training, selection rollouts and evaluation all call it)."""
     return precision == "bf16" or (precision == "auto" and bf16_supported(device))
 
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 import torch
 
-from auginsert.models import MODALITIES, InputScaling, build_model, input_keys, model_names
+from auginsert.modalities import MODALITIES, input_keys
+from auginsert.models import InputScaling, build_model, model_names
 
 
 def _batch(keys, n=3, seed=0):

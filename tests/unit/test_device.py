@@ -6,8 +6,7 @@ import os
 import pytest
 import torch
 
-from auginsert.evaluate import EvaluateConfig
-from auginsert.train import TrainConfig
+from auginsert.config import EvaluateConfig, TrainConfig
 from auginsert.utils import device as devices
 
 CUDA = pytest.mark.skipif(not torch.cuda.is_available(), reason="CUDA is not available")

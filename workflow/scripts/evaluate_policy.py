@@ -8,11 +8,12 @@ import logging  # noqa: E402
 import pathlib  # noqa: E402
 
 from auginsert import evaluate  # noqa: E402
+from auginsert.config import EvaluateConfig  # noqa: E402
 from auginsert.utils.provenance import record_snakemake_job  # noqa: E402
 
 smk = snakemake  # noqa: F821
 # the device comes from the config, not params: not a rerun trigger (see train_policy.py)
-cfg = evaluate.EvaluateConfig.from_dict({**smk.params.cfg, "device": smk.config["evaluate"]["device"]})
+cfg = EvaluateConfig.from_dict({**smk.params.cfg, "device": smk.config["evaluate"]["device"]})
 video_dir = pathlib.Path(smk.output.videos) if smk.output.videos else None
 table = pathlib.Path(smk.output.table)
 result = evaluate.run(cfg, pathlib.Path(smk.input[0]), smk.params.variations, smk.params.model, table, video_dir)

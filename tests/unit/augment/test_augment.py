@@ -10,8 +10,8 @@ import pytest
 import yaml
 
 from auginsert import augment, demos
+from auginsert import dataset as io
 from auginsert.config import AugmentConfig, DemosConfig
-from auginsert.demos import io
 from auginsert.variations.catalog import load_catalog
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
@@ -44,7 +44,7 @@ def dataset(demo_file, tmp_path_factory):
 
 def test_every_demo_gets_a_canonical_and_t_augmented_replays(dataset):
     with h5py.File(dataset / "dataset.hdf5", "r") as f:
-        assert sorted(f["data"], key=lambda k: int(k[5:])) == [f"demo_{i}" for i in range(9)]
+        assert io.sorted_demo_keys(f["data"]) == [f"demo_{i}" for i in range(9)]
         for i in range(9):
             g = f["data"][f"demo_{i}"]
             spec = io.read_attrs(g)["episode"]

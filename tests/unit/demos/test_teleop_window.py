@@ -21,9 +21,9 @@ import h5py
 import numpy as np
 import pytest
 
+from auginsert import dataset as io
 from auginsert import demos
 from auginsert.config import DemosConfig
-from auginsert.demos import io
 from auginsert.demos.teleop import TeleopSession
 from auginsert.env import InitialCondition
 

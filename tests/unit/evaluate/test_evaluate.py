@@ -9,9 +9,9 @@ import torch
 import yaml
 
 from auginsert import augment, demos, evaluate
-from auginsert.config import AugmentConfig, DemosConfig
+from auginsert.config import AugmentConfig, DemosConfig, EvaluateConfig, TrainConfig
 from auginsert.models import load_checkpoint
-from auginsert.train import TrainConfig, loop
+from auginsert.train import loop
 from auginsert.variations.catalog import load_catalog
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
@@ -38,7 +38,7 @@ def checkpoint(tmp_path_factory):
 
 
 def _cfg(condition, **over):
-    return evaluate.EvaluateConfig.from_dict({"condition": condition, "episodes": 3, "seed": 7, "envs": 2,
+    return EvaluateConfig.from_dict({"condition": condition, "episodes": 3, "seed": 7, "envs": 2,
                                               "precision": "fp32", "device": "cpu", **over})  # fmt: skip
 
 
@@ -100,7 +100,7 @@ def test_an_unknown_condition_or_bad_config_is_refused(checkpoint, tmp_path):
     with pytest.raises(KeyError, match="unknown evaluation condition"):
         evaluate.run(_cfg("grasp"), checkpoint, VARIATIONS, MODEL, tmp_path / "x.csv")
     with pytest.raises(ValueError, match="unknown key"):
-        evaluate.EvaluateConfig.from_dict({"condition": "canonical", "episode": 3, "seed": 0})
+        EvaluateConfig.from_dict({"condition": "canonical", "episode": 3, "seed": 0})
     assert not (tmp_path / "x.csv").exists()
 
 

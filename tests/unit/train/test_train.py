@@ -13,11 +13,12 @@ import torch
 import yaml
 
 from auginsert import augment, demos
-from auginsert.config import AugmentConfig, DemosConfig
-from auginsert.demos.io import DemoFileError
-from auginsert.models import InputScaling, input_keys, load_checkpoint, load_policy
+from auginsert.config import AugmentConfig, DemosConfig, TrainConfig
+from auginsert.dataset import DemoFileError
+from auginsert.modalities import input_keys
+from auginsert.models import InputScaling, load_checkpoint, load_policy
 from auginsert.models.policy import seal
-from auginsert.train import TrainConfig, loop, resume
+from auginsert.train import loop, resume
 from auginsert.train.data import ReplayData
 from auginsert.utils import device as devices
 from auginsert.variations.catalog import load_catalog

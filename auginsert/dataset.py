@@ -1,4 +1,6 @@
-"""robomimic-layout HDF5 files of demonstrations and replays: writing, reading, validating.
+"""The dataset format shared by demos, augment and train: robomimic-layout HDF5 files of
+demonstrations and replays (writing, reading, validating), their demo keys and the simulator state
+row they store.
 
 Layout (robomimic's, plus our provenance attributes)::
 
@@ -22,18 +24,48 @@ from __future__ import annotations
 import json
 import pathlib
 from collections.abc import Iterable, Mapping
+from typing import TYPE_CHECKING
 
 import h5py
 import numpy as np
+
+if TYPE_CHECKING:
+    from auginsert.env import InsertionEnv
 
 IMAGE_KEYS = ("left_wrist_rgb", "right_wrist_rgb")
 OBS_SHAPES = {"left_wrist_rgb": (84, 84, 3), "right_wrist_rgb": (84, 84, 3), "ft_history": (32, 12), "proprio": (14,)}
 ACTION_DIM = 3
 
 
+DEMO_PREFIX = "demo_"
+
+
 def demo_key(index: int) -> str:
     """robomimic sorts demos by the integer after ``demo_``, so keys are ``demo_<int>``."""
-    return f"demo_{index}"
+    return f"{DEMO_PREFIX}{index}"
+
+
+def is_demo_key(key: str) -> bool:
+    """Whether ``key`` is ``demo_<int>``."""
+    return key.startswith(DEMO_PREFIX) and key[len(DEMO_PREFIX) :].isdigit()
+
+
+def demo_index(key: str) -> int:
+    """The integer of a ``demo_<int>`` key (ValueError naming the key otherwise)."""
+    if not is_demo_key(key):
+        raise ValueError(f"{key!r} is not a demo key (demo_<int>)")
+    return int(key[len(DEMO_PREFIX) :])
+
+
+def sorted_demo_keys(keys: Iterable[str]) -> list[str]:
+    """Keys in robomimic's demo order (by their integer; anything else first, as given)."""
+    return sorted(keys, key=lambda k: demo_index(k) if is_demo_key(k) else -1)
+
+
+def mj_state(env: InsertionEnv) -> np.ndarray:
+    """(1 + nq + nv,) float64 MuJoCo time, qpos, qvel (robomimic's ``states`` row)."""
+    d = env.mj_data
+    return np.concatenate([[d.time], d.qpos, d.qvel])
 
 
 def write_dataset(
@@ -106,7 +138,7 @@ def validate_demo_file(path: pathlib.Path, require_obs: bool = False) -> list[st
     with f:
         if "data" not in f:
             raise DemoFileError(f"{path}: no 'data' group (robomimic layout: data/demo_<k>/actions)")
-        keys = sorted(f["data"].keys(), key=lambda k: int(k[5:]) if k[5:].isdigit() else -1)
+        keys = sorted_demo_keys(f["data"].keys())
         if not keys:
             raise DemoFileError(f"{path}: 'data' holds no demos")
         for key in keys:
@@ -120,7 +152,7 @@ def validate_demo_file(path: pathlib.Path, require_obs: bool = False) -> list[st
 
 def _validate_demo(path: pathlib.Path, key: str, group: h5py.Group, require_obs: bool) -> None:
     where = f"{path}: data/{key}"
-    if not key.startswith("demo_") or not key[5:].isdigit():
+    if not is_demo_key(key):
         raise DemoFileError(f"{where}: demo keys must be demo_<int>")
     if "actions" not in group:
         raise DemoFileError(f"{where}: missing 'actions'")

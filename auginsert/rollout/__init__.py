@@ -1,6 +1,7 @@
-"""Batched policy rollouts: several envs stepped in lockstep, one batched forward per step.
+"""The rollout engine: several envs stepped in lockstep, one batched policy forward per step.
 
-Used for checkpoint selection (training variation set) and held-out evaluation. Episode ``i``
+Shared by train (checkpoint selection on the training variation set) and evaluate (held-out
+conditions); neither stage imports the other. Episode ``i``
 draws its variation values and initial condition from ``episode_rng(seed, stage, i)``, so every
 policy sees the same episodes. Envs live in worker processes when ``workers > 0`` (one llvmpipe
 renderer per process); a finished env takes the next pending episode so the batch stays full. The
@@ -82,14 +83,12 @@ def _serve(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
 
 
 def _start_worker(n: int, entries: list, use_images: bool, seed: int):
-    """A worker as a fresh interpreter (``python -m auginsert.train.rollout_worker``) connected over a
+    """A worker as a fresh interpreter (``python -m auginsert.rollout.worker``) connected over a
     local socket: unlike multiprocessing's spawn it never re-runs the parent's main script (a
     Snakemake script), and unlike fork it does not inherit torch's thread pools."""
     authkey = secrets.token_bytes(16)
     with Listener(family="AF_UNIX", authkey=authkey) as listener:
-        proc = subprocess.Popen(
-            [sys.executable, "-m", "auginsert.train.rollout_worker", listener.address, authkey.hex()]
-        )
+        proc = subprocess.Popen([sys.executable, "-m", "auginsert.rollout.worker", listener.address, authkey.hex()])
         conn = listener.accept()
     conn.send((n, entries, use_images, seed))
     return proc, conn
