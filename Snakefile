@@ -35,13 +35,7 @@ include: "workflow/rules/figures.smk"
 rule all:
     default_target: True
     input:
-        "results/env/demonstrator.json",
-        "results/env/gallery.png",
-        "results/env/variations.png",
-        "results/aggregate/success.csv",
-        "results/aggregate/summary.csv",
-        expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
-        LEARNING_CURVES,
+        TARGETS["all"],
 
 
 for _name in EXPERIMENTS:
@@ -55,39 +49,12 @@ for _name in EXPERIMENTS:
         localrule: True
 
 
-rule demos:
-    input:
-        "results/demos/demos.hdf5",
-    localrule: True
+# the stage targets (auginsert.slices.STAGES): demos, augment, train, evaluate, aggregate, figures
+for _stage in STAGES:
 
-
-rule augment:
-    input:
-        expand("results/augment/{train_set}/dataset.hdf5", train_set=TRAIN_SETS),
-    localrule: True
-
-
-rule train:
-    input:
-        [f"results/train/{r.path}/checkpoint.pt" for r in TRAIN_RUNS],
-    localrule: True
-
-
-rule evaluate:
-    input:
-        sorted({table for exp in EXPERIMENTS.values() for table in tables_of(exp)}),
-    localrule: True
-
-
-rule aggregate:
-    input:
-        "results/aggregate/success.csv",
-        "results/aggregate/summary.csv",
-    localrule: True
-
-
-rule figures:
-    input:
-        expand("results/figures/{experiment}.{ext}", experiment=EXPERIMENTS, ext=["png", "pdf"]),
-        LEARNING_CURVES,
-    localrule: True
+    rule:
+        name:
+            _stage
+        input:
+            TARGETS[_stage],
+        localrule: True

@@ -2,7 +2,7 @@
 
 An experiment is the cross product training sets x k x modalities x seeds, evaluated under its
 conditions. Each member is a :class:`Member` (the experiment's view: its declared training set
-and ``n_aug``) backed by a :class:`Run` (what is trained). Runs are shared: every k = 0 member,
+and ``k``, augmented copies per demo) backed by a :class:`Run` (what is trained). Runs are shared: every k = 0 member,
 and every member of a training set without variations, is the canonical-data run
 ``Run("none", 0, modalities, seed)``, trained once whichever experiments use it.
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Mapping, Sequence
 
+from auginsert import modalities as modality_table
 from auginsert.variations.catalog import Catalog
 
 CANONICAL_SET = "none"
@@ -34,11 +35,12 @@ class Run:
 
 @dataclasses.dataclass(frozen=True)
 class Member:
-    """A model as an experiment reports it."""
+    """A model as an experiment reports it (``k``: augmented copies per demo; a member of training
+    set ``base`` with k = 0 is trained as the canonical-data run ``none/k0``)."""
 
     experiment: str
     train_set: str
-    n_aug: int
+    k: int
     modalities: str
     seed: int
     run: Run
@@ -75,6 +77,9 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
         where = f"experiments.{name}"
         exp_seeds = spec.get("seeds", seeds)  # a scale may give an experiment fewer (or other) seeds
         _check_seeds(exp_seeds, f"scales.*.experiments.{name}.seeds")
+        bad = sorted(set(spec["modalities"]) - set(modality_table.NAMES))
+        if bad:
+            raise ValueError(f"{where}.modalities: unknown setting(s) {bad}; known: {list(modality_table.NAMES)}")
         bad = sorted(set(spec["train_sets"]) - set(catalog.train_sets))
         if bad:
             raise ValueError(

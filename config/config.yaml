@@ -23,7 +23,7 @@ scales:
     model: {dim: 64, heads: 4, latents: 4, latent_depth: 2, head_hidden: [32, 8, 64, 32], actor_hidden: [64, 64]}
     experiments:                # fewer models, every figure
       train_sets: {train_sets: [none, visual, base], k: [1]}
-      n_aug: {k: [0, 1]}
+      augmentations: {k: [0, 1]}
       modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
   laptop:                       # every figure on 2 cores (README: choices and measured time)
     demonstrator_episodes: 100
@@ -41,7 +41,7 @@ scales:
     model: {}                   # the paper's architecture (narrower ones learned slower per step)
     experiments:                # 14 trainings, 112 evaluation jobs (README: why this grid)
       train_sets: {train_sets: [none, visual, noise, base]}
-      n_aug: {k: [0, 3, 6]}
+      augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
   paper:
     demonstrator_episodes: 100
@@ -117,7 +117,7 @@ experiments:
     train_sets: [none]
     k: [0]
     modalities: [full]
-    plot: {x: eval_condition, y: success}
+    plot: {x: condition, y: success}
   train_sets:
     title: Training variation sets (Fig. 4)
     caption: >-
@@ -128,8 +128,8 @@ experiments:
     train_sets: [none, visual, noise, visual_noise, base, base_visual_noise]
     k: [6]
     modalities: [full]
-    plot: {x: eval_condition, y: pct_change, hue: train_set}
-  n_aug:
+    plot: {x: condition, y: pct_change, hue: train_set}
+  augmentations:
     title: Augmentations per demonstration (Fig. 5)
     caption: >-
       Success rate per evaluation condition versus augmented replays per demonstration (base
@@ -138,7 +138,7 @@ experiments:
     train_sets: [base]
     k: [0, 2, 4, 6, 8, 10, 12]
     modalities: [full]
-    plot: {x: n_aug, y: success, hue: eval_condition, kind: line}
+    plot: {x: k, y: success, hue: condition, kind: line}
   modality_ablation:
     title: Modality ablation (Fig. 6)
     caption: >-
@@ -148,7 +148,7 @@ experiments:
     train_sets: [none, base]
     k: [6]
     modalities: [full, no_vision, no_touch, no_prop, vision_only]
-    plot: {x: eval_condition, y: pct_change, hue: modalities, col: train_set}
+    plot: {x: condition, y: pct_change, hue: modalities, col: train_set}
 
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented

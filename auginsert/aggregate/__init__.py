@@ -6,14 +6,14 @@ anywhere the CSVs are.
 Interface:
 
 * input: ``runs``, one mapping per (experiment, model) with ``experiment``, ``train_set``,
-  ``n_aug``, ``modalities``, ``seed`` (the experiment's view of the model) and ``tables`` (the
+  ``k``, ``modalities``, ``seed`` (the experiment's view of the model) and ``tables`` (the
   evaluation CSVs of that model, one per condition, written by ``auginsert.evaluate``);
-* ``success.csv``: one row per (experiment, train_set, n_aug, modalities, seed, eval_condition)
+* ``success.csv``: one row per (experiment, train_set, k, modalities, seed, condition)
   with ``n_episodes, successes, success_rate`` (the authors' rule: success on the step the peg
   is in even if the F/T limit trips on it), ``strict_successes, strict_success_rate`` (success
   with no F/T limit crossed on any step) and ``model`` (the trained run it came from: every run
-  with n_aug = 0 is the canonical-data run ``none/k0/...``, trained once);
-* ``summary.csv``: one row per (experiment, train_set, n_aug, modalities, eval_condition) with
+  with k = 0 is the canonical-data run ``none/k0/...``, trained once);
+* ``summary.csv``: one row per (experiment, train_set, k, modalities, condition) with
   ``n_seeds``, ``n_episodes`` (over all seeds), ``success_mean``, ``success_std``, ``strict_success_mean``,
   ``strict_success_std`` and the paper's % success-rate change,
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
@@ -34,9 +34,9 @@ import pandas as pd
 from auginsert.aggregate.findings import findings_table
 from auginsert.utils.atomic import atomic_path
 
-KEYS = ("experiment", "train_set", "n_aug", "modalities", "seed", "eval_condition")
+KEYS = ("experiment", "train_set", "k", "modalities", "seed", "condition")
 SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "strict_successes", "strict_success_rate", "model")
-GROUP = ("experiment", "train_set", "n_aug", "modalities", "eval_condition")
+GROUP = ("experiment", "train_set", "k", "modalities", "condition")
 SUMMARY_COLUMNS = (*GROUP, "n_seeds", "n_episodes", "success_mean", "success_std", "strict_success_mean",
                    "strict_success_std", "pct_change_mean", "pct_change_std")  # fmt: skip
 CANONICAL = "canonical"
@@ -71,8 +71,8 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
             successes = int(table["success"].astype(int).sum())
             strict = int(table["strict_success"].astype(int).sum())
             rows.append({
-                "experiment": run["experiment"], "train_set": run["train_set"], "n_aug": int(run["n_aug"]),
-                "modalities": run["modalities"], "seed": int(run["seed"]), "eval_condition": first["condition"],
+                "experiment": run["experiment"], "train_set": run["train_set"], "k": int(run["k"]),
+                "modalities": run["modalities"], "seed": int(run["seed"]), "condition": first["condition"],
                 "n_episodes": len(table), "successes": successes, "success_rate": successes / len(table),
                 "strict_successes": strict, "strict_success_rate": strict / len(table),
                 "model": f"{first['train_set']}/k{first['k']}/{first['modalities']}/seed{first['seed']}",
@@ -86,8 +86,8 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
 
 def summary_table(success: pd.DataFrame) -> pd.DataFrame:
     """Mean and std over seeds of the success rate (authors' rule and strict) and of the % change from canonical."""
-    model_keys = ["experiment", "train_set", "n_aug", "modalities", "seed"]
-    canonical = success[success["eval_condition"] == CANONICAL][[*model_keys, "success_rate"]]
+    model_keys = ["experiment", "train_set", "k", "modalities", "seed"]
+    canonical = success[success["condition"] == CANONICAL][[*model_keys, "success_rate"]]
     per_seed = success.merge(canonical.rename(columns={"success_rate": "canonical_rate"}), on=model_keys, how="left")
     base = per_seed["canonical_rate"].to_numpy(float)  # NaN where a model has no canonical row
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -8,7 +8,7 @@ change), and ``holds``: ``yes`` / ``no`` / ``within noise (...)`` when the patte
 than the noise of the episode counts behind it (below) / ``not run`` when the experiment or a
 model it needs is not in the table, e.g. a grid reduced in config / ``undefined`` when a % change
 it needs has a canonical success of 0. The experiments are looked up by the names of
-``config/config.yaml`` (``canonical``, ``train_sets``, ``n_aug``, ``modality_ablation``).
+``config/config.yaml`` (``canonical``, ``train_sets``, ``augmentations``, ``modality_ablation``).
 
 Noise: a success rate measured on n episodes (all seeds pooled, ``n_episodes`` of the summary) has
 the binomial standard error sqrt(p (1 - p) / n), with p shrunk as (successes + 1) / (n + 2) so that
@@ -82,7 +82,7 @@ def _canonical(summary: pd.DataFrame) -> pd.DataFrame:
 def canonical_high(summary: pd.DataFrame) -> dict:
     finding, paper = "canonical success high without augmentation (>= 0.8)", "0.987"
     rows = _canonical(summary)
-    rows = rows[rows["eval_condition"] == "canonical"]
+    rows = rows[rows["condition"] == "canonical"]
     if rows.empty:
         return _row(finding, paper, "", NOT_RUN)
     rate, n = float(rows["success_mean"].iloc[0]), float(rows["n_episodes"].iloc[0])
@@ -93,11 +93,11 @@ def canonical_high(summary: pd.DataFrame) -> dict:
 def grasp_largest_drop(summary: pd.DataFrame) -> dict:
     finding, paper = "Grasp Pose the largest drop (no augmentation)", "grasp_pose 0.087, the lowest single factor"
     rows = _canonical(summary)
-    rows = rows[~rows["eval_condition"].isin(SINGLE_FACTOR_EXCLUDED)]
-    if "grasp_pose" not in set(rows["eval_condition"]):
+    rows = rows[~rows["condition"].isin(SINGLE_FACTOR_EXCLUDED)]
+    if "grasp_pose" not in set(rows["condition"]):
         return _row(finding, paper, "", NOT_RUN)
-    rates = rows.set_index("eval_condition")["success_mean"].sort_values(kind="stable")
-    n = rows.set_index("eval_condition")["n_episodes"]
+    rates = rows.set_index("condition")["success_mean"].sort_values(kind="stable")
+    n = rows.set_index("condition")["n_episodes"]
     low = rates.min()
     lowest = sorted(c for c, r in rates.items() if r == low)
     ours = ", ".join(f"{c} {r:.2f}" for c, r in rates.items())
@@ -113,7 +113,7 @@ def grasp_largest_drop(summary: pd.DataFrame) -> dict:
 def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
     finding = "base augmentation shrinks the Grasp Pose drop the most; visual / noise alone do not"
     paper = "grasp_pose % change: base sets near 0, visual / noise sets as low as no augmentation"
-    rows = summary[(summary["experiment"] == "train_sets") & (summary["eval_condition"] == "grasp_pose")]
+    rows = summary[(summary["experiment"] == "train_sets") & (summary["condition"] == "grasp_pose")]
     rows = rows[rows["train_set"].isin(["none", "base", "visual", "noise", "visual_noise"])]
     pct = rows.set_index("train_set")["pct_change_mean"]
     if "base" not in pct.index or len(pct) < 2:
@@ -124,7 +124,7 @@ def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
         return _row(finding, paper, ours, f"undefined (canonical success 0: {', '.join(pct.index[pct.isna()])})")
     others = pct.drop("base")
     by_set = rows.set_index("train_set")
-    canonical = summary[(summary["experiment"] == "train_sets") & (summary["eval_condition"] == "canonical")]
+    canonical = summary[(summary["experiment"] == "train_sets") & (summary["condition"] == "canonical")]
     canonical_rate = canonical.set_index("train_set")["success_mean"]
 
     def pct_error(train_set: str) -> float:
@@ -138,11 +138,11 @@ def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
 
 def grasp_rises_with_k(summary: pd.DataFrame) -> dict:
     finding, paper = "Grasp Pose success rising with augmentations per demo", "rises the most of all conditions"
-    rows = summary[(summary["experiment"] == "n_aug") & (summary["eval_condition"] == "grasp_pose")]
-    rates = rows.groupby("n_aug")["success_mean"].mean().sort_index()
+    rows = summary[(summary["experiment"] == "augmentations") & (summary["condition"] == "grasp_pose")]
+    rates = rows.groupby("k")["success_mean"].mean().sort_index()
     if len(rates) < 2 or rates.index[0] != 0:
         return _row(finding, paper, "", NOT_RUN)
-    n = rows.groupby("n_aug")["n_episodes"].sum()
+    n = rows.groupby("k")["n_episodes"].sum()
     errors = {k: standard_error(r, n[k]) for k, r in rates.items()}
     ours = ", ".join(f"k={k}: {r:.2f}" for k, r in rates.items())
     ks = list(rates.index)
@@ -180,7 +180,7 @@ def _modality_errors(summary: pd.DataFrame) -> pd.DataFrame:
 def _pct_errors(rows: pd.DataFrame) -> pd.Series:
     """Standard error of each row's % change: 100 x that of its success / its model's canonical success."""
     keys = ["train_set", "modalities"]
-    canonical = rows[rows["eval_condition"] == "canonical"].set_index(keys)["success_mean"]
+    canonical = rows[rows["condition"] == "canonical"].set_index(keys)["success_mean"]
     base = rows.join(canonical.rename("canonical_rate"), on=keys)["canonical_rate"]
     return pd.Series(
         [100.0 * standard_error(r, n) / b if b > 0 else math.nan
@@ -195,7 +195,7 @@ def no_touch_worst(summary: pd.DataFrame) -> dict:
     separated when the gap to the next lowest setting exceeds 2 standard errors of the % changes."""
     finding = "No Touch the largest % drop in most conditions"
     paper = "largest % drop for many variations (Peg/Hole Shape, Sensor Noise the exceptions), both panels"
-    rows = summary[(summary["experiment"] == "modality_ablation") & (summary["eval_condition"] != "canonical")]
+    rows = summary[(summary["experiment"] == "modality_ablation") & (summary["condition"] != "canonical")]
     rows = rows.assign(pct_error=_pct_errors(summary[summary["experiment"] == "modality_ablation"]))
     means, partial = _complete_panels(_modality_means(summary), {"no_touch"})
     means = means[means.notna().sum(axis=1) >= 2]
@@ -203,10 +203,8 @@ def no_touch_worst(summary: pd.DataFrame) -> dict:
         return _row(finding, paper, "", NOT_RUN)
     verdicts, parts = [], []
     for panel in means.index:
-        pct = rows[rows["train_set"] == panel].pivot(
-            index="eval_condition", columns="modalities", values="pct_change_mean"
-        )
-        err = rows[rows["train_set"] == panel].pivot(index="eval_condition", columns="modalities", values="pct_error")
+        pct = rows[rows["train_set"] == panel].pivot(index="condition", columns="modalities", values="pct_change_mean")
+        err = rows[rows["train_set"] == panel].pivot(index="condition", columns="modalities", values="pct_error")
         others = [m for m in pct.columns if m != "no_touch"]
         lowest, separated = [], 0
         for cond in pct.index:

@@ -38,7 +38,7 @@ def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None 
         for m in exp.members:
             tables = [results / "evaluate" / m.run.path / f"{c}.csv" for c in exp.conditions]
             if all(t.is_file() for t in tables):
-                done.append({"experiment": m.experiment, "train_set": m.train_set, "n_aug": m.n_aug,
+                done.append({"experiment": m.experiment, "train_set": m.train_set, "k": m.k,
                              "modalities": m.modalities, "seed": m.seed, "tables": tables})  # fmt: skip
             else:
                 missing.add(m.run)

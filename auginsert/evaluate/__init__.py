@@ -3,8 +3,8 @@
 Interface (one job = one model x one condition):
 
 * input: a training checkpoint (``results/train/.../checkpoint.pt``; its *selected* weights) and
-  the ``variations`` config section (the condition's evaluation entries and, for the check, the
-  factors' training entries);
+  the resolved :class:`~auginsert.variations.catalog.Condition` (its evaluation entries and, for
+  the check, the training entries of every factor declared disjoint);
 * episodes: episode ``i`` draws its variation values and initial condition from
   ``episode_rng(seed, "evaluate", i)`` with the evaluation seed shared by all models (authors:
   20262027), so every model meets the same starts; horizon 200 (the env's);
@@ -43,7 +43,7 @@ from auginsert.utils.atomic import atomic_path
 from auginsert.utils.plain import json_default
 from auginsert.utils.provenance import provenance
 from auginsert.utils.seeding import STAGE_IDS
-from auginsert.variations.catalog import check_no_training_instance, load_catalog
+from auginsert.variations.catalog import Condition
 
 log = logging.getLogger(__name__)
 STAGE = "evaluate"
@@ -81,15 +81,18 @@ def read_rows(path: pathlib.Path) -> list[dict]:
     return rows
 
 
-def check_rows(catalog, rows: list[dict]) -> None:
+def check_rows(condition: Condition, rows: list[dict]) -> None:
     """No stored episode of an evaluation condition may hold a training instance."""
     for row in rows:
-        check_no_training_instance(catalog, row["condition"], row["variations"])
+        condition.check(row["variations"])
 
 
-def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, model_id: Mapping,
+def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, model_id: Mapping,
         out_csv: pathlib.Path, video_dir: pathlib.Path | None = None) -> dict:  # fmt: skip
     """Roll the checkpoint's policy over the condition's episodes; write the table and its sidecar.
+
+    ``condition`` is ``cfg.condition`` resolved (:meth:`auginsert.variations.catalog.Catalog.condition`,
+    or :meth:`~auginsert.variations.catalog.Condition.from_factors` on the rule's ``variations`` slice).
 
     Returns ``{"episodes", "success_rate", "strict_success_rate"}``. Nothing is written until every episode has run and
     passed the training-instance check (an interrupted job leaves no partial table).
@@ -103,13 +106,13 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
         raise ValueError(f"evaluate: model identity lacks {missing}")
+    if condition.name != cfg.condition:
+        raise ValueError(f"evaluate: condition {condition.name!r} given for evaluate.condition {cfg.condition!r}")
     torch.set_num_threads(cfg.threads)
-    catalog = load_catalog(variations)
-    entries = catalog.eval_entries(cfg.condition)
-    varset = catalog.eval_condition(cfg.condition)
-    plan = plan_episodes(varset, cfg.seed, STAGE, cfg.episodes)
+    entries = list(condition.entries)
+    plan = plan_episodes(condition.variation_set(), cfg.seed, STAGE, cfg.episodes)
     for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
-        check_no_training_instance(catalog, cfg.condition, values)
+        condition.check(values)
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)
@@ -136,14 +139,16 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
             writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
             writer.writeheader()
             writer.writerows(rows)
-        check_rows(catalog, read_rows(tmp))  # from the stored values, as they will be aggregated
+        check_rows(condition, read_rows(tmp))  # from the stored values, as they will be aggregated
         with atomic_path(out_csv.with_suffix(".json")) as meta_tmp:
             meta_tmp.write_text(json.dumps(meta, indent=1, default=json_default) + "\n")
     if cfg.videos and video_dir is not None:
         from auginsert.evaluate.video import record
 
         record(policy, entries, plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
-    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
+    result = {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
+    log.info("%s", result)  # the job log's last line: its success rates
+    return result
 
 
 __all__ = ["COLUMNS", "check_rows", "episode_rows", "read_rows", "run"]

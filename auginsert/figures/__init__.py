@@ -3,11 +3,11 @@
 Imports neither torch nor MuJoCo. One figure per experiment, drawn from its plot spec
 (config ``experiments.<name>.plot``):
 
-* ``x``: ``eval_condition`` or ``n_aug``;
+* ``x``: ``condition`` or ``k``;
 * ``y``: ``success`` (success-rate mean, error bars +-1 std over seeds) or ``pct_change``
   (the paper's % success-rate change from canonical; canonical itself is left out; a model whose
   canonical success is 0 has no % change, and its bars read ``n/a``);
-* ``hue``: none or a column (``train_set``, ``modalities``, ``n_aug``, ``eval_condition``) whose
+* ``hue``: none or a column (``train_set``, ``modalities``, ``k``, ``condition``) whose
   values get one colour each; ``col``: none or a column split into side-by-side panels;
 * ``kind``: ``bar`` or ``line``.
 
@@ -29,11 +29,12 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
+from auginsert import modalities as modality_table  # noqa: E402
 from auginsert.utils.atomic import atomic_path  # noqa: E402
 from auginsert.utils.params import params_from_dict  # noqa: E402
 
 COLUMN_IN, TEXT_IN = 3.5, 7.16
-AXES = {"eval_condition", "n_aug", "train_set", "modalities"}
+AXES = {"condition", "k", "train_set", "modalities"}
 Y_LABEL = {"success": "Success rate", "pct_change": "% success-rate change"}
 Y_COLUMNS = {"success": ("success_mean", "success_std"), "pct_change": ("pct_change_mean", "pct_change_std")}
 LABELS = {
@@ -41,8 +42,7 @@ LABELS = {
     "peg_hole_shape": "Peg/Hole Shape", "body_shape": "Object Body Shape", "scene_appearance": "Scene Appearance",
     "camera_pose": "Camera Pose", "sensor_noise": "Sensor Noise", "none": "None", "base": "Base",
     "visual": "Visual", "noise": "Noise", "visual_noise": "Visual+Noise", "base_visual_noise": "Base+Visual+Noise",
-    "full": "Full", "no_vision": "No Vision", "no_touch": "No Touch", "no_prop": "No Prop",
-    "vision_only": "Vision Only", "n_aug": "Augmentations per demo", "eval_condition": "Evaluation condition",
+    **modality_table.LABELS, "k": "Augmentations per demo", "condition": "Evaluation condition",
     "train_set": "Training set", "modalities": "Modalities",
 }  # fmt: skip
 
@@ -56,7 +56,7 @@ def label(value) -> str:
 class PlotSpec:
     """How an experiment is drawn (see the module docstring)."""
 
-    x: str = "eval_condition"
+    x: str = "condition"
     y: str = "success"
     hue: str | None = None
     col: str | None = None
@@ -91,13 +91,13 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
     """The figure of one experiment's summary (not saved)."""
     data = summary.copy()
     if spec.y == "pct_change":
-        data = data[data["eval_condition"] != "canonical"]
+        data = data[data["condition"] != "canonical"]
     if data.empty:
         raise ValueError(f"figure {title!r}: nothing to plot (no rows for y={spec.y})")
     mean_col, std_col = Y_COLUMNS[spec.y]
     used = [c for c in (spec.x, spec.hue, spec.col) if c]
     if data.duplicated(used).any():
-        varying = [c for c in ("train_set", "n_aug", "modalities", "eval_condition") if c not in used
+        varying = [c for c in ("train_set", "k", "modalities", "condition") if c not in used
                    and data[c].nunique() > 1]  # fmt: skip
         raise ValueError(f"figure {title!r}: several rows per ({', '.join(used)}); {varying} vary but are not drawn")
     panels = _ordered(data[spec.col], order) if spec.col else [None]
@@ -129,9 +129,9 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                     ax.bar_label(bars, fmt=fmt, fontsize=5, padding=1)
             else:
                 ax.errorbar(pos, mean, yerr=std, color=colour, label=name, marker="o", ms=3, lw=1, capsize=2)
-        ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "n_aug" else 0,
-                      ha="right" if spec.x != "n_aug" else "center")  # fmt: skip
-        ax.set_xlabel(label(spec.x) if spec.x == "n_aug" else "")
+        ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "k" else 0,
+                      ha="right" if spec.x != "k" else "center")  # fmt: skip
+        ax.set_xlabel(label(spec.x) if spec.x == "k" else "")
         ax.set_title("" if panel is None else f"{label(spec.col)}: {label(panel)}", fontsize=7)
         if spec.y == "success":
             ax.set_ylim(0, 1.05)

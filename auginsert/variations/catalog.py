@@ -8,7 +8,7 @@ which factor produced them.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from auginsert.variations.base import VariationSet, build, entry_key
 
@@ -51,12 +51,15 @@ class Catalog:
     factors: dict[str, Factor]
     train_sets: dict[str, tuple[str, ...]]
 
-    def train_set(self, name: str) -> VariationSet:
-        """The training variation set ``name`` (``none`` is the canonical task)."""
+    def train_entries(self, name: str) -> list[dict]:
+        """The variation entries of training set ``name``, factor by factor (none for ``none``)."""
         if name not in self.train_sets:
             raise KeyError(f"unknown training set {name!r}; configured: {sorted(self.train_sets)}")
-        entries = [e for f in self.train_sets[name] for e in self.factors[f].entries("train")]
-        return VariationSet.from_entries(name, entries)
+        return [e for f in self.train_sets[name] for e in self.factors[f].entries("train")]
+
+    def train_set(self, name: str) -> VariationSet:
+        """The training variation set ``name`` (``none`` is the canonical task)."""
+        return VariationSet.from_entries(name, self.train_entries(name))
 
     @property
     def eval_conditions(self) -> list[str]:
@@ -76,6 +79,52 @@ class Catalog:
     def eval_condition(self, name: str) -> VariationSet:
         """The held-out evaluation condition ``name``."""
         return VariationSet.from_entries(name, self.eval_entries(name))
+
+    def condition(self, name: str) -> Condition:
+        """Evaluation condition ``name`` resolved for an evaluation job (:class:`Condition`)."""
+        disjoint = {f.name: tuple(f.entries("train")) for f in self.factors.values() if f.disjoint}
+        return Condition(name, tuple(self.eval_entries(name)), disjoint)
+
+
+@dataclasses.dataclass(frozen=True)
+class Condition:
+    """One evaluation condition as an evaluation job uses it: resolved entries, no catalog.
+
+    Attributes:
+        name: ``canonical``, a factor name or ``all_variations``.
+        entries: its evaluation variation entries, named ``<factor>/<key>`` (none for canonical).
+        disjoint_train: factor -> its training entries, for every factor declared disjoint whose
+            training instances no episode of the condition may draw.
+    """
+
+    name: str
+    entries: tuple[Mapping, ...]
+    disjoint_train: Mapping[str, tuple[Mapping, ...]]
+
+    @classmethod
+    def from_factors(cls, factors: Mapping[str, Mapping], name: str) -> Condition:
+        """Resolve condition ``name`` from a ``variations.factors`` section holding (at least) the
+        factors it draws from; the section was validated as a whole at ``snakemake -n``."""
+        parsed = [Factor(n, tuple(s["train"]), tuple(s["eval"]), bool(s["disjoint"])) for n, s in factors.items()]
+        if name == CANONICAL:
+            entries = []
+        elif name == ALL_VARIATIONS:
+            entries = [e for f in parsed for e in f.entries("eval")]
+        elif name in factors:
+            entries = next(f for f in parsed if f.name == name).entries("eval")
+        else:
+            raise KeyError(f"unknown evaluation condition {name!r}; factors given: {sorted(factors)}")
+        disjoint = {f.name: tuple(f.entries("train")) for f in parsed if f.disjoint}
+        return cls(name, tuple(entries), disjoint)
+
+    def variation_set(self) -> VariationSet:
+        """Its entries as a ready variation set."""
+        return VariationSet.from_entries(self.name, list(self.entries))
+
+    def check(self, values: Mapping[str, Mapping]) -> None:
+        """Raise AssertionError if an episode's ``values`` could have come from a disjoint factor's
+        training instances."""
+        _check_disjoint(self.disjoint_train, self.name, values)
 
 
 def load_catalog(section: Mapping) -> Catalog:
@@ -152,11 +201,16 @@ def check_no_training_instance(catalog: Catalog, condition: str, values: Mapping
     Only factors declared disjoint are checked (for the others training and evaluation share
     their range by design).
     """
-    for fname, factor in catalog.factors.items():
+    disjoint = {f.name: f.entries("train") for f in catalog.factors.values() if f.disjoint}
+    _check_disjoint(disjoint, condition, values)
+
+
+def _check_disjoint(disjoint_train: Mapping[str, Sequence[Mapping]], condition: str, values: Mapping) -> None:
+    for fname, entries in disjoint_train.items():
         keys = [k for k in values if factor_of(k) == fname]
-        if not factor.disjoint or not keys:
+        if not keys:
             continue
-        train = VariationSet.from_entries(f"{fname}:train", factor.entries("train"))
+        train = VariationSet.from_entries(f"{fname}:train", list(entries))
         if all(k in values for k, _ in train.members) and train.contains({k: values[k] for k, _ in train.members}):
             raise AssertionError(
                 f"evaluation condition {condition!r}: factor {fname!r} drew a training instance {values}"

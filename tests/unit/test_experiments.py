@@ -19,25 +19,25 @@ def _resolve(section=None, overrides=None, copies=12, seeds=(0, 1)):
 
 def test_paper_grid_and_shared_runs():
     exps = _resolve()
-    assert len(exps["n_aug"].members) == 7 * 2 and len(exps["modality_ablation"].members) == 2 * 5 * 2
+    assert len(exps["augmentations"].members) == 7 * 2 and len(exps["modality_ablation"].members) == 2 * 5 * 2
     runs = experiments.all_runs(exps)
     # none x 5 modalities, base k6 x 5, 4 other sets at k6, base k 2..12 except 6: 5; x 2 seeds
     assert len(runs) == (5 + 5 + 4 + 5) * 2
-    k0 = [m for m in exps["n_aug"].members if m.n_aug == 0]
+    k0 = [m for m in exps["augmentations"].members if m.k == 0]
     assert all(m.run == experiments.Run("none", 0, "full", m.seed) and m.train_set == "base" for m in k0)
     none_k6 = [m for m in exps["train_sets"].members if m.train_set == "none"]
-    assert {m.n_aug for m in none_k6} == {0}  # a set without variations ignores k
+    assert {m.k for m in none_k6} == {0}  # a set without variations ignores k
     assert experiments.datasets(exps) == ["base", "base_visual_noise", "noise", "none", "visual", "visual_noise"]
     assert exps["canonical"].conditions == tuple(CATALOG.eval_conditions)
 
 
 def test_scale_overrides_and_errors_name_the_field():
     exps = _resolve(
-        overrides={"n_aug": {"k": [0, 3]}, "train_sets": {"k": [3]}, "modality_ablation": {"k": [3]}}, copies=3
+        overrides={"augmentations": {"k": [0, 3]}, "train_sets": {"k": [3]}, "modality_ablation": {"k": [3]}}, copies=3
     )
-    assert sorted({m.n_aug for m in exps["n_aug"].members}) == [0, 3]
-    with pytest.raises(ValueError, match=r"experiments.n_aug.k: \[12\] exceed the 6"):
-        _resolve(overrides={"n_aug": {"k": [0, 12]}}, copies=6)
+    assert sorted({m.k for m in exps["augmentations"].members}) == [0, 3]
+    with pytest.raises(ValueError, match=r"experiments.augmentations.k: \[12\] exceed the 6"):
+        _resolve(overrides={"augmentations": {"k": [0, 12]}}, copies=6)
     with pytest.raises(ValueError, match="experiments.canonical.train_sets: unknown training set"):
         _resolve(overrides={"canonical": {"train_sets": ["bsae"]}})
     with pytest.raises(ValueError, match="unknown experiment"):

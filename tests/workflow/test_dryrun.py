@@ -66,15 +66,15 @@ def test_wrong_type_unknown_kind_and_too_large_k_are_named(tmp_path):
         cfg["variations"]["factors"]["camera_pose"]["eval"][0]["type"] = "camera_wobble"
 
     def large_k(cfg):
-        cfg["experiments"]["n_aug"]["k"] = [0, 40]
-        cfg["scales"]["laptop"]["experiments"]["n_aug"]["k"] = [0, 40]
+        cfg["experiments"]["augmentations"]["k"] = [0, 40]
+        cfg["scales"]["laptop"]["experiments"]["augmentations"]["k"] = [0, 40]
 
     def unknown_set(cfg):
         cfg["experiments"]["canonical"]["train_sets"] = ["nothing"]
 
     assert "many" in _broken(tmp_path, wrong_type) and "train_steps" in _broken(tmp_path, wrong_type)
     assert "camera_pose.eval[0]" in _broken(tmp_path, unknown_kind)
-    assert "experiments.n_aug.k: [40] exceed the 6" in _broken(tmp_path, large_k)
+    assert "experiments.augmentations.k: [40] exceed the 6" in _broken(tmp_path, large_k)
     assert "experiments.canonical.train_sets: unknown training set" in _broken(tmp_path, unknown_set)
 
 

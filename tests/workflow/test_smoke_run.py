@@ -57,7 +57,7 @@ def test_one_dataset_and_one_policy_build_alone(tmp_path):
 def test_whole_dag_tables_and_figures(smoke):
     success = pd.read_csv(smoke / "results/aggregate/success.csv")
     conditions = ["canonical", *CONFIG["variations"]["factors"], "all_variations"]
-    assert set(success.eval_condition) == set(conditions)
+    assert set(success.condition) == set(conditions)
     assert set(success.experiment) == set(CONFIG["experiments"])
     assert (success.n_episodes == CONFIG["scales"]["smoke"]["eval_episodes"]).all()
     assert ((success.successes / success.n_episodes) == success.success_rate).all()
@@ -105,5 +105,5 @@ def test_a_new_factor_and_training_set_from_config_alone(smoke, tmp_path):
     out = _snakemake(smoke, config=path)
     assert out.returncode == 0, out.stderr[-4000:]
     success = pd.read_csv(smoke / "results/aggregate/success.csv")
-    assert "object_friction" in set(success.eval_condition)
+    assert "object_friction" in set(success.condition)
     assert "friction" in set(success[success.experiment == "train_sets"].train_set)

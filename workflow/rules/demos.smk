@@ -11,6 +11,6 @@ rule demos_collect:
     conda:
         "../envs/auginsert.yaml"
     params:
-        cfg=demos_params(),
+        cfg=SLICES.demos(),
     script:
         "../scripts/demos_collect.py"

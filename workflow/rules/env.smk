@@ -11,7 +11,7 @@ rule env_demonstrator:
     conda:
         "../envs/auginsert.yaml"
     params:
-        cfg=env_params(),
+        cfg=SLICES.env(),
     script:
         "../scripts/env_demonstrator.py"
 
@@ -46,6 +46,6 @@ rule env_variation_gallery:
     conda:
         "../envs/auginsert.yaml"
     params:
-        variations=canonical(config["variations"]),
+        variations=SLICES.variations(),
     script:
         "../scripts/env_variation_gallery.py"

@@ -125,9 +125,9 @@ $defs:
       shards: {type: integer, minimum: 1}
   names: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
   ks: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
-  modalities:
+  modalities:  # the settings are those of auginsert.modalities, checked by experiments.resolve at snakemake -n
     type: array
-    items: {enum: [full, no_vision, no_touch, no_prop, vision_only]}
+    items: {type: string}
     minItems: 1
     uniqueItems: true
   experiment:
@@ -145,10 +145,10 @@ $defs:
         type: object
         additionalProperties: false
         properties:
-          x: {enum: [eval_condition, n_aug, train_set, modalities]}
+          x: {enum: [condition, k, train_set, modalities]}
           y: {enum: [success, pct_change]}
-          hue: {enum: [eval_condition, n_aug, train_set, modalities, null]}
-          col: {enum: [eval_condition, n_aug, train_set, modalities, null]}
+          hue: {enum: [condition, k, train_set, modalities, null]}
+          col: {enum: [condition, k, train_set, modalities, null]}
           kind: {enum: [bar, line]}
   instances:
     description: variation entries; each kind's own parameters are checked by auginsert.variations

@@ -35,7 +35,7 @@ def runs(tmp_path):
         model = {"train_set": "none", "k": 0, "modalities": "full", "seed": seed}
         tables = [_table(tmp_path / f"c{seed}.csv", model, "canonical", canon, crossed=(0,) if seed == 0 else ()),
                   _table(tmp_path / f"g{seed}.csv", model, "grasp_pose", grasp)]  # fmt: skip
-        out.append({"experiment": "n_aug", "train_set": "base", "n_aug": 0, "modalities": "full", "seed": seed,
+        out.append({"experiment": "augmentations", "train_set": "base", "k": 0, "modalities": "full", "seed": seed,
                     "tables": tables})  # fmt: skip
     return out
 
@@ -44,16 +44,16 @@ def test_success_rows_and_seed_summary(runs, tmp_path):
     summary = aggregate.run(runs, tmp_path / "success.csv", tmp_path / "summary.csv")
     success = pd.read_csv(tmp_path / "success.csv")
     assert list(success.columns) == list(aggregate.SUCCESS_COLUMNS) and len(success) == 4
-    row = success[(success.seed == 1) & (success.eval_condition == "canonical")].iloc[0]
+    row = success[(success.seed == 1) & (success.condition == "canonical")].iloc[0]
     assert (row.n_episodes, row.successes, row.success_rate, row.model) == (4, 2, 0.5, "none/k0/full/seed1")
-    assert row.train_set == "base" and row.n_aug == 0  # the experiment's view of the canonical-data run
+    assert row.train_set == "base" and row.k == 0  # the experiment's view of the canonical-data run
     assert (row.strict_successes, row.strict_success_rate) == (2, 0.5)
-    grasp = summary.set_index("eval_condition").loc["grasp_pose"]
+    grasp = summary.set_index("condition").loc["grasp_pose"]
     assert grasp.n_seeds == 2 and grasp.success_mean == pytest.approx(0.125)
     assert grasp.success_std == pytest.approx(0.125)  # population std over seeds
     assert grasp.pct_change_mean == pytest.approx((-75.0 - 100.0) / 2)  # per seed: (0.25-1)/1, (0-0.5)/0.5
     assert grasp.pct_change_std == pytest.approx(12.5)
-    canon = summary.set_index("eval_condition").loc["canonical"]
+    canon = summary.set_index("condition").loc["canonical"]
     assert canon.pct_change_mean == 0 and canon.success_mean == pytest.approx(0.75)
     # seed 0: 4/4 by the authors' rule, 3/4 strict (one success crossed the force limit); seed 1: 2/4 both
     assert canon.strict_success_mean == pytest.approx(0.625) and canon.strict_success_std == pytest.approx(0.125)
@@ -61,11 +61,11 @@ def test_success_rows_and_seed_summary(runs, tmp_path):
 
 def test_zero_canonical_success_gives_no_percent_change(tmp_path):
     model = {"train_set": "none", "k": 0, "modalities": "full", "seed": 0}
-    run = {"experiment": "e", "train_set": "none", "n_aug": 0, "modalities": "full", "seed": 0,
+    run = {"experiment": "e", "train_set": "none", "k": 0, "modalities": "full", "seed": 0,
            "tables": [_table(tmp_path / "c.csv", model, "canonical", [0, 0]),
                       _table(tmp_path / "g.csv", model, "grasp_pose", [1, 0])]}  # fmt: skip
     summary = aggregate.summary_table(aggregate.success_table([run]))
-    assert np.isnan(summary.set_index("eval_condition").loc["grasp_pose", "pct_change_mean"])
+    assert np.isnan(summary.set_index("condition").loc["grasp_pose", "pct_change_mean"])
 
 
 def test_combine_concatenates_experiments(runs, tmp_path):
@@ -73,7 +73,7 @@ def test_combine_concatenates_experiments(runs, tmp_path):
     other = [{**r, "experiment": "canonical", "train_set": "none"} for r in runs]
     aggregate.run(other, tmp_path / "b/success.csv", tmp_path / "b/summary.csv")
     aggregate.combine([tmp_path / "a/success.csv", tmp_path / "b/success.csv"], tmp_path / "s.csv", tmp_path / "m.csv")
-    assert set(pd.read_csv(tmp_path / "m.csv").experiment) == {"canonical", "n_aug"}
+    assert set(pd.read_csv(tmp_path / "m.csv").experiment) == {"canonical", "augmentations"}
     assert len(pd.read_csv(tmp_path / "s.csv")) == 8
 
 

@@ -16,6 +16,7 @@ from auginsert.variations.catalog import load_catalog
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 VARIATIONS = yaml.safe_load((ROOT / "config/config.yaml").read_text())["variations"]
+CATALOG = load_catalog(VARIATIONS)
 TINY = {"type": "perceiver_bc", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 2,
         "head_hidden": [16, 8, 32, 16], "actor_hidden": [32, 32]}  # fmt: skip
 MODEL = {"train_set": "none", "k": 0, "modalities": "no_vision", "seed": 0}
@@ -44,7 +45,9 @@ def _cfg(condition, **over):
 
 def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path, caplog):
     with caplog.at_level("INFO", logger="auginsert.evaluate"):
-        result = evaluate.run(_cfg("grasp_pose"), checkpoint, VARIATIONS, MODEL, tmp_path / "grasp_pose.csv")
+        result = evaluate.run(
+            _cfg("grasp_pose"), checkpoint, CATALOG.condition("grasp_pose"), MODEL, tmp_path / "grasp_pose.csv"
+        )
     assert "policy on cpu (" in caplog.text and "rollouts: MUJOCO_GL=" in caplog.text  # the device and renderer
     rows = evaluate.read_rows(tmp_path / "grasp_pose.csv")
     assert len(rows) == 3 == result["episodes"]
@@ -67,9 +70,15 @@ def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path, cap
 
 
 def test_same_seed_same_table_and_every_model_meets_the_same_episodes(checkpoint, tmp_path):
-    evaluate.run(_cfg("all_variations"), checkpoint, VARIATIONS, MODEL, tmp_path / "a.csv")
-    evaluate.run(_cfg("all_variations", envs=3), checkpoint, VARIATIONS, {**MODEL, "seed": 1}, tmp_path / "b.csv")
-    evaluate.run(_cfg("all_variations"), checkpoint, VARIATIONS, MODEL, tmp_path / "c.csv")
+    evaluate.run(_cfg("all_variations"), checkpoint, CATALOG.condition("all_variations"), MODEL, tmp_path / "a.csv")
+    evaluate.run(
+        _cfg("all_variations", envs=3),
+        checkpoint,
+        CATALOG.condition("all_variations"),
+        {**MODEL, "seed": 1},
+        tmp_path / "b.csv",
+    )
+    evaluate.run(_cfg("all_variations"), checkpoint, CATALOG.condition("all_variations"), MODEL, tmp_path / "c.csv")
     a, b = evaluate.read_rows(tmp_path / "a.csv"), evaluate.read_rows(tmp_path / "b.csv")
     assert [r["variations"] for r in a] == [r["variations"] for r in b]  # the batch does not change episodes
     assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "c.csv").read_bytes()  # same config, same bytes
@@ -77,11 +86,11 @@ def test_same_seed_same_table_and_every_model_meets_the_same_episodes(checkpoint
 
 
 def test_a_training_instance_in_a_stored_table_is_caught():
-    catalog = load_catalog(VARIATIONS)
+    condition = CATALOG.condition("peg_hole_shape")
     train_value = {"peg_hole_shape/peg_hole_shape": {"shape": "key"}}
     with pytest.raises(AssertionError, match="peg_hole_shape"):
-        evaluate.check_rows(catalog, [{"condition": "peg_hole_shape", "variations": train_value}])
-    evaluate.check_rows(catalog, [{"condition": "peg_hole_shape",
+        evaluate.check_rows(condition, [{"condition": "peg_hole_shape", "variations": train_value}])
+    evaluate.check_rows(condition, [{"condition": "peg_hole_shape",
                                    "variations": {"peg_hole_shape/peg_hole_shape": {"shape": "arrow"}}}])  # fmt: skip
 
 
@@ -98,7 +107,9 @@ def test_bad_checkpoints_are_refused_by_name(tmp_path):
 
 def test_an_unknown_condition_or_bad_config_is_refused(checkpoint, tmp_path):
     with pytest.raises(KeyError, match="unknown evaluation condition"):
-        evaluate.run(_cfg("grasp"), checkpoint, VARIATIONS, MODEL, tmp_path / "x.csv")
+        CATALOG.condition("grasp")
+    with pytest.raises(ValueError, match="condition 'canonical' given for evaluate.condition 'grasp_pose'"):
+        evaluate.run(_cfg("grasp_pose"), checkpoint, CATALOG.condition("canonical"), MODEL, tmp_path / "x.csv")
     with pytest.raises(ValueError, match="unknown key"):
         EvaluateConfig.from_dict({"condition": "canonical", "episode": 3, "seed": 0})
     assert not (tmp_path / "x.csv").exists()
@@ -115,8 +126,10 @@ def test_a_table_with_foreign_columns_is_refused(tmp_path):
 def test_videos_on_a_switch(checkpoint, tmp_path):
     from PIL import Image
 
-    evaluate.run(_cfg("camera_pose", episodes=1, videos=1, video_every=10), checkpoint, VARIATIONS, MODEL,
-                 tmp_path / "camera_pose.csv", tmp_path / "videos")  # fmt: skip
+    cfg = _cfg("camera_pose", episodes=1, videos=1, video_every=10)
+    evaluate.run(
+        cfg, checkpoint, CATALOG.condition("camera_pose"), MODEL, tmp_path / "camera_pose.csv", tmp_path / "videos"
+    )
     (gif,) = (tmp_path / "videos").glob("*.gif")
     with Image.open(gif) as clip:
         assert clip.n_frames >= 2 and clip.size == (320 + 252, 240)  # wrist view scaled x3 | front view

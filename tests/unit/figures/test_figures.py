@@ -21,12 +21,12 @@ def _summary(name: str | None = None) -> pd.DataFrame:
         members = [(t, k, m) for t, k in (("none", 0), ("base", 6)) for m in ("full", "no_touch")]
     else:
         exps = experiments.resolve(CONFIG["experiments"], {}, load_catalog(CONFIG["variations"]), 12, [0])
-        members = sorted({(m.train_set, m.n_aug, m.modalities) for m in exps[name].members})
+        members = sorted({(m.train_set, m.k, m.modalities) for m in exps[name].members})
     rows = []
-    for j, (train_set, n_aug, modalities) in enumerate(members):
+    for j, (train_set, k, modalities) in enumerate(members):
         for i, condition in enumerate(CONDITIONS):
-            rows.append({"experiment": "e", "train_set": train_set, "n_aug": n_aug, "modalities": modalities,
-                         "eval_condition": condition, "n_seeds": 2, "success_mean": 0.9 - 0.2 * i + 0.01 * j,
+            rows.append({"experiment": "e", "train_set": train_set, "k": k, "modalities": modalities,
+                         "condition": condition, "n_seeds": 2, "success_mean": 0.9 - 0.2 * i + 0.01 * j,
                          "success_std": 0.05, "pct_change_mean": -20.0 * i, "pct_change_std": 3.0})  # fmt: skip
     return pd.DataFrame(rows, columns=aggregate.SUMMARY_COLUMNS)
 

@@ -1,0 +1,177 @@
+"""The config slice of every rule: pure functions of the loaded config and a job's wildcards.
+
+``workflow/rules/common.smk`` builds one :class:`Slices` from the validated config at ``snakemake
+-n`` (a bad variations section, model field, experiment or modality setting fails there, naming
+the key) and hands each rule what these methods return, and nothing else. Every slice is plain JSON
+data with sorted keys (:func:`auginsert.utils.plain.plain`), so a rule's params, and with them its
+rerun trigger, change only when a value it uses does. ``benchmarks/train_lever.py`` builds its
+runs from the same methods.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from auginsert import experiments
+from auginsert import modalities as modality_table
+from auginsert.utils.plain import plain
+from auginsert.variations.catalog import load_catalog
+
+STAGES = ("demos", "augment", "train", "evaluate", "aggregate", "figures")  # the stage targets of the Snakefile
+DEMOS = "results/demos/demos.hdf5"
+AGGREGATE = ("results/aggregate/success.csv", "results/aggregate/summary.csv")
+ENV_CHECKS = ("results/env/demonstrator.json", "results/env/gallery.png", "results/env/variations.png")
+FIGURE_EXTS = ("png", "pdf")
+
+
+class Slices:
+    """The resolved workflow of one config at its ``scale``.
+
+    Attributes:
+        config: the whole config (``config/config.yaml`` with ``--config`` overrides).
+        scale: the scale's name; sizes: its ``scales.<scale>`` section.
+        catalog: the validated ``variations`` section.
+        experiments: experiment name -> :class:`auginsert.experiments.Experiment`.
+        runs: every distinct training run; train_sets: the datasets they need.
+        conditions: the evaluation conditions (canonical, each factor, all_variations).
+    """
+
+    def __init__(self, config: Mapping) -> None:
+        self.config, self.scale = config, config["scale"]
+        self.sizes = config["scales"][self.scale]
+        self.catalog = load_catalog(config["variations"])
+        # a model field typo (train.model or the scale's model) fails here, not in the first training job
+        experiments.check_model(self.model(), self.scale)
+        self.experiments = experiments.resolve(config["experiments"], self.sizes["experiments"], self.catalog,
+                                               self.sizes["copies"], self.sizes["train_seeds"])  # fmt: skip
+        clash = sorted(set(self.experiments) & {"all", *STAGES})
+        if clash:
+            raise ValueError(f"experiments: {clash} is the name of a stage target; rename the experiment")
+        self.runs = experiments.all_runs(self.experiments)
+        self.train_sets = experiments.datasets(self.experiments)
+        self.conditions = self.catalog.eval_conditions
+
+    # ------------------------------------------------------------------ wildcards and targets
+    def wildcard_constraints(self) -> dict[str, str]:
+        """The regular expression of every wildcard."""
+        return {
+            "train_set": "|".join(self.catalog.train_sets), "shard": r"\d+", "k": r"\d+", "seed": r"\d+",
+            "modalities": modality_table.wildcard(), "condition": "|".join(self.conditions),
+            "experiment": "|".join(self.experiments),
+        }  # fmt: skip
+
+    def shards(self) -> list[int]:
+        """Shard indices of an augment dataset."""
+        return list(range(self.sizes["shards"]))
+
+    def learning_curves(self) -> list[str]:
+        """The learning-curve figure of every training run."""
+        return [f"results/figures/learning_curves/{r.path}.png" for r in self.runs]
+
+    def figures(self) -> list[str]:
+        """Every experiment figure."""
+        return [f"results/figures/{name}.{ext}" for name in self.experiments for ext in FIGURE_EXTS]
+
+    def tables(self, experiment: str) -> list[str]:
+        """Every evaluation table of one experiment."""
+        exp = self.experiments[experiment]
+        return sorted({evaluation_table(m.run, c) for m in exp.members for c in exp.conditions})
+
+    def targets(self) -> dict[str, list[str]]:
+        """The files of each stage target (``snakemake demos``, ...) and of ``all``."""
+        stage = {
+            "demos": [DEMOS],
+            "augment": [f"results/augment/{s}/dataset.hdf5" for s in self.train_sets],
+            "train": [f"results/train/{r.path}/checkpoint.pt" for r in self.runs],
+            "evaluate": sorted({t for name in self.experiments for t in self.tables(name)}),
+            "aggregate": list(AGGREGATE),
+            "figures": [*self.figures(), *self.learning_curves()],
+        }
+        return {**stage, "all": [*ENV_CHECKS, *AGGREGATE, *self.figures(), *self.learning_curves()]}
+
+    # ------------------------------------------------------------------ params of each rule
+    def env(self) -> dict:
+        """The env checks' slice."""
+        return _params({"seed": self.config["env"]["seed"], "episodes": self.sizes["demonstrator_episodes"]})
+
+    def variations(self) -> dict:
+        """The whole ``variations`` section (the variation gallery draws every factor)."""
+        return _params(self.config["variations"])
+
+    def demos(self) -> dict:
+        """The demos stage's slice (a DemosConfig)."""
+        d = self.config["demos"]
+        return _params({"source": d["source"], "seed": d["seed"], "import_path": d.get("import_path"),
+                      "n_train": self.sizes["n_train_demos"], "n_valid": self.sizes["n_valid_demos"]})  # fmt: skip
+
+    def augment(self, train_set: str) -> dict:
+        """The augment slice of one training set (an AugmentConfig): its entries, not the whole catalog."""
+        copies = self.sizes["copies"]
+        return _params({
+            "train_set": train_set, "entries": self.catalog.train_entries(train_set), "copies": copies,
+            "seed": self.config["augment"]["seed"],
+            "max_attempts": math.ceil(self.config["augment"]["max_attempts_factor"] * copies),
+            "shards": self.sizes["shards"],
+        })  # fmt: skip
+
+    def train(self, modalities: str, k: int | str, seed: int | str) -> dict:
+        """The slice of one training run (a TrainConfig; ``device`` is read by the job, not a param)."""
+        t, s = self.config["train"], self.sizes
+        return _params({"modalities": modalities, "k": int(k), "seed": int(seed),
+                      "steps": s["train_steps"], "batch_size": s["batch_size"], "lr": s["lr"],
+                      "eval_every": s["eval_every"], "rollout_episodes": s["rollout_episodes"],
+                      "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"],
+                      "rollout_workers": t["rollout_workers"], "model": self.model(), "precision": t["precision"],
+                      "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"]})  # fmt: skip
+
+    def train_entries(self, train_set: str) -> list[dict]:
+        """The training set's variation entries (the rollout condition of checkpoint selection)."""
+        return _params(self.catalog.train_entries(train_set))
+
+    def evaluate(self, condition: str) -> dict:
+        """The slice of one evaluation job (an EvaluateConfig; ``device`` is read by the job)."""
+        e = self.config["evaluate"]
+        return _params({"condition": condition, "episodes": self.sizes["eval_episodes"], "seed": e["seed"],
+                      "envs": e["envs"], "workers": e["workers"], "threads": e["threads"],
+                      "precision": e["precision"], "videos": e["videos"]})  # fmt: skip
+
+    def evaluate_variations(self, condition: str) -> dict:
+        """The factors one evaluation needs: its condition's (all of them for ``all_variations``).
+
+        The job resolves them with :meth:`auginsert.variations.catalog.Condition.from_factors`. The
+        ``train_sets: {}`` key is kept so that the params of existing evaluations stay the same.
+        """
+        factors = self.config["variations"]["factors"]
+        names = list(factors) if condition == "all_variations" else [condition]
+        return _params({"factors": {n: factors[n] for n in names if n in factors}, "train_sets": {}})
+
+    def model_id(self, train_set: str, k: int | str, modalities: str, seed: int | str) -> dict:
+        """The identity of one trained model, as every evaluation row stores it."""
+        return _params({"train_set": train_set, "k": int(k), "modalities": modalities, "seed": int(seed)})
+
+    def aggregate_members(self, experiment: str) -> list[dict]:
+        """The aggregate slice: each member with its tables (no plot or caption, so restyling reruns nothing)."""
+        exp = self.experiments[experiment]
+        return _params([{"experiment": m.experiment, "train_set": m.train_set, "k": m.k, "modalities": m.modalities,
+                       "seed": m.seed, "tables": [evaluation_table(m.run, c) for c in exp.conditions]}
+                      for m in exp.members])  # fmt: skip
+
+    def figure(self, experiment: str) -> dict:
+        """One experiment figure's plot spec, title, caption and the order of its categories."""
+        exp = self.experiments[experiment]
+        order = [*self.conditions, *self.catalog.train_sets, *modality_table.NAMES]
+        return _params({"plot": exp.plot, "title": exp.title, "caption": exp.caption, "order": order})
+
+    def model(self) -> dict:
+        """``train.model`` with the scale's ``model`` fields over it."""
+        return {**self.config["train"]["model"], **self.sizes["model"]}
+
+
+def _params(value):
+    return plain(value, sort_keys=True)
+
+
+def evaluation_table(run: experiments.Run, condition: str) -> str:
+    """The evaluation table of one training run under one condition."""
+    return f"results/evaluate/{run.path}/{condition}.csv"
