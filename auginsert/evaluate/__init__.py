@@ -3,8 +3,8 @@
 Interface (one job = one model x one condition):
 
 * input: a training checkpoint (``results/train/.../checkpoint.pt``; its *selected* weights) and
-  the ``variations`` config section (the condition's evaluation entries and, for the check, the
-  factors' training entries);
+  the resolved :class:`~auginsert.variations.catalog.Condition` (its evaluation entries and, for
+  the check, the training entries of every factor declared disjoint);
 * episodes: episode ``i`` draws its variation values and initial condition from
   ``episode_rng(seed, "evaluate", i)`` with the evaluation seed shared by all models (authors:
   20262027), so every model meets the same starts; horizon 200 (the env's);
@@ -38,11 +38,12 @@ from collections.abc import Mapping
 
 import numpy as np
 
+from auginsert.config import EvaluateConfig
 from auginsert.utils.atomic import atomic_path
-from auginsert.utils.params import params_from_dict
+from auginsert.utils.plain import json_default
 from auginsert.utils.provenance import provenance
 from auginsert.utils.seeding import STAGE_IDS
-from auginsert.variations.catalog import check_no_training_instance, load_catalog
+from auginsert.variations.catalog import Condition
 
 log = logging.getLogger(__name__)
 STAGE = "evaluate"
@@ -50,49 +51,6 @@ COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "episode", "epis
            "failure", "strict_success", "limit_crossed", "peak_force_n", "peak_torque_nm", "variations",
            "initial")  # fmt: skip
 MODEL_ID = ("train_set", "k", "modalities", "seed")
-
-
-@dataclasses.dataclass(frozen=True)
-class EvaluateConfig:
-    """One evaluation job (the resolved slice of an evaluate rule).
-
-    Attributes:
-        condition: ``canonical``, a factor name or ``all_variations``.
-        episodes: rollouts (paper: 50).
-        seed: evaluation seed shared by every model (authors: 20262027).
-        envs: envs stepped in lockstep (the policy's batch).
-        workers: processes holding them (0: in this process).
-        threads: torch intra-op threads.
-        precision: ``auto`` (bf16 where the device runs it natively), ``bf16`` or ``fp32`` inference.
-        device: ``auto`` (CUDA when torch sees a GPU, else the CPU), ``cpu`` or ``cuda``: where the
-            policy's forward runs (the envs stay on the CPU).
-        videos: episodes recorded as GIFs (0: none).
-        video_every: keep every n-th step in a video.
-    """
-
-    condition: str
-    episodes: int
-    seed: int
-    envs: int = 10
-    workers: int = 0
-    threads: int = 1
-    precision: str = "auto"
-    videos: int = 0
-    video_every: int = 2
-    device: str = "auto"
-
-    def __post_init__(self) -> None:
-        if min(self.episodes, self.envs, self.threads, self.video_every) < 1 or min(self.workers, self.videos) < 0:
-            raise ValueError("evaluate: episodes, envs, threads, video_every must be >= 1; workers, videos >= 0")
-        if self.precision not in ("auto", "bf16", "fp32"):
-            raise ValueError(f"evaluate.precision must be auto, bf16 or fp32, got {self.precision!r}")
-        if self.device not in ("auto", "cpu", "cuda"):  # as auginsert.utils.device.DEVICES (no torch import here)
-            raise ValueError(f"evaluate.device must be one of auto, cpu, cuda, got {self.device!r}")
-
-    @classmethod
-    def from_dict(cls, values: Mapping) -> EvaluateConfig:
-        """Strict construction (unknown keys raise)."""
-        return params_from_dict(cls, values, where="evaluate")
 
 
 def episode_rows(model_id: Mapping, cfg: EvaluateConfig, plan: list, results: list[dict]) -> list[dict]:
@@ -105,8 +63,8 @@ def episode_rows(model_id: Mapping, cfg: EvaluateConfig, plan: list, results: li
             "success": int(bool(r["success"])), "steps": r["steps"], "failure": r["failure"] or "",
             "strict_success": int(bool(r["strict_success"])), "limit_crossed": int(bool(r["limit_crossed"])),
             "peak_force_n": round(float(r["peak_force_n"]), 3), "peak_torque_nm": round(float(r["peak_torque_nm"]), 4),
-            "variations": json.dumps(values, sort_keys=True, default=_plain),
-            "initial": json.dumps(dataclasses.asdict(initial), default=_plain),
+            "variations": json.dumps(values, sort_keys=True, default=json_default),
+            "initial": json.dumps(dataclasses.asdict(initial), default=json_default),
         })  # fmt: skip
     return rows
 
@@ -123,15 +81,18 @@ def read_rows(path: pathlib.Path) -> list[dict]:
     return rows
 
 
-def check_rows(catalog, rows: list[dict]) -> None:
+def check_rows(condition: Condition, rows: list[dict]) -> None:
     """No stored episode of an evaluation condition may hold a training instance."""
     for row in rows:
-        check_no_training_instance(catalog, row["condition"], row["variations"])
+        condition.check(row["variations"])
 
 
-def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, model_id: Mapping,
+def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, model_id: Mapping,
         out_csv: pathlib.Path, video_dir: pathlib.Path | None = None) -> dict:  # fmt: skip
     """Roll the checkpoint's policy over the condition's episodes; write the table and its sidecar.
+
+    ``condition`` is ``cfg.condition`` resolved (:meth:`auginsert.variations.catalog.Catalog.condition`,
+    or :meth:`~auginsert.variations.catalog.Condition.from_factors` on the rule's ``variations`` slice).
 
     Returns ``{"episodes", "success_rate", "strict_success_rate"}``. Nothing is written until every episode has run and
     passed the training-instance check (an interrupted job leaves no partial table).
@@ -139,19 +100,19 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
     import torch
 
     from auginsert.models import load_policy
-    from auginsert.train.rollout import RolloutRunner, plan_episodes
+    from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.utils.device import configure_determinism, describe, record, resolve_device
 
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
         raise ValueError(f"evaluate: model identity lacks {missing}")
+    if condition.name != cfg.condition:
+        raise ValueError(f"evaluate: condition {condition.name!r} given for evaluate.condition {cfg.condition!r}")
     torch.set_num_threads(cfg.threads)
-    catalog = load_catalog(variations)
-    entries = catalog.eval_entries(cfg.condition)
-    varset = catalog.eval_condition(cfg.condition)
-    plan = plan_episodes(varset, cfg.seed, STAGE, cfg.episodes)
+    entries = list(condition.entries)
+    plan = plan_episodes(condition.variation_set(), cfg.seed, STAGE, cfg.episodes)
     for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
-        check_no_training_instance(catalog, cfg.condition, values)
+        condition.check(values)
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)
@@ -178,24 +139,16 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, variations: Mapping, mode
             writer = csv.DictWriter(f, fieldnames=COLUMNS, lineterminator="\n")
             writer.writeheader()
             writer.writerows(rows)
-        check_rows(catalog, read_rows(tmp))  # from the stored values, as they will be aggregated
+        check_rows(condition, read_rows(tmp))  # from the stored values, as they will be aggregated
         with atomic_path(out_csv.with_suffix(".json")) as meta_tmp:
-            meta_tmp.write_text(json.dumps(meta, indent=1, default=_plain) + "\n")
+            meta_tmp.write_text(json.dumps(meta, indent=1, default=json_default) + "\n")
     if cfg.videos and video_dir is not None:
         from auginsert.evaluate.video import record
 
         record(policy, entries, plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
-    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
+    result = {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
+    log.info("%s", result)  # the job log's last line: its success rates
+    return result
 
 
-def _plain(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, (tuple, set)):
-        return list(value)
-    raise TypeError(f"cannot store {type(value).__name__} in an evaluation table")
-
-
-__all__ = ["COLUMNS", "EvaluateConfig", "check_rows", "episode_rows", "read_rows", "run"]
+__all__ = ["COLUMNS", "check_rows", "episode_rows", "read_rows", "run"]
