@@ -6,6 +6,9 @@ trains, selects by rollout success on the training variation set (the rollout en
 config is :class:`auginsert.config.TrainConfig`.
 """
 
+# re-exported: the train rule's script names it train.TrainConfig, and Snakemake reruns a script
+# rule whose script file changes (mtime), so the script keeps its text
+from auginsert.config import TrainConfig
 from auginsert.train.loop import run
 
-__all__ = ["run"]
+__all__ = ["TrainConfig", "run"]
