@@ -105,17 +105,8 @@ class Condition:
     def from_factors(cls, factors: Mapping[str, Mapping], name: str) -> Condition:
         """Resolve condition ``name`` from a ``variations.factors`` section holding (at least) the
         factors it draws from; the section was validated as a whole at ``snakemake -n``."""
-        parsed = [Factor(n, tuple(s["train"]), tuple(s["eval"]), bool(s["disjoint"])) for n, s in factors.items()]
-        if name == CANONICAL:
-            entries = []
-        elif name == ALL_VARIATIONS:
-            entries = [e for f in parsed for e in f.entries("eval")]
-        elif name in factors:
-            entries = next(f for f in parsed if f.name == name).entries("eval")
-        else:
-            raise KeyError(f"unknown evaluation condition {name!r}; factors given: {sorted(factors)}")
-        disjoint = {f.name: tuple(f.entries("train")) for f in parsed if f.disjoint}
-        return cls(name, tuple(entries), disjoint)
+        parsed = {n: Factor(n, tuple(s["train"]), tuple(s["eval"]), bool(s["disjoint"])) for n, s in factors.items()}
+        return Catalog(parsed, {}).condition(name)
 
     def variation_set(self) -> VariationSet:
         """Its entries as a ready variation set."""
