@@ -139,8 +139,9 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
             ax.axhline(0, color="0.3", lw=0.6)
     axes[0][0].set_ylabel(Y_LABEL[spec.y])
     if spec.hue:
-        outside = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0)} if len(hues) > 4 else {"loc": "best"}
-        axes[0][-1].legend(title=label(spec.hue), fontsize=6, title_fontsize=6, frameon=True, **outside)
+        # beside the last panel, never on it: "best" still covered bars whose heights vary by seed
+        axes[0][-1].legend(title=label(spec.hue), fontsize=6, title_fontsize=6, frameon=True,
+                           loc="upper left", bbox_to_anchor=(1.01, 1.0))  # fmt: skip
     fig.suptitle(title, fontsize=8)
     return fig
 
