@@ -8,7 +8,8 @@ which factor produced them.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+import functools
+from collections.abc import Mapping
 
 from auginsert.variations.base import VariationSet, build, entry_key
 
@@ -112,10 +113,21 @@ class Condition:
         """Its entries as a ready variation set."""
         return VariationSet.from_entries(self.name, list(self.entries))
 
+    @functools.cached_property
+    def _train_sets(self) -> dict[str, VariationSet]:
+        return {f: VariationSet.from_entries(f"{f}:train", list(e)) for f, e in self.disjoint_train.items()}
+
     def check(self, values: Mapping[str, Mapping]) -> None:
         """Raise AssertionError if an episode's ``values`` could have come from a disjoint factor's
-        training instances."""
-        _check_disjoint(self.disjoint_train, self.name, values)
+        training instances (only factors declared disjoint are checked: for the others training and
+        evaluation share their range by design)."""
+        for fname, train in self._train_sets.items():
+            if not any(factor_of(k) == fname for k in values):
+                continue
+            if all(k in values for k, _ in train.members) and train.contains({k: values[k] for k, _ in train.members}):
+                raise AssertionError(
+                    f"evaluation condition {self.name!r}: factor {fname!r} drew a training instance {values}"
+                )
 
 
 def load_catalog(section: Mapping) -> Catalog:
@@ -184,25 +196,3 @@ def _disjoint(built: Mapping[tuple[str, str], object]) -> bool:
 def factor_of(member_key: str) -> str:
     """The factor that produced a recorded member key ``<factor>/<entry>``."""
     return member_key.split("/", 1)[0]
-
-
-def check_no_training_instance(catalog: Catalog, condition: str, values: Mapping[str, Mapping]) -> None:
-    """Raise if an evaluation episode's values could have come from the factor's training instances.
-
-    Only factors declared disjoint are checked (for the others training and evaluation share
-    their range by design).
-    """
-    disjoint = {f.name: f.entries("train") for f in catalog.factors.values() if f.disjoint}
-    _check_disjoint(disjoint, condition, values)
-
-
-def _check_disjoint(disjoint_train: Mapping[str, Sequence[Mapping]], condition: str, values: Mapping) -> None:
-    for fname, entries in disjoint_train.items():
-        keys = [k for k in values if factor_of(k) == fname]
-        if not keys:
-            continue
-        train = VariationSet.from_entries(f"{fname}:train", list(entries))
-        if all(k in values for k, _ in train.members) and train.contains({k: values[k] for k, _ in train.members}):
-            raise AssertionError(
-                f"evaluation condition {condition!r}: factor {fname!r} drew a training instance {values}"
-            )

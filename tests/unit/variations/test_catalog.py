@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
-from auginsert.variations.catalog import ALL_VARIATIONS, CANONICAL, check_no_training_instance, load_catalog
+from auginsert.variations.catalog import ALL_VARIATIONS, CANONICAL, load_catalog
 
 ROOT = pathlib.Path(__file__).resolve().parents[3]
 SECTION = yaml.safe_load((ROOT / "config/config.yaml").read_text())["variations"]
@@ -32,9 +32,10 @@ def test_six_factors_and_derived_conditions(catalog):
 @pytest.mark.parametrize("factor", ["grasp_pose", "peg_hole_shape", "body_shape", "scene_appearance"])
 def test_table1_factors_keep_train_and_eval_apart(catalog, factor):
     assert catalog.factors[factor].disjoint
-    varset = catalog.eval_condition(factor)
+    condition = catalog.condition(factor)
+    varset = condition.variation_set()
     for seed in range(30):
-        check_no_training_instance(catalog, factor, varset.sample(np.random.default_rng(seed)))
+        condition.check(varset.sample(np.random.default_rng(seed)))
 
 
 def test_the_paper_instances(catalog):
