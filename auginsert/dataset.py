@@ -29,14 +29,14 @@ from typing import TYPE_CHECKING
 import h5py
 import numpy as np
 
+from auginsert.modalities import INPUT_KEYS
+
 if TYPE_CHECKING:
     from auginsert.env import InsertionEnv
 
-IMAGE_KEYS = ("left_wrist_rgb", "right_wrist_rgb")
+IMAGE_KEYS = INPUT_KEYS["vision"]  # the two wrist cameras, stored one gzip chunk per frame
 OBS_SHAPES = {"left_wrist_rgb": (84, 84, 3), "right_wrist_rgb": (84, 84, 3), "ft_history": (32, 12), "proprio": (14,)}
 ACTION_DIM = 3
-
-
 DEMO_PREFIX = "demo_"
 
 

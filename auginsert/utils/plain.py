@@ -8,7 +8,7 @@ import numpy as np
 
 
 def json_default(value):
-    """``json.dumps``'s ``default=``: NumPy arrays and scalars, tuples and sets as JSON values.
+    """``json.dumps``'s ``default=``: NumPy arrays and scalars, tuples and (sorted) sets as JSON values.
 
     Raises:
         TypeError: anything else (a value that cannot be stored as JSON without losing it).
@@ -17,8 +17,10 @@ def json_default(value):
         return value.tolist()
     if isinstance(value, np.generic):
         return value.item()
-    if isinstance(value, (tuple, set)):
+    if isinstance(value, tuple):
         return list(value)
+    if isinstance(value, (set, frozenset)):  # sorted: a set's iteration order is not the same run to run
+        return sorted(value)
     raise TypeError(f"cannot store {type(value).__name__} as JSON")
 
 
