@@ -19,8 +19,9 @@ Interface:
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
   seed (NaN where the seed's canonical success is 0). Standard deviations are over seeds, ddof 0
   (the authors' population std; 0 for one seed);
-* ``findings.csv`` (workflow-wide only): the paper's qualitative findings judged on the summary
-  (``auginsert.aggregate.findings``): finding, paper, ours, holds.
+* ``findings.csv`` (workflow-wide only): the paper's qualitative findings judged on the per-seed
+  success table, seeds as the independent units (``auginsert.aggregate.findings``): finding, paper,
+  ours, holds, effect, margin.
 """
 
 from __future__ import annotations
@@ -135,4 +136,4 @@ def combine(
     write_csv(success, success_csv)
     write_csv(summary, summary_csv)
     if findings_csv is not None:
-        write_csv(findings_table(summary), findings_csv)
+        write_csv(findings_table(success), findings_csv)

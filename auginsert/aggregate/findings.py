@@ -1,63 +1,161 @@
-"""The paper's qualitative findings, checked against a summary table (``summary.csv``).
+"""The paper's qualitative findings (§VI, Figs. 3-6), judged on the per-seed success table (``success.csv``).
 
-    python -m auginsert.aggregate.findings results/aggregate/summary.csv   # prints a Markdown table
+    python -m auginsert.aggregate.findings results/aggregate/success.csv   # prints a Markdown table
 
-One row per finding of paper §VI (Figs. 3-6) with ``finding``, ``paper`` (what the paper reports),
-``ours`` (the numbers it is judged on: seed means of the success rate, or of the % success-rate
-change), and ``holds``: ``yes`` / ``no`` / ``within noise (...)`` when the pattern holds but by less
-than the noise of the episode counts behind it (below) / ``not run`` when the experiment or a
-model it needs is not in the table, e.g. a grid reduced in config / ``undefined`` when a % change
-it needs has a canonical success of 0. The experiments are looked up by the names of
-``config/config.yaml`` (``canonical``, ``train_sets``, ``augmentations``, ``modality_ablation``).
+One row per finding with ``finding``, ``paper`` (the paper's words it tests, abridged; each check
+quotes them in full), ``ours`` (the numbers it is judged on), ``holds`` and ``effect`` / ``margin``:
+the gap the verdict turns on and 2 standard errors of it (success rate for findings 1, 2, 4; points
+of % change for 3 and 6; per condition in ``ours`` for 5, whose verdict is a count). ``holds`` is
+``yes`` / ``no`` / ``within noise (...)`` (the pattern holds, by no more than its margin) / ``not
+run`` (an experiment, model or comparison it needs is not in the table, e.g. a grid reduced in
+config) / ``undefined (...)`` (a % change it needs has a seed with canonical success 0). Experiments
+are looked up by the names of ``config/config.yaml`` (``canonical``, ``train_sets``,
+``augmentations``, ``modality_ablation``).
 
-Noise: a success rate measured on n episodes (all seeds pooled, ``n_episodes`` of the summary) has
-the binomial standard error sqrt(p (1 - p) / n), with p shrunk as (successes + 1) / (n + 2) so that
-0 / 20 and 20 / 20 are not exact; two rates are **separated** when they differ by more than 2
-standard errors of their difference (~95 %; 20 episodes each: ~0.13 apart at 0 and 0, ~0.27 at
-0.9 and 0.5). A pattern that holds without separation is not called held. What each finding needs:
+Noise. The independent units are the training seeds, and each seed's rate is a binomial sample of
+its episodes. A quantity measured per seed, x_s with within-seed (binomial) variance v_s, is
+averaged over the S seeds with
 
-1. canonical success high without augmentation: >= 0.8 (paper 0.987), and still >= 0.8 two
-   standard errors below the measured rate;
-2. Grasp Pose the largest drop: ``grasp_pose`` has the lowest success of the single factors,
-   separated from the next lowest (a tie is reported as such);
-3. base augmentation shrinks the Grasp Pose gap the most, visual or noise augmentation alone do not:
-   under ``grasp_pose``, ``base`` has the highest % change of the sets ``none``, ``base``, ``visual``,
-   ``noise``, ``visual_noise`` that were run, separated from the next (the standard error of a %
-   change is 100 x that of its grasp success / its canonical success; ``base_visual_noise`` also
-   holds the grasp variation and is left out of the comparison);
-4. Grasp Pose success rising with augmentations per demo: success under ``grasp_pose`` never falls
-   by a separated amount as k grows and ends separated above its k = 0 value;
-5. No Touch the worst modality ablation, as the paper reads its Fig. 6 ("the highest success rate
-   drop for many of the variations (Peg/Hole Shape and Sensor Noise being the only exceptions)"):
-   in every panel (training set), ``no_touch`` has the lowest % change of the settings run in more
-   than half of the non-canonical conditions, and is separated from the next lowest in more than
-   half (else ``within noise``); ``ours`` also gives the success averaged over conditions;
-6. No Vision close to the full model: in every panel, ``no_vision`` is nearer the full model's
-   condition-averaged success than ``no_touch`` is, by a separated amount.
+    mean = (1/S) sum_s x_s,    SE^2 = max(s^2, v) / S,
+    s^2 = sum_s (x_s - mean)^2 / (S - 1)  (between seeds),    v = (1/S) sum_s v_s  (within).
+
+s^2 / S alone is the usual estimate (each x_s already holds its binomial noise), but with 2 seeds
+it rests on one degree of freedom and reads 0 when two seeds agree by chance; it is floored at the
+binomial variance every seed carries. This is the moment random-effects estimate (DerSimonian-Laird
+with equal weights): seed variance tau^2 = max(0, s^2 - v), truncated at 0, and SE^2 = (tau^2 + v) / S,
+not the sum s^2 / S + v / S, which would count the binomial noise twice. With S = 1
+there is no between-seed estimate and SE^2 = v_1, the binomial part only, which leaves out the
+spread of training a model again. Within a seed:
+
+* a success rate k / n: v = p (1 - p) / n with p = (k + 1) / (n + 2), so that 0 / 20 and 20 / 20
+  are not exact; a rate averaged over C conditions (their episodes are disjoint): v = sum v_c / C^2;
+* the paper's % success-rate change 100 (g - c) / c, g the condition's success and c the
+  canonical one of the same seed (both uncertain, from disjoint episodes), by the delta method:
+  v = (100 / c)^2 (v_g + (g / c)^2 v_c). It is averaged over seeds, as the paper's "% success rate
+  change ... averaged over 6 seeds" is.
+
+Two estimates a and b are **separated** when they differ by more than 2 sqrt(SE_a^2 + SE_b^2)
+(~95 %). They are treated as independent: two models are, and two conditions of one model are
+positively correlated through its seeds, for which the margin is conservative. A pattern that holds
+without separation is not called held.
+
+A collapsed seed (canonical success 0) has no % change. It is not dropped, which would judge its
+model on its other seeds (a training set that collapses on one seed could then rank first): every
+% change of that model is undefined, and a finding that needs one reads ``undefined``.
+
+The findings (each check's docstring quotes the paper):
+
+1. canonical success high without augmentation: >= 0.8 (paper 0.987), by more than 2 SE;
+2. Grasp Pose the hardest single factor: the lowest success of the single factors, separated from
+   the next (``not run`` when no other single factor was evaluated);
+3. base augmentation greatly reduces the Grasp Pose drop, unisensory augmentation does not: under
+   ``grasp_pose``, the % change of ``base`` above that of ``none`` by a separated amount, and none
+   of ``visual``, ``noise``, ``visual_noise`` (those run) above ``none`` by a separated amount;
+4. Grasp Pose success rises the most with augmentations per demo: never falls by a separated
+   amount as k grows, ends separated above k = 0, and rises more (first to last k) than every other
+   single factor, separated from the next;
+5. No Touch the largest % drop of the individual-modality removals (``no_vision``, ``no_touch``,
+   ``no_prop``; not ``full``, not ``vision_only``, which removes two) in most conditions, in every
+   panel: the lowest % change in more than half of the non-canonical conditions (the paper's
+   "many"), separated from the next lowest in more than half;
+6. No Vision's % change comparable to (or better than) the full model's, in every panel: the %
+   change averaged over the non-canonical conditions not below Full's by a separated amount.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import pathlib
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import pandas as pd
 
-COLUMNS = ("finding", "paper", "ours", "holds")
-SINGLE_FACTOR_EXCLUDED = ("canonical", "all_variations")
+COLUMNS = ("finding", "paper", "ours", "holds", "effect", "margin")
+NEEDED = ("experiment", "train_set", "k", "modalities", "seed", "condition", "n_episodes", "successes")
+CANONICAL = "canonical"
+SINGLE_FACTOR_EXCLUDED = (CANONICAL, "all_variations")
+MODALITY_REMOVALS = ("no_vision", "no_touch", "no_prop")  # one modality removed each (paper Fig. 6)
+UNISENSORY_SETS = ("visual", "noise", "visual_noise")
 NOT_RUN = "not run"
 
 
-def _yes(flag: bool) -> str:
-    return "yes" if flag else "no"
+@dataclass(frozen=True)
+class Estimate:
+    """A mean over seeds and its standard error (module docstring).
+
+    Attributes:
+        value: the mean over seeds (NaN for a % change with a collapsed seed).
+        se: its standard error (NaN likewise).
+        n_seeds: seeds averaged.
+        n_episodes: episodes behind it, all seeds and conditions.
+        collapsed: the seeds whose canonical success is 0 (a % change only).
+    """
+
+    value: float
+    se: float
+    n_seeds: int
+    n_episodes: int
+    collapsed: tuple[int, ...] = ()
 
 
-def standard_error(rate: float, n: float) -> float:
-    """Binomial standard error of a success rate over ``n`` episodes (rate shrunk toward 1/2 by one
-    success and one failure, so that 0 / n and n / n are not exact)."""
-    p = (rate * n + 1.0) / (n + 2.0)
-    return math.sqrt(p * (1.0 - p) / n)
+def binomial_variance(successes: float | pd.Series, n: float | pd.Series) -> float | pd.Series:
+    """Variance of a success rate over ``n`` episodes, the rate shrunk to (successes + 1) / (n + 2)."""
+    p = (successes + 1.0) / (n + 2.0)
+    return p * (1.0 - p) / n
+
+
+def mean_over_seeds(values: Sequence[float], variances: Sequence[float]) -> tuple[float, float]:
+    """(mean, SE) of per-seed ``values`` with within-seed ``variances``: SE^2 = max(s^2, mean v) / S."""
+    values, variances = pd.Series(values, dtype=float), pd.Series(variances, dtype=float)
+    between = values.var(ddof=1) if len(values) >= 2 else 0.0
+    return float(values.mean()), math.sqrt(max(between, variances.mean()) / len(values))
+
+
+def _per_seed(rows: pd.DataFrame, conditions: Sequence[str]) -> pd.DataFrame:
+    """Per seed of one model: success averaged over ``conditions``, its variance and episodes."""
+    picked = rows[rows["condition"].isin(conditions)]
+    picked = picked.assign(rate=picked["successes"] / picked["n_episodes"],
+                           var=binomial_variance(picked["successes"], picked["n_episodes"]))  # fmt: skip
+    grouped = picked.groupby("seed")
+    count = grouped.size()
+    return pd.DataFrame({"rate": grouped["rate"].mean(), "var": grouped["var"].sum() / count**2,
+                         "n": grouped["n_episodes"].sum()})  # fmt: skip
+
+
+def estimate_success(rows: pd.DataFrame, conditions: Sequence[str]) -> Estimate:
+    """Seed mean of one model's success averaged over ``conditions`` (rows: its success.csv rows)."""
+    seeds = _per_seed(rows, conditions)
+    value, se = mean_over_seeds(seeds["rate"], seeds["var"])
+    return Estimate(value, se, len(seeds), int(seeds["n"].sum()))
+
+
+def estimate_pct_change(rows: pd.DataFrame, conditions: Sequence[str]) -> Estimate:
+    """Seed mean of one model's % change from canonical of its success averaged over ``conditions``
+    (a non-canonical condition or several; the mean of their % changes, as the canonical is shared)."""
+    seeds = _per_seed(rows, conditions).join(_per_seed(rows, [CANONICAL]), rsuffix="_c", how="inner")
+    collapsed = tuple(int(s) for s in seeds.index[seeds["rate_c"] == 0])
+    n = int(seeds["n"].sum() + seeds["n_c"].sum())
+    if collapsed:
+        return Estimate(math.nan, math.nan, len(seeds), n, collapsed)
+    g, c = seeds["rate"], seeds["rate_c"]
+    pct = 100.0 * (g - c) / c
+    var = (100.0 / c) ** 2 * (seeds["var"] + (g / c) ** 2 * seeds["var_c"])
+    value, se = mean_over_seeds(pct, var)
+    return Estimate(value, se, len(seeds), n)
+
+
+def _gap(a: Estimate, b: Estimate) -> tuple[float, float]:
+    """(a - b, 2 standard errors of it)."""
+    return a.value - b.value, 2.0 * math.hypot(a.se, b.se)
+
+
+def _separated_below(a: Estimate, b: Estimate) -> bool:
+    """Whether ``a`` is below ``b`` by more than 2 SE of the difference."""
+    gap, margin = _gap(b, a)
+    return gap > margin
 
 
 def _judge(holds: bool, gap: float, margin: float) -> str:
@@ -67,188 +165,219 @@ def _judge(holds: bool, gap: float, margin: float) -> str:
     return "yes" if gap > margin else f"within noise (by {gap:.2f}, 2 SE {margin:.2f})"
 
 
-def _margin(*errors: float) -> float:
-    return 2.0 * math.hypot(*errors)
+def _row(finding: str, paper: str, ours: str, holds: str, effect: float = math.nan, margin: float = math.nan) -> dict:
+    return {"finding": finding, "paper": paper, "ours": ours, "holds": holds, "effect": effect, "margin": margin}
 
 
-def _row(finding: str, paper: str, ours: str, holds: str) -> dict:
-    return {"finding": finding, "paper": paper, "ours": ours, "holds": holds}
+def _models(success: pd.DataFrame, experiment: str, **match: object) -> dict[tuple, pd.DataFrame]:
+    """The rows of each model (train_set, k, modalities) of ``experiment`` matching ``match``."""
+    rows = success[success["experiment"] == experiment]
+    for column, value in match.items():
+        rows = rows[rows[column] == value]
+    return {key: group for key, group in rows.groupby(["train_set", "k", "modalities"])}
 
 
-def _canonical(summary: pd.DataFrame) -> pd.DataFrame:
-    return summary[(summary["experiment"] == "canonical") & (summary["modalities"] == "full")]
+def _single_factors(rows: pd.DataFrame) -> list[str]:
+    return sorted(set(rows["condition"]) - set(SINGLE_FACTOR_EXCLUDED))
 
 
-def canonical_high(summary: pd.DataFrame) -> dict:
+def _percent(est: Estimate) -> str:
+    return "n/a" if math.isnan(est.value) else f"{est.value:+.0f}%"
+
+
+def _undefined(estimates: dict[str, Estimate]) -> str:
+    """The verdict naming the collapsed seeds of ``estimates`` (by model)."""
+    seeds = [f"{name} seed {', '.join(map(str, e.collapsed))}" for name, e in estimates.items() if e.collapsed]
+    return f"undefined (canonical success 0: {'; '.join(seeds)})"
+
+
+def canonical_high(success: pd.DataFrame) -> dict:
+    """Paper: "we see a drop from a mean success rate of 0.987 on Canonical rollouts with no task
+    variations" (§VI-A); ours is high when >= 0.8 by more than 2 SE."""
     finding, paper = "canonical success high without augmentation (>= 0.8)", "0.987"
-    rows = _canonical(summary)
-    rows = rows[rows["condition"] == "canonical"]
-    if rows.empty:
+    models = list(_models(success, "canonical", modalities="full").values())
+    if not models or CANONICAL not in set(models[0]["condition"]):
         return _row(finding, paper, "", NOT_RUN)
-    rate, n = float(rows["success_mean"].iloc[0]), float(rows["n_episodes"].iloc[0])
-    margin = 2.0 * standard_error(rate, n)
-    return _row(finding, paper, f"{rate:.2f} ({n:.0f} episodes)", _judge(rate >= 0.8, rate - 0.8, margin))
+    est = estimate_success(models[0], [CANONICAL])
+    effect, margin = est.value - 0.8, 2.0 * est.se
+    ours = f"{est.value:.2f} ({est.n_seeds} seeds, {est.n_episodes} episodes)"
+    return _row(finding, paper, ours, _judge(est.value >= 0.8, effect, margin), effect, margin)
 
 
-def grasp_largest_drop(summary: pd.DataFrame) -> dict:
+def grasp_largest_drop(success: pd.DataFrame) -> dict:
+    """Paper: "We observe that Grasp Pose variations pose the greatest challenge for generalization
+    out of all of the individual task variations" (§VI-A, Fig. 3). With no other individual
+    variation evaluated there is nothing to be the greatest among: ``not run``."""
     finding, paper = "Grasp Pose the largest drop (no augmentation)", "grasp_pose 0.087, the lowest single factor"
-    rows = _canonical(summary)
-    rows = rows[~rows["condition"].isin(SINGLE_FACTOR_EXCLUDED)]
-    if "grasp_pose" not in set(rows["condition"]):
+    models = list(_models(success, "canonical", modalities="full").values())
+    factors = _single_factors(models[0]) if models else []
+    if "grasp_pose" not in factors:
         return _row(finding, paper, "", NOT_RUN)
-    rates = rows.set_index("condition")["success_mean"].sort_values(kind="stable")
-    n = rows.set_index("condition")["n_episodes"]
-    low = rates.min()
-    lowest = sorted(c for c, r in rates.items() if r == low)
-    ours = ", ".join(f"{c} {r:.2f}" for c, r in rates.items())
-    if rates["grasp_pose"] == low and len(lowest) > 1:
-        return _row(finding, paper, ours, f"tie ({', '.join(lowest)})")
-    if rates["grasp_pose"] != low or len(rates) < 2:
-        return _row(finding, paper, ours, _yes(rates["grasp_pose"] == low))
-    runner_up = rates.index[1]
-    margin = _margin(standard_error(low, n["grasp_pose"]), standard_error(rates[runner_up], n[runner_up]))
-    return _row(finding, paper, ours, _judge(True, rates[runner_up] - low, margin))
+    est = {f: estimate_success(models[0], [f]) for f in factors}
+    ranked = sorted(est, key=lambda f: (est[f].value, f))
+    ours = ", ".join(f"{f} {est[f].value:.2f}" for f in ranked)
+    if len(factors) < 2:
+        return _row(finding, paper, ours + " (no other single factor evaluated)", NOT_RUN)
+    runner_up = min((f for f in factors if f != "grasp_pose"), key=lambda f: (est[f].value, f))
+    effect, margin = _gap(est[runner_up], est["grasp_pose"])
+    if effect == 0:
+        tied = sorted(f for f in factors if est[f].value == est["grasp_pose"].value)
+        return _row(finding, paper, ours, f"tie ({', '.join(tied)})", effect, margin)
+    return _row(finding, paper, ours, _judge(effect > 0, effect, margin), effect, margin)
 
 
-def base_shrinks_grasp_gap(summary: pd.DataFrame) -> dict:
-    finding = "base augmentation shrinks the Grasp Pose drop the most; visual / noise alone do not"
+def base_shrinks_grasp_gap(success: pd.DataFrame) -> dict:
+    """Paper (§VI-B, Fig. 4): "including only unisensory variations such as Scene Appearance (visual
+    variations) and Sensor Noise do not significantly improve policy robustness with respect to
+    multisensory variations such as Grasp Pose" and "the additions of Peg/Hole Shape, Object Body
+    Shape, and Grasp Pose (considered the Base variations for this task) to the training set greatly
+    reduce the generalization gap on unseen instances of these variations". Both halves against
+    ``none`` (no augmentation); ``base_visual_noise`` holds the grasp variations too and is left out."""
+    finding = "base augmentation greatly reduces the Grasp Pose drop; visual / noise alone do not"
     paper = "grasp_pose % change: base sets near 0, visual / noise sets as low as no augmentation"
-    rows = summary[(summary["experiment"] == "train_sets") & (summary["condition"] == "grasp_pose")]
-    rows = rows[rows["train_set"].isin(["none", "base", "visual", "noise", "visual_noise"])]
-    pct = rows.set_index("train_set")["pct_change_mean"]
-    if "base" not in pct.index or len(pct) < 2:
+    models = {key[0]: rows for key, rows in _models(success, "train_sets", modalities="full").items()}
+    unisensory = [s for s in UNISENSORY_SETS if s in models]
+    if "none" not in models or "base" not in models or not unisensory:
         return _row(finding, paper, "", NOT_RUN)
-    ranked = pct.sort_values(ascending=False, kind="stable").items()
-    ours = ", ".join(f"{s} n/a" if pd.isna(v) else f"{s} {v:+.0f}%" for s, v in ranked)
-    if pct.isna().any():  # a model with canonical success 0 has no % change
-        return _row(finding, paper, ours, f"undefined (canonical success 0: {', '.join(pct.index[pct.isna()])})")
-    others = pct.drop("base")
-    by_set = rows.set_index("train_set")
-    canonical = summary[(summary["experiment"] == "train_sets") & (summary["condition"] == "canonical")]
-    canonical_rate = canonical.set_index("train_set")["success_mean"]
-
-    def pct_error(train_set: str) -> float:
-        grasp = by_set.loc[train_set]
-        return 100.0 * standard_error(grasp["success_mean"], grasp["n_episodes"]) / canonical_rate[train_set]
-
-    runner_up = others.idxmax()
-    margin = _margin(pct_error("base"), pct_error(runner_up))
-    return _row(finding, paper, ours, _judge(bool((pct["base"] > others).all()), pct["base"] - others.max(), margin))
+    pct = {s: estimate_pct_change(models[s], ["grasp_pose"]) for s in ("none", "base", *unisensory)}
+    if any(est.collapsed for est in pct.values()):
+        return _row(finding, paper, ", ".join(f"{s} {_percent(e)}" for s, e in pct.items()), _undefined(pct))
+    gains = {s: _gap(pct[s], pct["none"]) for s in ("base", *unisensory)}
+    ours = f"none {pct['none'].value:+.0f}%; " + "; ".join(
+        f"{s} {pct[s].value:+.0f}% ({gain:+.0f} on none, 2 SE {m:.0f})" for s, (gain, m) in gains.items()
+    )
+    effect, margin = gains["base"]
+    helped = [s for s in unisensory if gains[s][0] > gains[s][1]]
+    if helped:
+        return _row(finding, paper, ours, f"no ({', '.join(helped)} also separated above none)", effect, margin)
+    return _row(finding, paper, ours, _judge(effect > 0, effect, margin), effect, margin)
 
 
-def grasp_rises_with_k(summary: pd.DataFrame) -> dict:
+def _rise(est: dict, factor: str, first: int, last: int) -> Estimate:
+    """Success at k ``last`` minus at k ``first`` under ``factor`` (independent models)."""
+    a, b = est[(last, factor)], est[(first, factor)]
+    return Estimate(a.value - b.value, math.hypot(a.se, b.se), a.n_seeds, a.n_episodes + b.n_episodes)
+
+
+def grasp_rises_with_k(success: pd.DataFrame) -> dict:
+    """Paper (Fig. 5): "Success rate on Grasp Pose variations increases the most with an increasing
+    number of augmentations, while the other task variations maintain stable success rates"; §VI-C:
+    "The most significant improvement in success rate as the number of augmentations increases
+    seems to be in the performance on Grasp Pose evaluations, with a more subtle upward trend in the
+    other training set variations. ... For the evaluation set variations (aside from All
+    Variations), the success rate remains stable". All Variations, which holds Grasp Pose and which
+    the paper sets aside, is not among the conditions compared."""
     finding, paper = "Grasp Pose success rising with augmentations per demo", "rises the most of all conditions"
-    rows = summary[(summary["experiment"] == "augmentations") & (summary["condition"] == "grasp_pose")]
-    rates = rows.groupby("k")["success_mean"].mean().sort_index()
-    if len(rates) < 2 or rates.index[0] != 0:
+    models = {key[1]: rows for key, rows in _models(success, "augmentations", modalities="full").items()}
+    ks = sorted(models)
+    if len(ks) < 2 or ks[0] != 0 or "grasp_pose" not in set(models[ks[0]]["condition"]):
         return _row(finding, paper, "", NOT_RUN)
-    n = rows.groupby("k")["n_episodes"].sum()
-    errors = {k: standard_error(r, n[k]) for k, r in rates.items()}
-    ours = ", ".join(f"k={k}: {r:.2f}" for k, r in rates.items())
-    ks = list(rates.index)
-    falls = [(a, b) for a, b in zip(ks, ks[1:], strict=False)
-             if rates[a] - rates[b] > _margin(errors[a], errors[b])]  # fmt: skip
+    factors = [f for f in _single_factors(models[ks[0]]) if all(f in set(models[k]["condition"]) for k in ks)]
+    est = {(k, f): estimate_success(models[k], [f]) for k in ks for f in factors}
+    ours = ", ".join(f"k={k}: {est[(k, 'grasp_pose')].value:.2f}" for k in ks)
+    others = [f for f in factors if f != "grasp_pose"]
+    if not others:
+        return _row(finding, paper, ours + " (no other single factor evaluated)", NOT_RUN)
+    falls = [
+        (a, b) for a, b in itertools.pairwise(ks) if _separated_below(est[(b, "grasp_pose")], est[(a, "grasp_pose")])
+    ]
     if falls:
-        return _row(finding, paper, ours, "no")
-    first, last = ks[0], ks[-1]
-    margin = _margin(errors[first], errors[last])
-    return _row(finding, paper, ours, _judge(rates[last] > rates[first], rates[last] - rates[first], margin))
+        return _row(finding, paper, ours + f" (falls from k={falls[0][0]} to k={falls[0][1]})", "no")
+    rises = {f: _rise(est, f, ks[0], ks[-1]) for f in factors}
+    runner_up = max(others, key=lambda f: (rises[f].value, f))
+    rise, rise_margin = rises["grasp_pose"].value, 2.0 * rises["grasp_pose"].se
+    lead, lead_margin = _gap(rises["grasp_pose"], rises[runner_up])
+    ours += (f"; rise {rise:+.2f} (2 SE {rise_margin:.2f}), next {runner_up} {rises[runner_up].value:+.2f}: "
+             f"lead {lead:+.2f} (2 SE {lead_margin:.2f})")  # fmt: skip
+    if rise <= 0 or lead <= 0:
+        return _row(finding, paper, ours, "no", *((rise, rise_margin) if rise <= 0 else (lead, lead_margin)))
+    if rise - rise_margin < lead - lead_margin:  # the weaker of the two halves decides
+        return _row(finding, paper, ours, _judge(True, rise, rise_margin), rise, rise_margin)
+    return _row(finding, paper, ours, _judge(True, lead, lead_margin), lead, lead_margin)
 
 
-def _modality_means(summary: pd.DataFrame) -> pd.DataFrame:
-    rows = summary[summary["experiment"] == "modality_ablation"]
-    return rows.groupby(["train_set", "modalities"])["success_mean"].mean().unstack("modalities")
+def _panels(success: pd.DataFrame, needed: set[str]) -> tuple[dict[str, dict[str, pd.DataFrame]], list[str]]:
+    """(the modality-ablation panels by train set where every ``needed`` setting was run, by
+    modalities; the names of the others): a partial table (``auginsert.aggregate.progress``) may
+    hold a panel without some of its models."""
+    panels: dict[str, dict[str, pd.DataFrame]] = {}
+    for (train_set, _, modalities), rows in _models(success, "modality_ablation").items():
+        panels.setdefault(train_set, {})[modalities] = rows
+    complete = {p: models for p, models in panels.items() if needed <= set(models)}
+    return complete, sorted(set(panels) - set(complete))
 
 
-def _complete_panels(means: pd.DataFrame, needed: set[str]) -> tuple[pd.DataFrame, list[str]]:
-    """(the panels where every ``needed`` setting was run, the names of the others): a partial
-    table (``auginsert.aggregate.progress``) may hold a panel without some of its models."""
-    if means.empty or not needed <= set(means.columns):
-        return means.iloc[0:0], list(means.index)
-    complete = means[sorted(needed)].notna().all(axis=1)
-    return means[complete], list(means.index[~complete])
+def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
+    """(verdict, ours) of No Touch against the other single-modality removals in one panel."""
+    removals = {m: rows for m, rows in models.items() if m in MODALITY_REMOVALS}
+    conditions = sorted(set(removals["no_touch"]["condition"]) - {CANONICAL})
+    pct = {m: {c: estimate_pct_change(rows, [c]) for c in conditions} for m, rows in removals.items()}
+    if any(by_cond[conditions[0]].collapsed for by_cond in pct.values()):
+        return _undefined({m: by_cond[conditions[0]] for m, by_cond in pct.items()}), "undefined"
+    lowest, separated = [], 0
+    for cond in conditions:
+        runner_up = min((m for m in removals if m != "no_touch"), key=lambda m: (pct[m][cond].value, m))
+        gap, margin = _gap(pct[runner_up][cond], pct["no_touch"][cond])
+        if gap > 0:
+            lowest.append(f"{cond} by {gap:.0f} (2 SE {margin:.0f})")
+            separated += gap > margin
+    total = len(conditions)
+    ours = f"lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} ({', '.join(lowest) or '-'})"
+    if 2 * len(lowest) <= total:
+        return "no", ours
+    if 2 * separated > total:
+        return "yes", ours
+    return f"within noise (lowest in {len(lowest)} of {total}, separated in {separated})", ours
 
 
-def _modality_errors(summary: pd.DataFrame) -> pd.DataFrame:
-    """Standard error of each condition-averaged success (the episodes of all its conditions)."""
-    rows = summary[summary["experiment"] == "modality_ablation"]
-    grouped = rows.groupby(["train_set", "modalities"])
-    frame = pd.DataFrame({"rate": grouped["success_mean"].mean(), "n": grouped["n_episodes"].sum()})
-    return frame.apply(lambda r: standard_error(r["rate"], r["n"]), axis=1).unstack("modalities")
-
-
-def _pct_errors(rows: pd.DataFrame) -> pd.Series:
-    """Standard error of each row's % change: 100 x that of its success / its model's canonical success."""
-    keys = ["train_set", "modalities"]
-    canonical = rows[rows["condition"] == "canonical"].set_index(keys)["success_mean"]
-    base = rows.join(canonical.rename("canonical_rate"), on=keys)["canonical_rate"]
-    return pd.Series(
-        [100.0 * standard_error(r, n) / b if b > 0 else math.nan
-         for r, n, b in zip(rows["success_mean"], rows["n_episodes"], base, strict=True)], index=rows.index
-    )  # fmt: skip
-
-
-def no_touch_worst(summary: pd.DataFrame) -> dict:
-    """No Touch's % change the lowest of the modality settings in most evaluation conditions (the
-    paper's reading of Fig. 6: "the highest success rate drop for many of the variations (Peg/Hole
-    Shape and Sensor Noise being the only exceptions)"), in every panel; a condition counts as
-    separated when the gap to the next lowest setting exceeds 2 standard errors of the % changes."""
-    finding = "No Touch the largest % drop in most conditions"
+def no_touch_worst(success: pd.DataFrame) -> dict:
+    """Paper (§VI-D, Fig. 6): "We observe that out of the individual modalities, No Touch has the
+    highest success rate drop for many of the variations (Peg/Hole Shape and Sensor Noise being the
+    only exceptions) for both human-only and augmented demonstrations". The individual modalities are
+    the models with one modality removed; "many" is read as more than half of the conditions, and
+    which conditions they are is in ``ours`` (the paper's exceptions are its own result)."""
+    finding = "No Touch the largest % drop of the single-modality removals in most conditions"
     paper = "largest % drop for many variations (Peg/Hole Shape, Sensor Noise the exceptions), both panels"
-    rows = summary[(summary["experiment"] == "modality_ablation") & (summary["condition"] != "canonical")]
-    rows = rows.assign(pct_error=_pct_errors(summary[summary["experiment"] == "modality_ablation"]))
-    means, partial = _complete_panels(_modality_means(summary), {"no_touch"})
-    means = means[means.notna().sum(axis=1) >= 2]
-    if means.empty:
+    panels, partial = _panels(success, {"no_touch"})
+    panels = {p: models for p, models in panels.items() if len(set(models) & set(MODALITY_REMOVALS)) >= 2}
+    if not panels:
         return _row(finding, paper, "", NOT_RUN)
-    verdicts, parts = [], []
-    for panel in means.index:
-        pct = rows[rows["train_set"] == panel].pivot(index="condition", columns="modalities", values="pct_change_mean")
-        err = rows[rows["train_set"] == panel].pivot(index="condition", columns="modalities", values="pct_error")
-        others = [m for m in pct.columns if m != "no_touch"]
-        lowest, separated = [], 0
-        for cond in pct.index:
-            runner_up = pct.loc[cond, others].idxmin() if pct.loc[cond, others].notna().any() else None
-            if runner_up is None or pd.isna(pct.loc[cond, "no_touch"]):
-                continue
-            gap = pct.loc[cond, runner_up] - pct.loc[cond, "no_touch"]
-            if gap > 0:
-                lowest.append(cond)
-                separated += gap > _margin(err.loc[cond, "no_touch"], err.loc[cond, runner_up])
-        total = len(pct.index)
-        mean = ", ".join(f"{m} {v:.2f}" for m, v in means.loc[panel].dropna().sort_values(kind="stable").items())
-        parts.append(f"{panel}: lowest in {len(lowest)} of {total} ({', '.join(lowest) or '-'}; {separated} "
-                     f"separated); mean success {mean}")  # fmt: skip
-        if 2 * len(lowest) <= total:
-            verdicts.append("no")
-        elif 2 * separated > total:
-            verdicts.append("yes")
-        else:
-            verdicts.append(f"within noise (lowest in {len(lowest)} of {total}, separated in {separated})")
-    ours = "; ".join(parts + [f"{panel}: not run" for panel in partial])
-    return _row(finding, paper, ours, _worst_verdict(verdicts))
+    judged = {panel: _no_touch_panel(models) for panel, models in panels.items()}
+    ours = "; ".join([f"{p}: {o}" for p, (_, o) in judged.items()] + [f"{p}: not run" for p in partial])
+    return _row(finding, paper, ours, _worst_verdict([v for v, _ in judged.values()]))
 
 
-def no_vision_close(summary: pd.DataFrame) -> dict:
-    finding, paper = "No Vision close to the full model", "comparable or better % change than the full model"
-    means, partial = _complete_panels(_modality_means(summary), {"full", "no_vision", "no_touch"})
-    if means.empty:
+def no_vision_close(success: pd.DataFrame) -> dict:
+    """Paper (§VI-D, Fig. 6): "On the other hand, No Vision has comparable (or sometimes even
+    improved) % success rate changes to Full Model"; caption: "the removal of vision has little
+    impact on % success rate change compared to the full model". Judged per panel on the % change
+    averaged over the non-canonical conditions. Comparability is refuted only by a separated deficit,
+    so a ``yes`` is as strong as its margin is narrow."""
+    finding = "No Vision's % change comparable to the full model's"
+    paper = "comparable (or sometimes even improved) % change to the full model, both panels"
+    panels, partial = _panels(success, {"full", "no_vision"})
+    if not panels:
         return _row(finding, paper, "", NOT_RUN)
-    ours = "; ".join(
-        [f"{panel}: full {r['full']:.2f}, no_vision {r['no_vision']:.2f}, no_touch {r['no_touch']:.2f}"
-         for panel, r in means.iterrows()] + [f"{panel}: not run" for panel in partial]
-    )  # fmt: skip
-    errors = _modality_errors(summary)
-    verdicts = []
-    for panel, r in means.iterrows():
-        gap = abs(r["no_touch"] - r["full"]) - abs(r["no_vision"] - r["full"])
-        margin = _margin(errors.loc[panel, "no_vision"], errors.loc[panel, "no_touch"])
-        verdicts.append(_judge(gap > 0, gap, margin))
-    return _row(finding + " (nearer it than No Touch)", paper, ours, _worst_verdict(verdicts))
+    verdicts, parts, gaps = [], [], []
+    for panel, models in panels.items():
+        conditions = sorted(set(models["full"]["condition"]) - {CANONICAL})
+        pct = {m: estimate_pct_change(models[m], conditions) for m in ("full", "no_vision")}
+        if any(est.collapsed for est in pct.values()):
+            verdicts.append(_undefined(pct))
+            parts.append(f"{panel}: undefined")
+            continue
+        gap, margin = _gap(pct["no_vision"], pct["full"])
+        verdicts.append("no" if gap < -margin else "yes")
+        gaps.append((gap + margin, gap, margin))
+        parts.append(f"{panel}: full {pct['full'].value:+.0f}%, no_vision {pct['no_vision'].value:+.0f}% "
+                     f"({gap:+.0f}, 2 SE {margin:.0f})")  # fmt: skip
+    ours = "; ".join(parts + [f"{p}: not run" for p in partial])
+    _, effect, margin = min(gaps) if gaps else (0.0, math.nan, math.nan)  # the panel nearest a deficit
+    return _row(finding, paper, ours, _worst_verdict(verdicts), effect, margin)
 
 
 def _worst_verdict(verdicts: list[str]) -> str:
-    """One verdict over panels: ``no`` if any panel fails, else the first within noise, else ``yes``."""
+    """One verdict over panels: ``no`` if any panel fails, else the first other than ``yes``, else ``yes``."""
     if "no" in verdicts:
         return "no"
     return next((v for v in verdicts if v != "yes"), "yes")
@@ -264,24 +393,37 @@ CHECKS = (
 )
 
 
-def findings_table(summary: pd.DataFrame) -> pd.DataFrame:
-    """One row per paper finding (module docstring)."""
-    return pd.DataFrame([check(summary) for check in CHECKS], columns=COLUMNS)
+def findings_table(success: pd.DataFrame) -> pd.DataFrame:
+    """One row per paper finding (module docstring), judged on a per-seed ``success.csv`` table.
+
+    Raises:
+        ValueError: ``success`` lacks a column of ``success.csv`` (e.g. it is a ``summary.csv``).
+    """
+    missing = [c for c in NEEDED if c not in success.columns]
+    if missing:
+        raise ValueError(f"findings are judged on success.csv (one row per seed); the table lacks {missing}")
+    return pd.DataFrame([check(success) for check in CHECKS], columns=COLUMNS)
 
 
 def to_markdown(table: pd.DataFrame) -> str:
     """A GitHub Markdown table of ``table`` (no extra dependency)."""
     lines = ["| " + " | ".join(table.columns) + " |", "|" + "---|" * len(table.columns)]
-    lines += ["| " + " | ".join(str(v).replace("|", "/") for v in row) + " |" for row in table.itertuples(index=False)]
+    lines += ["| " + " | ".join(_cell(v) for v in row) + " |" for row in table.itertuples(index=False)]
     return "\n".join(lines)
 
 
+def _cell(value: object) -> str:
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.3g}"
+    return str(value).replace("|", "/")
+
+
 def main() -> None:
-    """Print the findings of a summary CSV as Markdown."""
+    """Print the findings of a success CSV as Markdown."""
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("summary", type=pathlib.Path, help="a summary.csv written by the aggregate stage")
+    parser.add_argument("success", type=pathlib.Path, help="a success.csv written by the aggregate stage")
     args = parser.parse_args()
-    print(to_markdown(findings_table(pd.read_csv(args.summary, keep_default_na=False, na_values=[""]))))
+    print(to_markdown(findings_table(pd.read_csv(args.success, keep_default_na=False, na_values=[""]))))
 
 
 if __name__ == "__main__":

@@ -53,7 +53,7 @@ def run(config: Mapping, results: pathlib.Path, out: pathlib.Path, scale: str | 
     out.mkdir(parents=True, exist_ok=True)
     success = success_table(members)
     summary = summary_table(success)
-    findings = findings_table(summary)
+    findings = findings_table(success)
     write_csv(success, out / "success.csv")
     write_csv(summary, out / "summary.csv")
     write_csv(findings, out / "findings.csv")

@@ -77,6 +77,15 @@ def test_combine_concatenates_experiments(runs, tmp_path):
     assert len(pd.read_csv(tmp_path / "s.csv")) == 8
 
 
+def test_combine_judges_the_findings_on_the_seeds(runs, tmp_path):
+    other = [{**r, "experiment": "canonical", "train_set": "none"} for r in runs]
+    aggregate.run(other, tmp_path / "b/success.csv", tmp_path / "b/summary.csv")
+    aggregate.combine([tmp_path / "b/success.csv"], tmp_path / "s.csv", tmp_path / "m.csv", tmp_path / "f.csv")
+    findings = pd.read_csv(tmp_path / "f.csv", keep_default_na=False)
+    assert list(findings.columns) == ["finding", "paper", "ours", "holds", "effect", "margin"]
+    assert findings.loc[0, "ours"] == "0.75 (2 seeds, 8 episodes)" and findings.loc[0, "holds"] == "no"
+
+
 def test_bad_tables_are_named(runs, tmp_path):
     (tmp_path / "empty.csv").write_text("")
     with pytest.raises(ValueError, match="empty.csv"):

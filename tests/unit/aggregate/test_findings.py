@@ -1,123 +1,216 @@
-"""The paper-findings check on summary tables built the way the aggregate stage builds them."""
+"""The paper-findings check on hand-made per-seed success tables (the rows of success.csv)."""
+
+import math
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
 
 from auginsert.aggregate import summary_table
-from auginsert.aggregate.findings import findings_table, to_markdown
+from auginsert.aggregate.findings import (
+    COLUMNS,
+    binomial_variance,
+    estimate_pct_change,
+    findings_table,
+    mean_over_seeds,
+    to_markdown,
+)
 
 FACTORS = ("grasp_pose", "peg_hole_shape", "body_shape", "scene_appearance", "camera_pose", "sensor_noise")
+PANELS = (("none", 0), ("base", 6))
 
 
-def _rows(experiment, train_set, k, modalities, rates):
-    return [
-        {"experiment": experiment, "train_set": train_set, "k": k, "modalities": modalities, "seed": 0,
-         "condition": cond, "n_episodes": 20, "successes": round(20 * r), "success_rate": r,
-         "strict_successes": round(20 * r), "strict_success_rate": r, "model": "m"}
-        for cond, r in rates.items()
-    ]  # fmt: skip
+def _counts(canonical=19, grasp=2, others=16, all_variations=2, **override):
+    """Successes of 20 per condition: an int is the same on every seed, a tuple is one per seed."""
+    counts = {"canonical": canonical, "grasp_pose": grasp, **{f: others for f in FACTORS[1:]}}
+    return {**counts, "all_variations": all_variations, **override}
 
 
-def _rates(canonical, grasp, others=0.8, all_variations=0.1):
-    return {"canonical": canonical, "grasp_pose": grasp, **{f: others for f in FACTORS[1:]},
-            "all_variations": all_variations}  # fmt: skip
+def _table(models, n=20):
+    """success.csv rows of ``models``: (experiment, train_set, k, modalities) -> condition -> successes."""
+    rows = []
+    for (experiment, train_set, k, modalities), counts in models.items():
+        n_seeds = max((len(c) for c in counts.values() if isinstance(c, tuple)), default=2)
+        for seed in range(n_seeds):
+            for condition, c in counts.items():
+                s = c[seed] if isinstance(c, tuple) else c
+                rows.append({"experiment": experiment, "train_set": train_set, "k": k, "modalities": modalities,
+                             "seed": seed, "condition": condition, "n_episodes": n, "successes": s,
+                             "success_rate": s / n, "strict_successes": s, "strict_success_rate": s / n,
+                             "model": f"{train_set}/k{k}/{modalities}/seed{seed}"})  # fmt: skip
+    return pd.DataFrame(rows)
 
 
-def _paper_like() -> pd.DataFrame:
-    rows = _rows("canonical", "none", 0, "full", _rates(0.95, 0.1))
-    for train_set, grasp in (
-        ("none", 0.1),
-        ("visual", 0.1),
-        ("noise", 0.05),
-        ("base", 0.7),
-        ("base_visual_noise", 0.9),
-    ):
-        k = 0 if train_set == "none" else 6
-        rows += _rows("train_sets", train_set, k, "full", _rates(0.95, grasp))
-    for k, grasp in ((0, 0.1), (3, 0.5), (6, 0.7)):
-        rows += _rows("augmentations", "none" if k == 0 else "base", k, "full", _rates(0.95, grasp))
-    for train_set, k in (("none", 0), ("base", 6)):
-        rows += _rows("modality_ablation", train_set, k, "full", _rates(0.95, 0.6))
-        rows += _rows("modality_ablation", train_set, k, "no_vision", _rates(0.9, 0.6))
-        rows += _rows("modality_ablation", train_set, k, "no_touch", _rates(0.9, 0.05, others=0.4, all_variations=0.02))
-    return summary_table(pd.DataFrame(rows))
+def _paper_like():
+    """Two seeds of every model, 20 episodes each, with every finding held by a wide margin."""
+    models = {("canonical", "none", 0, "full"): _counts()}
+    for train_set, k, grasp in (("none", 0, 2), ("visual", 6, 2), ("noise", 6, 1), ("visual_noise", 6, 3),
+                                ("base", 6, 15), ("base_visual_noise", 6, 18)):  # fmt: skip
+        models[("train_sets", train_set, k, "full")] = _counts(grasp=grasp)
+    for k, grasp in ((0, 2), (3, 10), (6, 15)):
+        models[("augmentations", "base", k, "full")] = _counts(grasp=grasp)
+    for train_set, k in PANELS:
+        models[("modality_ablation", train_set, k, "full")] = _counts(grasp=12, others=12, all_variations=12)
+        models[("modality_ablation", train_set, k, "no_vision")] = _counts(18, grasp=12, others=12, all_variations=12)
+        models[("modality_ablation", train_set, k, "no_touch")] = _counts(18, grasp=1, others=1, all_variations=1)
+    return models
+
+
+def _holds(models):
+    return list(findings_table(_table(models))["holds"])
 
 
 def test_paper_like_results_hold_every_finding():
-    table = findings_table(_paper_like())
+    table = findings_table(_table(_paper_like()))
+    assert list(table.columns) == list(COLUMNS)
     assert list(table["holds"]) == ["yes"] * 6, to_markdown(table)
-    assert table.loc[2, "ours"].startswith("base ")  # the smallest grasp drop comes first
+    # canonical 19/20 on both seeds: no seed spread, so 2 SE is the binomial part of the 2-seed mean
+    assert table.loc[0, "effect"] == pytest.approx(0.15)
+    assert table.loc[0, "margin"] == pytest.approx(2 * math.sqrt(binomial_variance(19, 20) / 2))
+    assert table.loc[2, "effect"] == pytest.approx(100 * (15 - 2) / 19)  # base's gain on none, % points
     assert "base_visual_noise" not in table.loc[2, "ours"]  # it holds grasp variations too: not compared
 
 
-def test_each_finding_fails_when_its_pattern_is_broken():
-    summary = _paper_like()
-    grid = summary.set_index(["experiment", "train_set", "k", "modalities", "condition"])
+@pytest.mark.parametrize(
+    ("finding", "model", "counts"),
+    [
+        (0, ("canonical", "none", 0, "full"), _counts(canonical=15)),  # 0.75 < 0.8
+        (1, ("canonical", "none", 0, "full"), _counts(camera_pose=0)),  # camera breaks it more
+        (2, ("train_sets", "visual", 6, "full"), _counts(grasp=15)),  # visual augmentation helps too
+        (3, ("augmentations", "base", 6, "full"), _counts(grasp=2)),  # falls from k=3 to k=6
+        (4, ("modality_ablation", "base", 6, "no_touch"), _counts(18, grasp=12, others=12, all_variations=12)),
+        (5, ("modality_ablation", "base", 6, "no_vision"), _counts(19, grasp=6, others=6, all_variations=6)),
+    ],
+)
+def test_each_finding_fails_when_its_pattern_is_broken(finding, model, counts):
+    models = {**_paper_like(), model: counts}
+    holds = _holds(models)
+    assert holds[finding].startswith("no") and holds[:finding] + holds[finding + 1 :] == ["yes"] * 5, holds
 
-    def set_rate(key, rate):
-        grid.loc[key, "success_mean"] = rate
 
-    set_rate(("canonical", "none", 0, "full", "canonical"), 0.5)  # 1: canonical not high
-    set_rate(("canonical", "none", 0, "full", "camera_pose"), 0.0)  # 2: camera breaks it more
-    grid.loc[("train_sets", "visual", 6, "full", "grasp_pose"), "pct_change_mean"] = 0.0  # 3: visual helps most
-    set_rate(("augmentations", "base", 6, "full", "grasp_pose"), 0.0)  # 4: falls from k=3 to k=6
-    set_rate(("modality_ablation", "base", 6, "no_vision", "canonical"), 0.0)  # 6 (base panel)
-    for cond in ("grasp_pose", *FACTORS[1:], "all_variations"):
-        set_rate(("modality_ablation", "base", 6, "no_vision", cond), 0.0)
-        grid.loc[("modality_ablation", "base", 6, "no_touch", cond), "pct_change_mean"] = 0.0  # 5: no drop
-    table = findings_table(grid.reset_index())
-    assert list(table["holds"]) == ["no"] * 6, to_markdown(table)
+def test_the_mean_over_seeds_floors_the_seed_spread_at_the_binomial_noise():
+    assert mean_over_seeds([0.5], [0.01]) == pytest.approx((0.5, 0.1))  # one seed: the binomial part only
+    assert mean_over_seeds([0.5, 0.5], [0.01, 0.01]) == pytest.approx((0.5, math.sqrt(0.01 / 2)))
+    assert mean_over_seeds([0.2, 0.6], [0.01, 0.01]) == pytest.approx((0.4, math.sqrt(0.08 / 2)))  # s^2 ddof 1
+    assert binomial_variance(0, 20) > 0 and binomial_variance(20, 20) > 0  # 0/20 is not exact
+
+
+def test_seed_spread_that_swamps_a_difference_leaves_it_within_noise():
+    # grasp 0/20 and 14/20 on the two seeds, camera pose 16/20 on both: pooled as 40 episodes the 0.45
+    # gap would be separated (2 SE ~0.20), but the seeds disagree by 0.70 about grasp
+    models = {**_paper_like(), ("canonical", "none", 0, "full"): _counts(grasp=(0, 14), others=19, camera_pose=16)}
+    row = findings_table(_table(models)).loc[1]
+    pooled = 2 * math.sqrt(binomial_variance(14, 40) + binomial_variance(32, 40))
+    assert pooled < 0.45
+    assert row["holds"].startswith("within noise (by 0.45")
+    assert row["effect"] == pytest.approx(0.45)
+    assert row["margin"] == pytest.approx(2 * math.sqrt(0.245 / 2 + binomial_variance(16, 20) / 2))
+
+
+def test_a_percent_change_carries_the_noise_of_its_canonical_rate():
+    rows = _table({("canonical", "none", 0, "full"): {"canonical": (10,), "grasp_pose": (8,)}})
+    est = estimate_pct_change(rows, ["grasp_pose"])
+    delta = 200 * math.sqrt(binomial_variance(8, 20) + 0.8**2 * binomial_variance(10, 20))  # (100 / c) = 200
+    assert est.value == pytest.approx(-20.0) and est.se == pytest.approx(delta)
+    assert est.se == pytest.approx(28.3, abs=0.1)  # grasp's noise alone: 100 SE(g) / c = 22.0
+    assert 200 * math.sqrt(binomial_variance(8, 20)) == pytest.approx(22.0, abs=0.1)
+
+
+def test_a_seed_without_canonical_success_makes_the_percent_change_undefined():
+    # visual: 20/20 on both conditions with seed 0 and 0/20 with seed 1; dropping seed 1 gives visual
+    # a 0 % change, the best of the sets
+    collapsed = _counts(canonical=(20, 0), grasp=(20, 0))
+    models = {**_paper_like(), ("train_sets", "visual", 6, "full"): collapsed}
+    est = estimate_pct_change(_table({("e", "visual", 6, "full"): collapsed}), ["grasp_pose"])
+    assert math.isnan(est.value) and est.collapsed == (1,)
+    row = findings_table(_table(models)).loc[2]
+    assert row["holds"] == "undefined (canonical success 0: visual seed 1)" and "visual n/a" in row["ours"]
+
+
+def test_a_collapsed_modality_model_leaves_its_panel_undefined():
+    collapsed = _counts(canonical=(18, 0), grasp=12, others=12, all_variations=12)
+    models = {**_paper_like(), ("modality_ablation", "base", 6, "no_vision"): collapsed}
+    holds = _holds(models)
+    assert holds[4] == holds[5] == "undefined (canonical success 0: no_vision seed 1)"
+
+
+def test_grasp_alone_cannot_be_the_largest_drop_nor_rise_the_most():
+    models = _paper_like()
+    only_grasp = {"canonical": 19, "grasp_pose": 2, "all_variations": 2}
+    models[("canonical", "none", 0, "full")] = only_grasp
+    for k in (0, 3, 6):
+        models[("augmentations", "base", k, "full")] = {**only_grasp, "grasp_pose": 2 + 2 * k}
+    table = findings_table(_table(models))
+    assert table.loc[1, "holds"] == "not run" and "no other single factor" in table.loc[1, "ours"]
+    assert table.loc[3, "holds"] == "not run"
+
+
+def test_base_must_beat_no_augmentation_by_more_than_the_noise():
+    models = {**_paper_like(), ("train_sets", "base", 6, "full"): _counts(grasp=4)}
+    row = findings_table(_table(models)).loc[2]
+    assert row["holds"].startswith("within noise") and row["effect"] == pytest.approx(100 * 2 / 19)
+
+
+def test_grasp_must_rise_more_than_every_other_single_factor():
+    models = _paper_like()
+    models[("augmentations", "base", 0, "full")] = _counts(body_shape=4)
+    models[("augmentations", "base", 6, "full")] = _counts(grasp=15, body_shape=19)  # body rises 0.75, grasp 0.65
+    assert _holds(models)[3] == "no"
+    models = _paper_like()
+    models[("augmentations", "base", 0, "full")] = _counts(all_variations=0)
+    models[("augmentations", "base", 6, "full")] = _counts(grasp=15, all_variations=20)  # set aside by the paper
+    assert _holds(models)[3] == "yes"
+
+
+def test_vision_only_is_not_an_individual_modality_but_no_prop_is():
+    worse = _counts(18, grasp=0, others=0, all_variations=0)  # a larger % drop than No Touch everywhere
+    vision_only = {**_paper_like(), **{("modality_ablation", *p, "vision_only"): worse for p in PANELS}}
+    assert _holds(vision_only)[4] == "yes"
+    no_prop = {**_paper_like(), **{("modality_ablation", *p, "no_prop"): worse for p in PANELS}}
+    row = findings_table(_table(no_prop)).loc[4]
+    assert row["holds"] == "no" and "lowest of no_prop, no_touch, no_vision in 0 of 7" in row["ours"]
+
+
+def test_no_vision_is_judged_on_its_percent_change_not_its_success():
+    # half the full model's success everywhere, canonical included: the same % change (-40 vs -37)
+    halved = _counts(10, grasp=6, others=6, all_variations=6)
+    row = findings_table(_table({**_paper_like(), **{("modality_ablation", *p, "no_vision"): halved
+                                                     for p in PANELS}})).loc[5]  # fmt: skip
+    assert row["holds"] == "yes" and "no_vision -40%" in row["ours"]
+    # canonical as high as the full model's but a far larger drop (-63 vs -37): not comparable
+    drop = _counts(19, grasp=7, others=7, all_variations=7)
+    assert _holds({**_paper_like(), ("modality_ablation", "none", 0, "no_vision"): drop})[5] == "no"
 
 
 def test_a_tie_for_the_largest_drop_is_named():
-    grid = _paper_like().set_index(["experiment", "condition"]).sort_index()
-    grid.loc[("canonical", "camera_pose"), "success_mean"] = 0.1
-    row = findings_table(grid.reset_index()).iloc[1]
-    assert row["holds"] == "tie (camera_pose, grasp_pose)"
-
-
-def test_a_change_without_canonical_success_is_undefined():
-    grid = _paper_like().set_index(["experiment", "train_set", "condition"]).sort_index()
-    grid.loc[("train_sets", "base", "grasp_pose"), "pct_change_mean"] = float("nan")
-    row = findings_table(grid.reset_index()).loc[2]
-    assert row["holds"] == "undefined (canonical success 0: base)" and row["ours"].endswith("base n/a")
+    models = {**_paper_like(), ("canonical", "none", 0, "full"): _counts(camera_pose=2)}
+    assert _holds(models)[1] == "tie (camera_pose, grasp_pose)"
 
 
 @pytest.mark.parametrize("experiment", ["canonical", "train_sets", "augmentations", "modality_ablation"])
 def test_missing_experiments_are_not_run_not_failed(experiment):
-    summary = _paper_like()
-    table = findings_table(summary[summary["experiment"] != experiment])
+    table = findings_table(_table({key: c for key, c in _paper_like().items() if key[0] != experiment}))
     expected = {"canonical": [0, 1], "train_sets": [2], "augmentations": [3], "modality_ablation": [4, 5]}[experiment]
     assert (table.loc[expected, "holds"] == "not run").all()
     assert (table.drop(index=expected)["holds"] == "yes").all()
 
 
-def test_patterns_within_the_episode_noise_are_not_called_held():
-    grid = _paper_like().set_index(["experiment", "train_set", "k", "modalities", "condition"]).sort_index()
-    grid.loc[("canonical", "none", 0, "full", "canonical"), "success_mean"] = 0.85  # 17/20: could be < 0.8
-    grid.loc[("canonical", "none", 0, "full", "camera_pose"), "success_mean"] = 0.15  # 0.05 above grasp_pose
-    for cond in ("canonical", "grasp_pose", *FACTORS[1:], "all_variations"):  # all-zero panel: a tie
-        for modalities in ("full", "no_vision", "no_touch"):
-            grid.loc[("modality_ablation", "none", 0, modalities, cond), "success_mean"] = 0.0
-            grid.loc[("modality_ablation", "none", 0, modalities, cond), "pct_change_mean"] = float("nan")
-    table = findings_table(grid.reset_index())
-    assert table.loc[0, "holds"].startswith("within noise (by 0.05, 2 SE 0.1")
-    assert table.loc[1, "holds"].startswith("within noise (by 0.05")
-    assert table.loc[4, "holds"] == "no"  # 0.00 is not below 0.00
-    assert table.loc[5, "holds"] == "no"
-
-
-def test_the_noise_of_a_rate_shrinks_with_its_episodes():
-    from auginsert.aggregate.findings import standard_error
-
-    assert standard_error(0.0, 20) > 0 and standard_error(1.0, 20) > 0  # 0/20 is not exact
-    assert standard_error(0.5, 100) < standard_error(0.5, 20)
-
-
 def test_a_modality_panel_with_a_model_missing_is_judged_on_the_others():
-    summary = _paper_like()  # what a partial run (auginsert.aggregate.progress) gives: base has no no_touch
-    partial = summary[~((summary["experiment"] == "modality_ablation") & (summary["train_set"] == "base")
-                        & (summary["modalities"] == "no_touch"))]  # fmt: skip
-    table = findings_table(partial)
+    partial = {key: c for key, c in _paper_like().items() if key != ("modality_ablation", "base", 6, "no_touch")}
+    table = findings_table(_table(partial))  # what a partial run (auginsert.aggregate.progress) gives
     assert list(table.loc[[4, 5], "holds"]) == ["yes", "yes"], to_markdown(table)
-    assert table.loc[4, "ours"].endswith("base: not run") and table.loc[5, "ours"].endswith("base: not run")
+    assert table.loc[4, "ours"].endswith("base: not run") and table.loc[4, "ours"].startswith("none: ")
+
+
+def test_a_summary_table_is_refused():
+    with pytest.raises(ValueError, match="judged on success.csv"):
+        findings_table(summary_table(_table(_paper_like())))
+
+
+def test_the_command_line_prints_the_findings_of_a_success_csv(tmp_path):
+    _table(_paper_like()).to_csv(tmp_path / "success.csv", index=False)
+    cmd = [sys.executable, "-m", "auginsert.aggregate.findings", str(tmp_path / "success.csv")]
+    out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+    assert out.startswith("| finding | paper | ours | holds | effect | margin |")
+    assert "| canonical success high without augmentation (>= 0.8) | 0.987 |" in out
