@@ -124,6 +124,9 @@ class TrainConfig:
             (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
         ft_std: ``channel`` (a std per F/T channel) or ``quantity`` (one std for all forces, one
             for all torques; ``InputScaling.fitted``).
+        stop_when_perfect: end the run after the first selection round in which every rollout
+            succeeds. Only a strictly better round replaces the selected checkpoint, so no later
+            round could change it: the selected weights are those of the full-length run.
     """
 
     modalities: str
@@ -143,6 +146,7 @@ class TrainConfig:
     normalize: bool = True
     ft_std: str = "channel"
     device: str = "auto"
+    stop_when_perfect: bool = False
 
     def __post_init__(self) -> None:
         modality_table.check(self.modalities, "train.modalities")

@@ -123,7 +123,8 @@ class Slices:
                       "eval_every": s["eval_every"], "rollout_episodes": s["rollout_episodes"],
                       "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"],
                       "rollout_workers": t["rollout_workers"], "model": self.model(), "precision": t["precision"],
-                      "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"]})  # fmt: skip
+                      "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"],
+                      "stop_when_perfect": t["stop_when_perfect"]})  # fmt: skip
 
     def train_entries(self, train_set: str) -> list[dict]:
         """The training set's variation entries (the rollout condition of checkpoint selection)."""

@@ -1,14 +1,16 @@
 """Benchmark: one laptop-scale training with config overrides (one lever at a time), beside the workflow.
 
     .venv/bin/python benchmarks/train_lever.py OUT_DIR TRAIN_SET K MODALITIES [field=value ...]
-        [--evaluate CONDITION ...]
+        [--evaluate CONDITION ...] [--results DIR] [--no-train]
     e.g. benchmarks/train_lever.py results/levers/base_k6_full_lr3e-4 base 6 full lr=3.0e-4
 
 Builds the run's ``TrainConfig`` from the workflow's own slices (``auginsert.slices``: what the
 ``train_policy`` rule gets at the laptop scale of ``config/config.yaml``), applies the
 ``field=value`` overrides (YAML values, any ``TrainConfig`` field), trains on
 ``results/augment/<TRAIN_SET>/dataset.hdf5`` (build it first with ``snakemake --cores 2
-results/augment/<TRAIN_SET>/dataset.hdf5``) and writes ``checkpoint.pt``,
+results/augment/<TRAIN_SET>/dataset.hdf5``; ``--results DIR`` reads ``DIR/augment/...`` instead,
+e.g. a workflow run made with ``--directory``; ``--no-train`` only evaluates the checkpoint already
+in OUT_DIR) and writes ``checkpoint.pt``,
 ``metrics.jsonl`` and ``train.log`` to OUT_DIR. Compare its selection rounds with the workflow run's
 ``results/train/<TRAIN_SET>/k<K>/<MODALITIES>/seed0/metrics.jsonl``. ``--evaluate`` then runs the
 laptop scale's held-out evaluation of the checkpoint under each named condition exactly as the
@@ -22,6 +24,7 @@ import dataclasses
 import json
 import pathlib
 import sys
+import time
 
 import yaml
 
@@ -70,7 +73,12 @@ def evaluate_checkpoint(out: pathlib.Path, model_id: dict, conditions: list[str]
 
 
 def main() -> None:
-    args, conditions = sys.argv[1:], []
+    args, conditions, results = sys.argv[1:], [], ROOT / "results"
+    if "--results" in args:
+        at = args.index("--results")
+        results, args = pathlib.Path(args[at + 1]), args[:at] + args[at + 2 :]
+    train_it = "--no-train" not in args
+    args = [a for a in args if a != "--no-train"]
     if "--evaluate" in args:
         at = args.index("--evaluate")
         args, conditions = args[:at], args[at + 1 :]
@@ -79,18 +87,23 @@ def main() -> None:
     out, train_set, k, modalities = pathlib.Path(args[0]), args[1], int(args[2]), args[3]
     out.mkdir(parents=True, exist_ok=True)
     job_logging(out / "train.log")
+    import torch
+
     from auginsert import train
     from auginsert.config import TrainConfig
 
     cfg, entries = laptop_config(train_set, k, modalities, args[4:])
     print(json.dumps(cfg), flush=True)
-    dataset = ROOT / f"results/augment/{train_set}/dataset.hdf5"
-    selected = train.run(TrainConfig.from_dict(cfg), dataset, entries, out)
+    dataset = results / f"augment/{train_set}/dataset.hdf5"
+    start = time.perf_counter()
+    if train_it:
+        train.run(TrainConfig.from_dict(cfg), dataset, entries, out)
+        print(f"trained in {time.perf_counter() - start:.0f} s (wall, rounds and rollouts included)", flush=True)
     for line in (out / "metrics.jsonl").read_text().splitlines():
         row = json.loads(line)
         print(f"step {row['step']}: valid {row['valid_loss']:.4f}, selection {row['rollout_success']:.2f}, "
               f"failures {row['rollout_failures']}")  # fmt: skip
-    print("selected", selected)
+    print("selected", torch.load(out / "checkpoint.pt", weights_only=False)["selected"])
     if conditions:
         model_id = {"train_set": train_set, "k": k, "modalities": modalities, "seed": cfg["seed"]}
         evaluate_checkpoint(out, model_id, conditions)

@@ -91,6 +91,9 @@ train:
   ft_std: quantity              # quantity: one std for all forces, one for all torques (the authors
                                 # scale forces / 100 and torques / 2 alike); channel: a std per F/T
                                 # channel (README: measured against sensor noise)
+  stop_when_perfect: true       # end a run after its first selection round with every rollout a
+                                # success: no later round can replace that checkpoint (only a
+                                # strictly better one does), so the selected weights are the same
 
 evaluate:
   seed: 20262027     # the authors' evaluation seed: every model meets the same episodes

@@ -20,11 +20,13 @@ dataset or training code discards it (:mod:`auginsert.train.resume`), and a fini
 from __future__ import annotations
 
 import collections
+import contextlib
 import copy
 import dataclasses
 import json
 import logging
 import pathlib
+import time
 from collections.abc import Mapping, Sequence
 
 import numpy as np
@@ -181,20 +183,30 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     log.info("model %s: %d parameters, bf16=%s", cfg.model.get("type"), parameter_count(trainer.model), trainer.bf16)
     bar = _progress(cfg.steps, trainer.step)
     every = max(1, cfg.eval_every // CURVE_POINTS_PER_ROUND)
+    clock = _Clock(cfg, trainer.step)
     try:
         losses, window, curve = [], [], []
-        while trainer.step < cfg.steps:
+        while trainer.step < cfg.steps and not _stopped(trainer):
             losses.append(trainer.train_step())
             window.append(losses[-1])
             bar.update(1)
+            clock.tick(trainer.step, losses[-1])
             at_round = trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps
             if trainer.step % every == 0 or at_round:
-                curve.append({"step": trainer.step, "loss": _mean(window), "valid_loss": trainer.validation_loss()})
+                with clock.timed("validation"):
+                    valid = trainer.validation_loss()
+                curve.append({"step": trainer.step, "loss": _mean(window), "valid_loss": valid})
                 window = []
             if at_round:
-                _round(trainer, losses, curve)
+                with clock.timed("rollouts"):
+                    _round(trainer, losses, curve)
                 losses, curve = [], []
                 _save({**trainer.state(), "fingerprint": fingerprint}, resume)
+                clock.round_done(trainer.step)
+        if _stopped(trainer):
+            log.info("stopped at step %d of %d: the round of step %d succeeded in every rollout, and only a "
+                     "strictly better round replaces the selected checkpoint (train.stop_when_perfect)",
+                     trainer.step, cfg.steps, trainer.best["step"])  # fmt: skip
     finally:
         bar.close()
         trainer.close()
@@ -209,6 +221,58 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
         tmp.write_text("".join(json.dumps(m) + "\n" for m in trainer.metrics))
     resume.unlink(missing_ok=True)  # finished: a later rerun trains afresh
     return final["selected"]
+
+
+def _stopped(trainer: Trainer) -> bool:
+    """Whether ``stop_when_perfect`` ends the run: a selection round so far had every rollout succeed."""
+    return trainer.cfg.stop_when_perfect and trainer.best["success"] == 1.0
+
+
+class _Clock:
+    """Wall time of the run's phases, logged: a progress line every ``PROGRESS_EVERY_S`` seconds
+    (step, loss, samples/s, the job's ETA) and each round's split between gradient steps,
+    validation and rollouts. Only the log reads it: nothing it measures reaches an output file."""
+
+    PROGRESS_EVERY_S = 60.0
+
+    def __init__(self, cfg: TrainConfig, step: int) -> None:
+        self.cfg, self.start_step = cfg, step
+        self.start = self.last_log = self.round_start = time.perf_counter()
+        self.spent = collections.Counter()  # seconds of this round outside the gradient steps
+
+    @contextlib.contextmanager
+    def timed(self, phase: str):
+        begin = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.spent[phase] += time.perf_counter() - begin
+
+    def tick(self, step: int, loss: torch.Tensor) -> None:
+        now = time.perf_counter()
+        if now - self.last_log < self.PROGRESS_EVERY_S:
+            return
+        self.last_log = now
+        done = step - self.start_step
+        rate = done / (now - self.start)  # steps per second so far, validation and rollouts included
+        eta = _duration((self.cfg.steps - step) / rate)
+        if self.cfg.stop_when_perfect:
+            eta += " at most (a perfect selection round ends the run)"
+        log.info("step %d / %d: loss %.5f, %.1f samples/s, ETA %s",
+                 step, self.cfg.steps, float(loss), rate * self.cfg.batch_size, eta)  # fmt: skip
+
+    def round_done(self, step: int) -> None:
+        now = time.perf_counter()
+        total = now - self.round_start
+        other = sum(self.spent.values())
+        log.info("round at step %d took %s: gradient steps %.0f s, validation %.0f s, rollouts %.0f s",
+                 step, _duration(total), total - other, self.spent["validation"], self.spent["rollouts"])  # fmt: skip
+        self.round_start, self.spent = now, collections.Counter()
+
+
+def _duration(seconds: float) -> str:
+    minutes, secs = divmod(int(round(seconds)), 60)
+    return f"{minutes // 60}h{minutes % 60:02d}m" if minutes >= 60 else f"{minutes}m{secs:02d}s"
 
 
 def _mean(losses: Sequence[torch.Tensor]) -> float:

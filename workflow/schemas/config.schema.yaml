@@ -39,7 +39,8 @@ properties:
   train:
     type: object
     additionalProperties: false
-    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, device, threads, normalize, ft_std]
+    required: [model, rollout_seed, rollout_envs, rollout_workers, precision, device, threads, normalize, ft_std,
+               stop_when_perfect]
     properties:
       model: {type: object, required: [type]}
       rollout_seed: {type: integer, minimum: 0}
@@ -50,6 +51,7 @@ properties:
       threads: {type: integer, minimum: 1}
       normalize: {type: boolean}
       ft_std: {enum: [channel, quantity]}
+      stop_when_perfect: {type: boolean}
   evaluate:
     type: object
     additionalProperties: false

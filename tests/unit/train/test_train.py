@@ -106,6 +106,53 @@ def test_same_seed_same_weights_and_resume_after_a_kill(dataset, tmp_path, monke
     assert not (tmp_path / "a/resume.pt").exists() and not (tmp_path / "c/resume.pt").exists()
 
 
+def _scripted_rounds(monkeypatch, rates):
+    """Selection rounds with the given success rates in order (the selection rule under test, not
+    the simulator: a tiny model trained for a few steps never succeeds)."""
+    rounds = iter(rates)
+
+    def rollout_success(self):
+        rate = next(rounds)
+        return rate, [{"success": i < 10 * rate, "failure": None if i < 10 * rate else "horizon"} for i in range(10)]
+
+    monkeypatch.setattr(loop.Trainer, "rollout_success", rollout_success)
+
+
+def test_a_perfect_round_stops_the_run_with_the_weights_the_full_run_selects(dataset, tmp_path, monkeypatch, caplog):
+    rates = [0.5, 1.0, 0.5, 1.0, 0.8]
+    _scripted_rounds(monkeypatch, rates)
+    full = loop.run(_cfg(steps=10), dataset, ENTRIES, tmp_path / "full")
+    _scripted_rounds(monkeypatch, rates)
+    with caplog.at_level(logging.INFO, logger="auginsert.train.loop"):
+        stopped = loop.run(_cfg(steps=10, stop_when_perfect=True), dataset, ENTRIES, tmp_path / "stopped")
+    assert full == stopped == {"step": 4, "success": 1.0}
+    for name, value in _weights(tmp_path / "full/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "stopped/checkpoint.pt")[name], value, rtol=0, atol=0)
+    full_rows = (tmp_path / "full/metrics.jsonl").read_text().splitlines()
+    stopped_rows = (tmp_path / "stopped/metrics.jsonl").read_text().splitlines()
+    assert len(full_rows) == 5 and stopped_rows == full_rows[:2]  # the same rounds, up to the perfect one
+    assert "stopped at step 4 of 10: the round of step 4 succeeded in every rollout" in caplog.text
+    assert "round at step 4 took" in caplog.text and not (tmp_path / "stopped/resume.pt").exists()
+
+
+def test_a_run_resumed_after_its_perfect_round_ends_at_once(dataset, tmp_path, monkeypatch):
+    cfg = _cfg(steps=10, stop_when_perfect=True)
+    _scripted_rounds(monkeypatch, [1.0])
+    real_save = loop._save
+
+    def dying_save(obj, path):  # killed just after the step-2 resume checkpoint, before the stop
+        real_save(obj, path)
+        if path.name == "resume.pt":
+            raise KeyboardInterrupt("killed")
+
+    monkeypatch.setattr(loop, "_save", dying_save)
+    with pytest.raises(KeyboardInterrupt):
+        loop.run(cfg, dataset, ENTRIES, tmp_path)
+    monkeypatch.setattr(loop, "_save", real_save)
+    _scripted_rounds(monkeypatch, [])  # a round now would raise StopIteration
+    assert loop.run(cfg, dataset, ENTRIES, tmp_path) == {"step": 2, "success": 1.0}
+
+
 def _kill_at_step_4(monkeypatch, cfg, dataset, out):
     real_step = loop.Trainer.train_step
 
