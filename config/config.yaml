@@ -34,11 +34,14 @@ scales:
     train_steps: 3000
     batch_size: 64
     lr: 1.0e-4
-    eval_every: 1000            # 3 selection rounds (a round of 20 rollouts costs ~1 min of one core)
+    eval_every: 1000            # 3 selection rounds (20 rollouts: 20-40 s of one core; rounds every
+                                # 500 steps select an earlier, weaker checkpoint: laptop_avx2.md)
     rollout_episodes: 20
     train_seeds: [0, 1]         # two seeds of the models behind Figs. 3-5 (error bars) ...
     eval_episodes: 20
-    model: {}                   # the paper's architecture (narrower ones learned slower per step)
+    model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
+                                # 5x its training samples/s on an AVX2 core, the same held-out
+                                # success after 3000 x 64 (docs/measurements/laptop_avx2.md)
     experiments:                # 14 trainings, 112 evaluation jobs (README: why this grid)
       train_sets: {train_sets: [none, visual, noise, base]}
       augmentations: {k: [0, 3, 6]}
