@@ -4,6 +4,7 @@ dataset-statistics normalisation of F/T and proprio, with the project's own trai
     .venv/bin/python benchmarks/learning_probe.py [--dataset results/augment/none/dataset.hdf5]
         [--steps 500] [--points 250 500] [--batch 64] [--lr 1e-4] [--threads 2]
         [--modalities full no_vision no_touch no_prop] [--normalize on off] [--rollouts 0]
+        [--model JSON ...] [--ft-std channel|quantity]
 
 Trains ``auginsert.train.loop.Trainer`` (seed 0, k = 0: canonical replays of ``mask/train``) and
 prints the validation loss (mean squared error per action component over every step of
@@ -11,8 +12,10 @@ prints the validation loss (mean squared error per action component over every s
 training split in the same run: a constant predictor (the mean training action) and a linear
 least-squares fit on the normalised proprio (and one on proprio + the newest F/T row), its
 predictions clipped to the policy's tanh range [-1, 1].
-``--rollouts N`` adds the success rate of N canonical rollouts (the selection episodes, seed
-20252025) after the last step. Build the dataset first:
+``--model`` gives model fields to compare (each a run; default the paper's architecture), e.g.
+``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--ft-std`` is ``train.ft_std`` (the workflow's
+default is ``quantity``). ``--rollouts N`` adds the success rate of N canonical rollouts (the
+selection episodes, seed 20252025) after the last step. Build the dataset first:
 ``snakemake --cores 2 results/augment/none/dataset.hdf5`` (laptop scale: 50 + 7 demos).
 """
 
@@ -56,14 +59,14 @@ def baselines(dataset: str) -> dict[str, float]:
     return out
 
 
-def probe(args, modalities: str, normalize: bool) -> dict:
+def probe(args, modalities: str, normalize: bool, model: dict) -> dict:
     """One training run: validation loss at ``args.points`` and optional rollout success."""
     cfg = TrainConfig(modalities=modalities, k=0, seed=0, steps=max(args.points), batch_size=args.batch, lr=args.lr,
                       eval_every=max(args.points), rollout_episodes=max(args.rollouts, 1), rollout_seed=20252025,
-                      rollout_envs=16, rollout_workers=0, model={"type": "perceiver_bc"}, threads=args.threads,
-                      normalize=normalize)  # fmt: skip
+                      rollout_envs=16, rollout_workers=0, model={"type": "perceiver_bc", **model},
+                      threads=args.threads, normalize=normalize, ft_std=args.ft_std)  # fmt: skip
     trainer = Trainer(cfg, args.dataset, [])
-    row, start = {"modalities": modalities, "normalize": normalize}, time.perf_counter()
+    row, start = {"modalities": modalities, "normalize": normalize, "model": model}, time.perf_counter()
     try:
         while trainer.step < cfg.steps:
             trainer.train_step()
@@ -88,6 +91,8 @@ def main() -> None:
     parser.add_argument("--modalities", nargs="+", default=["full", "no_vision", "no_touch", "no_prop"])
     parser.add_argument("--normalize", nargs="+", choices=["on", "off"], default=["off", "on"])
     parser.add_argument("--rollouts", type=int, default=0)
+    parser.add_argument("--model", nargs="+", type=json.loads, default=[{}], help="model fields (JSON), one run each")
+    parser.add_argument("--ft-std", choices=["channel", "quantity"], default="channel")
     parser.add_argument("--json", help="also write the rows to this file")
     parser.add_argument(
         "--log", default="logs/benchmarks/learning_probe.log", help="log file (training and robosuite messages)"
@@ -99,16 +104,18 @@ def main() -> None:
     base = baselines(args.dataset)
     print("baselines (validation MSE): " + ", ".join(f"{k} {v:.4f}" for k, v in base.items()), flush=True)
     rows = []
-    for modalities in args.modalities:
-        for norm in args.normalize:
-            rows.append(probe(args, modalities, norm == "on"))
-            print(json.dumps(rows[-1]), flush=True)
+    for model in args.model:
+        for modalities in args.modalities:
+            for norm in args.normalize:
+                rows.append(probe(args, modalities, norm == "on", model))
+                print(json.dumps(rows[-1]), flush=True)
     cols = [f"valid_{p}" for p in args.points] + (["rollout_success"] if args.rollouts else [])
-    print("\n| modalities | normalisation | " + " | ".join(cols) + " | train s |")
-    print("|---" * (len(cols) + 3) + "|")
+    print("\n| model | modalities | normalisation | " + " | ".join(cols) + " | train s |")
+    print("|---" * (len(cols) + 4) + "|")
     for r in rows:
-        vals = " | ".join(f"{r[c]:.3f}" if r.get(c) is not None else "-" for c in cols)
-        print(f"| {r['modalities']} | {'on' if r['normalize'] else 'off'} | {vals} | {r['train_s']:.0f} |")
+        vals = " | ".join(f"{r[c]:.4f}" if r.get(c) is not None else "-" for c in cols)
+        model = json.dumps(r["model"]) if r["model"] else "paper"
+        print(f"| {model} | {r['modalities']} | {'on' if r['normalize'] else 'off'} | {vals} | {r['train_s']:.0f} |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"args": vars(args), "baselines": base, "rows": rows}, f, indent=1)

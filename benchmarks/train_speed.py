@@ -3,8 +3,10 @@ the previous version of ours, where the step's time goes, and the policy-rollout
 run on this machine.
 
     .venv/bin/python benchmarks/train_speed.py [--batch 128] [--steps 10] [--episodes 16] [--side-by-side]
+        [--model JSON] [--variant JSON ...]
 
-Training: the authors' full model (6.78 M parameters), batch of real-shaped random inputs,
+Training: the authors' full model (6.78 M parameters; ``--model`` changes its fields for every
+timing below, e.g. the laptop scale's ``'{"dim": 192, "latent_depth": 2}'``), batch of real-shaped random inputs,
 forward + backward + optimizer step, 2 threads (``--threads``). Ours = bf16 autocast (where the
 CPU has AMX or AVX512-bf16) + fused AdamW + attention on torch's math backend + the patch
 embedding as one matrix product; previous = the same before issue 20 (torch's default attention
@@ -100,7 +102,9 @@ def samples_per_s(
         return batch * steps / (time.perf_counter() - start)
 
 
-def breakdown(batch: int, steps: int, top: int = 8) -> tuple[dict[str, float], list[tuple[str, float]]]:
+def breakdown(
+    batch: int, steps: int, top: int = 8, model_fields: dict | None = None
+) -> tuple[dict[str, float], list[tuple[str, float]]]:
     """(ms per step of each phase, [(operator, ms per step)] of the ``top`` operators by self time)."""
     phases: dict[str, float] = {}
     last, timing = [0.0], [True]
@@ -112,7 +116,7 @@ def breakdown(batch: int, steps: int, top: int = 8) -> tuple[dict[str, float], l
         phases[phase] = phases.get(phase, 0.0) + now - last[0]
         last[0] = now
 
-    step = _training_step(batch, bf16_supported(), True, clock=clock)
+    step = _training_step(batch, bf16_supported(), True, model_fields, clock=clock)
     for _ in range(3):
         last[0] = time.perf_counter()
         step()
@@ -131,26 +135,28 @@ def breakdown(batch: int, steps: int, top: int = 8) -> tuple[dict[str, float], l
     )
 
 
-def _one_thread_samples_per_s(batch: int, steps: int) -> float:
+def _one_thread_samples_per_s(batch: int, steps: int, model_fields: dict | None) -> float:
     torch.set_num_threads(1)
-    return samples_per_s(batch, steps, bf16=bf16_supported(), fused=True)
+    return samples_per_s(batch, steps, bf16=bf16_supported(), fused=True, model_fields=model_fields)
 
 
-def side_by_side_samples_per_s(batch: int, steps: int, jobs: int = 2) -> float:
+def side_by_side_samples_per_s(batch: int, steps: int, jobs: int = 2, model_fields: dict | None = None) -> float:
     """Summed throughput of ``jobs`` 1-thread trainings running at once, one process each."""
     ctx = multiprocessing.get_context("spawn")
     with concurrent.futures.ProcessPoolExecutor(jobs, mp_context=ctx) as pool:
-        return sum(pool.map(_one_thread_samples_per_s, [batch] * jobs, [steps] * jobs))
+        return sum(pool.map(_one_thread_samples_per_s, [batch] * jobs, [steps] * jobs, [model_fields] * jobs))
 
 
-def rollout_steps_per_s(envs: int, workers: int, episodes: int, runs: int = 1) -> list[tuple[float, float]]:
+def rollout_steps_per_s(
+    envs: int, workers: int, episodes: int, runs: int = 1, model_fields: dict | None = None
+) -> list[tuple[float, float]]:
     """[(policy steps per second, share of the wall time in the policy's batched forward)] of
     ``runs`` timed passes of batched rollouts of the (untrained) full model; the rest of the time
     is env stepping, rendering and, with workers, their pipes."""
     from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.variations.base import VariationSet
 
-    model = build_model({"type": "perceiver_bc"}).eval()
+    model = build_model({"type": "perceiver_bc", **(model_fields or {})}).eval()
     keys, scaling, bf16 = input_keys("full"), InputScaling(), bf16_supported()
     in_policy = [0.0]
 
@@ -189,15 +195,22 @@ def main() -> None:
     parser.add_argument("--side-by-side", action="store_true", help="also time two 1-thread trainings at once")
     parser.add_argument("--variant", action="append", default=[], metavar="JSON",
                         help='also time a variant of the model, e.g. \'{"latent_depth": 2}\' (repeatable)')  # fmt: skip
+    parser.add_argument("--model", default="{}", metavar="JSON",
+                        help="model fields of every timing (default: the paper's architecture)")  # fmt: skip
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    ours = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True)
-    previous = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, previous=True)
-    ref = samples_per_s(args.batch, args.steps, bf16=False, fused=False, previous=True)
+    base = json.loads(args.model)
+    if base:
+        print(f"model fields: {base}")
+    ours = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=base)
+    previous = samples_per_s(
+        args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=base, previous=True
+    )
+    ref = samples_per_s(args.batch, args.steps, bf16=False, fused=False, model_fields=base, previous=True)
     print(f"training, batch {args.batch}, {args.threads} threads: ours {ours:.0f} samples/s (bf16={bf16_supported()}, "
           f"fused AdamW), previous ours {previous:.0f} samples/s ({ours / previous:.2f}x), "
           f"fp32 reference {ref:.0f} samples/s ({ours / ref:.2f}x)")  # fmt: skip
-    phases, ops = breakdown(args.batch, max(2, args.steps // 2))
+    phases, ops = breakdown(args.batch, max(2, args.steps // 2), model_fields=base)
     total = sum(phases.values())
     print(
         f"one step of ours, {total:.0f} ms: "
@@ -205,13 +218,13 @@ def main() -> None:
     )
     print("  most self time: " + ", ".join(f"{name} {ms:.0f} ms" for name, ms in ops))
     if args.side_by_side:
-        rate = side_by_side_samples_per_s(args.batch, args.steps)
+        rate = side_by_side_samples_per_s(args.batch, args.steps, model_fields=base)
         print(f"two 1-thread trainings side by side: {rate:.0f} samples/s together ({rate / ours:.2f}x one 2-thread)")
     for variant in args.variant:
-        fields = json.loads(variant)
+        fields = {**base, **json.loads(variant)}
         rate = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=fields)
-        print(f"variant {fields}: {rate:.0f} samples/s ({rate / ours:.2f}x the paper's model, same run)")
-    rates = rollout_steps_per_s(args.envs, args.workers, args.episodes, args.rollout_runs)
+        print(f"variant {fields}: {rate:.0f} samples/s ({rate / ours:.2f}x --model, same run)")
+    rates = rollout_steps_per_s(args.envs, args.workers, args.episodes, args.rollout_runs, model_fields=base)
     runs = ", ".join(f"{r:.0f} ({share:.0%} in the policy)" for r, share in rates)
     print(f"rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} runs: {runs} "
           f"({args.envs} envs in lockstep, {args.workers} worker processes)")  # fmt: skip
