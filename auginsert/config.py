@@ -14,7 +14,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from auginsert import modalities as modality_table
-from auginsert.utils.params import params_from_dict
+from auginsert.params import params_from_dict
 
 PRECISIONS = ("auto", "bf16", "fp32")  # auto: bf16 autocast where the device runs it natively
 DEVICES = ("auto", "cpu", "cuda")  # auto: CUDA when torch sees a GPU, else the CPU

@@ -19,7 +19,7 @@ import cv2
 import mujoco
 import numpy as np
 
-from auginsert.demos.teleop import MOVES, NEXT, PAUSE, QUIT, KeyState, TeleopSession
+from auginsert.demos.teleop_session import MOVES, NEXT, PAUSE, QUIT, KeyState, TeleopSession
 from auginsert.env import constants as const
 from auginsert.env.render import VISIBLE_GROUPS
 

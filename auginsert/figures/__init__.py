@@ -30,8 +30,8 @@ import pandas as pd  # noqa: E402
 import seaborn as sns  # noqa: E402
 
 from auginsert import modalities as modality_table  # noqa: E402
+from auginsert.params import params_from_dict  # noqa: E402
 from auginsert.utils.atomic import atomic_path  # noqa: E402
-from auginsert.utils.params import params_from_dict  # noqa: E402
 
 COLUMN_IN, TEXT_IN = 3.5, 7.16
 AXES = {"condition", "k", "train_set", "modalities"}

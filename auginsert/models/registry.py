@@ -7,7 +7,7 @@ from typing import Any
 
 from torch import nn
 
-from auginsert.utils.params import params_from_dict
+from auginsert.params import params_from_dict
 
 _MODELS: dict[str, tuple[type, Callable[[Any], nn.Module]]] = {}
 

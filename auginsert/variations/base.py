@@ -20,7 +20,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from auginsert.utils.params import params_from_dict  # noqa: F401  (re-exported)
+from auginsert.params import params_from_dict  # noqa: F401  (re-exported)
 
 STRUCTURAL, RUNTIME = "structural", "runtime"
 _REGISTRY: dict[str, type[Variation]] = {}
