@@ -11,9 +11,11 @@ imported only when envs are made, so training without rollouts never needs it.
 
 from __future__ import annotations
 
+import logging
 import secrets
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.connection import Client, Listener
 from typing import TYPE_CHECKING
@@ -26,7 +28,9 @@ if TYPE_CHECKING:
     from auginsert.env import InitialCondition
     from auginsert.variations.base import VariationSet
 
+log = logging.getLogger(__name__)
 WORKER_START_TIMEOUT_S = 300
+PROGRESS_EVERY_S = 60.0  # a progress line in the job log at most this often (a long evaluation or round)
 Policy = Callable[[dict[str, np.ndarray]], np.ndarray]  # batched obs -> (B, 3) actions
 # The env's info at an episode's last step that a rollout result carries (auginsert.env.insertion):
 # the verdict under the authors' rule and the strict reading (peaks, whether a limit was crossed).
@@ -144,6 +148,8 @@ class RolloutRunner:
         pending = list(range(len(plan)))
         active: dict[int, dict] = {}  # slot -> {"episode", "obs", "steps"}
         results: dict[int, dict] = {}
+        start = last_log = time.perf_counter()
+        policy_steps = 0
 
         def refill(free: list[int]) -> None:
             starts = {}
@@ -161,6 +167,12 @@ class RolloutRunner:
             batch = {key: np.stack([active[s]["obs"][key] for s in slots]) for key in active[slots[0]]["obs"]}
             actions = np.asarray(policy(batch), dtype=np.float64)
             stepped = self._call("step", {s: (actions[n],) for n, s in enumerate(slots)})
+            policy_steps += len(slots)
+            if (now := time.perf_counter()) - last_log >= PROGRESS_EVERY_S:
+                last_log = now
+                successes = sum(bool(r["success"]) for r in results.values())
+                log.info("rollouts: %d / %d episodes done (%d successes), %.0f policy steps/s",
+                         len(results), len(plan), successes, policy_steps / (now - start))  # fmt: skip
             free = []
             for s, (obs, done, info) in stepped.items():
                 slot = active[s]

@@ -8,7 +8,7 @@ import pytest
 import torch
 import yaml
 
-from auginsert import augment, demos, evaluate
+from auginsert import augment, demos, evaluate, rollout
 from auginsert.config import AugmentConfig, DemosConfig, EvaluateConfig, TrainConfig
 from auginsert.models import load_checkpoint
 from auginsert.train import loop
@@ -67,6 +67,15 @@ def test_one_row_per_episode_with_its_variation_values(checkpoint, tmp_path, cap
     assert meta["provenance"]["device"] == "cpu" and meta["config"]["device"] == "cpu"
     assert meta["selected"]["step"] == 4
     assert meta["strict_success_rate"] == result["strict_success_rate"] <= result["success_rate"]
+
+
+def test_a_long_evaluation_logs_its_episodes_done(checkpoint, tmp_path, caplog, monkeypatch):
+    monkeypatch.setattr(rollout, "PROGRESS_EVERY_S", 0.0)  # a line every step instead of every minute
+    with caplog.at_level("INFO", logger="auginsert.rollout"):
+        evaluate.run(_cfg("canonical"), checkpoint, CATALOG.condition("canonical"), MODEL, tmp_path / "c.csv")
+    progress = [r.getMessage() for r in caplog.records if r.name == "auginsert.rollout"]
+    assert progress[0].startswith("rollouts: 0 / 3 episodes done (0 successes), ")
+    assert progress[-1].startswith("rollouts: 2 / 3 episodes done") and progress[-1].endswith("policy steps/s")
 
 
 def test_same_seed_same_table_and_every_model_meets_the_same_episodes(checkpoint, tmp_path):
