@@ -203,7 +203,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
                 losses, curve = [], []
                 _save({**trainer.state(), "fingerprint": fingerprint}, resume)
                 clock.round_done(trainer.step)
-        if _stopped(trainer):
+        if _stopped(trainer) and trainer.step < cfg.steps:
             log.info("stopped at step %d of %d: the round of step %d succeeded in every rollout, and only a "
                      "strictly better round replaces the selected checkpoint (train.stop_when_perfect)",
                      trainer.step, cfg.steps, trainer.best["step"])  # fmt: skip
