@@ -1,5 +1,5 @@
 # The three commands of the README, plus helpers.
-.PHONY: setup run test bench gallery lint
+.PHONY: setup run test report readme-results bench gallery lint
 
 setup:  ## system packages + .venv with everything pinned
 	bash scripts/setup.sh
@@ -9,6 +9,12 @@ run:  ## the whole workflow at the default (laptop) scale
 
 test:  ## the test suite (CPU)
 	.venv/bin/pytest -q
+
+report:  ## the results view: figures, learning curves, findings and tables in one HTML file
+	.venv/bin/snakemake --report report.html
+
+readme-results:  ## copy the finished default run's figures and findings into docs/results and the README
+	.venv/bin/python scripts/readme_results.py results
 
 bench:  ## env speed against robosuite's TwoArmPegInHole
 	.venv/bin/python benchmarks/env_speed.py

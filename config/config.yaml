@@ -25,9 +25,9 @@ scales:
       train_sets: {train_sets: [none, visual, base], k: [1]}
       augmentations: {k: [0, 1]}
       modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
-  laptop:                       # every figure on 2 cores (README: choices and measured time)
+  laptop:                       # every figure on 2 cores (docs/measurements/laptop_avx2.md: choices, time)
     demonstrator_episodes: 100
-    n_train_demos: 50           # the paper's demo count (20 + 4 overfit; README); augment
+    n_train_demos: 50           # the paper's demo count (20 + 4 overfit: laptop_amx_2026-12.md); augment
     n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
     copies: 6
     shards: 2
@@ -40,9 +40,9 @@ scales:
     train_seeds: [0, 1]         # two seeds of the models behind Figs. 3-5 (error bars) ...
     eval_episodes: 20
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
-                                # 5x its training samples/s on an AVX2 core, the same held-out
-                                # success after 3000 x 64 (docs/measurements/laptop_avx2.md)
-    experiments:                # 14 trainings, 112 evaluation jobs (README: why this grid)
+                                # 5x its training samples/s on an AVX2 core, base k6 held-out
+                                # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
+    experiments:                # 14 trainings, 112 evaluation jobs (laptop_amx_2026-12.md: why this grid)
       train_sets: {train_sets: [none, visual, noise, base]}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
@@ -90,10 +90,10 @@ train:
   threads: 1                    # torch threads = the job's cores; two 1-thread trainings side by
                                 # side train 1.37x more samples/s on 2 cores than one with 2 threads
   normalize: true               # F/T and proprio by per-channel mean/std of the training split
-                                # (saved in the checkpoint; README: what it changed)
+                                # (saved in the checkpoint; docs/training.md: what it changed)
   ft_std: quantity              # quantity: one std for all forces, one for all torques (the authors
                                 # scale forces / 100 and torques / 2 alike); channel: a std per F/T
-                                # channel (README: measured against sensor noise)
+                                # channel (laptop_amx_2026-12.md: measured against sensor noise)
   stop_when_perfect: true       # end a run after its first selection round with every rollout a
                                 # success: no later round can replace that checkpoint (only a
                                 # strictly better one does), so the selected weights are the same

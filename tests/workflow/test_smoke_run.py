@@ -66,7 +66,7 @@ def test_whole_dag_tables_and_figures(smoke):
     findings = pd.read_csv(smoke / "results/aggregate/findings.csv", keep_default_na=False)
     assert len(findings) == 6
     assert all(
-        h in ("yes", "no", "not run") or h.startswith(("tie (", "undefined (", "within noise ("))
+        h in ("yes", "no", "not run") or h.startswith(("no (", "tie (", "undefined (", "within noise ("))
         for h in findings.holds
     )
     assert findings.holds.iloc[0] != "not run"  # the canonical model is always there
@@ -81,6 +81,26 @@ def test_whole_dag_tables_and_figures(smoke):
     assert report.returncode == 0, report.stderr[-3000:]
     html = (smoke / "report.html").read_text()
     assert "modality_ablation" in html and "Grasp Pose" in CONFIG["experiments"]["canonical"]["caption"]
+
+
+def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
+    readme = tmp_path / "README.md"
+    readme.write_text("# t\n\n<!-- findings:begin -->\nold\n<!-- findings:end -->\n\nrest\n")
+    cmd = [sys.executable, str(ROOT / "scripts/readme_results.py"), str(smoke / "results"),
+           "--docs", str(tmp_path / "docs"), "--readme", str(readme), "--run", "the smoke run"]  # fmt: skip
+    out = subprocess.run(cmd, capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    for name in ("canonical", "train_sets", "augmentations", "modality_ablation"):
+        assert (tmp_path / f"docs/{name}.png").read_bytes() == (smoke / f"results/figures/{name}.png").read_bytes()
+    findings = pd.read_csv(smoke / "results/aggregate/findings.csv", keep_default_na=False)
+    text = readme.read_text()
+    assert "old" not in text and text.endswith("rest\n") and text.count("\n| ") == len(findings) + 1
+    assert all(f"**{h}**" in text for h in findings.holds) and "the smoke run" in (tmp_path / "docs/RUN.md").read_text()
+    partial = tmp_path / "partial"
+    (partial / "aggregate").mkdir(parents=True)
+    out = subprocess.run([*cmd[:2], str(partial), *cmd[3:]], capture_output=True, text=True)
+    assert out.returncode == 1 and "not a finished run, missing:" in out.stderr
+    assert readme.read_text() == text  # nothing written
 
 
 def test_a_new_factor_and_training_set_from_config_alone(smoke, tmp_path):

@@ -1,0 +1,83 @@
+"""Copy a finished run's figures and findings into docs/results/ and the README's findings block.
+
+    .venv/bin/python scripts/readme_results.py [RESULTS_DIR] [--run "what run this was"]
+
+Copies ``RESULTS_DIR/figures/<experiment>.png`` of the four paper figures and
+``RESULTS_DIR/aggregate/{findings,summary,success}.csv`` to ``docs/results/``, writes
+``docs/results/RUN.md`` (the commit checked out where the run was made, the date, the run's
+description) and replaces the
+README's block between ``<!-- findings:begin -->`` and ``<!-- findings:end -->`` with the findings
+table, so the pictures, the table and ``results/`` cannot drift apart. Refuses (exit 1, nothing
+written) when a file is missing: a partial run is not the default run's result.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pandas as pd
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+FIGURES = ("canonical", "train_sets", "augmentations", "modality_ablation")
+TABLES = ("findings", "summary", "success")
+BEGIN, END = "<!-- findings:begin -->", "<!-- findings:end -->"
+
+
+def findings_markdown(findings: pd.DataFrame) -> str:
+    """The README's findings table: the paper's number, ours, the verdict, effect and margin."""
+
+    def cell(value: object) -> str:
+        if isinstance(value, float):
+            return "-" if pd.isna(value) else f"{value:.3g}"
+        return str(value).replace("|", "/").replace("\n", " ")
+
+    lines = ["| finding | paper | ours | holds | effect | margin (2 SE) |", "|---|---|---|---|---|---|"]
+    for row in findings.itertuples(index=False):
+        cells = [cell(row.finding), cell(row.paper), cell(row.ours), f"**{row.holds}**"]
+        lines.append("| " + " | ".join(cells + [cell(row.effect), cell(row.margin)]) + " |")
+    return "\n".join(lines)
+
+
+def replace_block(text: str, block: str) -> str:
+    """``text`` with the part between the markers replaced by ``block``."""
+    if text.count(BEGIN) != 1 or text.count(END) != 1:
+        raise ValueError(f"README.md needs exactly one {BEGIN} and one {END}")
+    head, rest = text.split(BEGIN)
+    _, tail = rest.split(END)
+    return f"{head}{BEGIN}\n{block}\n{END}{tail}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("results", nargs="?", type=pathlib.Path, default=ROOT / "results")
+    parser.add_argument("--run", default="the default `snakemake --cores 2` (laptop scale)", help="what run it was")
+    parser.add_argument("--docs", type=pathlib.Path, default=ROOT / "docs/results")
+    parser.add_argument("--readme", type=pathlib.Path, default=ROOT / "README.md")
+    args = parser.parse_args()
+    sources = [args.results / f"figures/{name}.png" for name in FIGURES]
+    sources += [args.results / f"aggregate/{name}.csv" for name in TABLES]
+    missing = [str(p) for p in sources if not p.is_file()]
+    if missing:
+        sys.exit(f"not a finished run, missing: {', '.join(missing)}")
+    findings = pd.read_csv(args.results / "aggregate/findings.csv")
+    readme = replace_block(args.readme.read_text(), findings_markdown(findings))  # checked before writing
+    args.docs.mkdir(parents=True, exist_ok=True)
+    for source in sources:
+        shutil.copyfile(source, args.docs / source.name)
+    where = args.results.resolve().parent  # the checkout the run was made in
+    commit = subprocess.run(["git", "-C", str(where), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    (args.docs / "RUN.md").write_text(
+        f"# The run behind the README's results\n\n{args.run}; copied {datetime.date.today()} from "
+        f"`{args.results}`, made at commit `{commit.stdout.strip() or 'unknown'}`, by `scripts/readme_results.py`.\n"
+    )
+    args.readme.write_text(readme)
+    print(f"copied {len(sources)} files to {args.docs} and the findings table into {args.readme}")
+
+
+if __name__ == "__main__":
+    main()
