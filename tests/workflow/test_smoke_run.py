@@ -85,7 +85,7 @@ def test_whole_dag_tables_and_figures(smoke):
 
 def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
     readme = tmp_path / "README.md"
-    readme.write_text("# t\n\n<!-- findings:begin -->\nold\n<!-- findings:end -->\n\nrest\n")
+    readme.write_text("# t\n\n<!-- findings:begin -->\nSTALE-TABLE\n<!-- findings:end -->\n\nrest\n")
     cmd = [sys.executable, str(ROOT / "scripts/readme_results.py"), str(smoke / "results"),
            "--docs", str(tmp_path / "docs"), "--readme", str(readme), "--run", "the smoke run"]  # fmt: skip
     out = subprocess.run(cmd, capture_output=True, text=True)
@@ -94,7 +94,7 @@ def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
         assert (tmp_path / f"docs/{name}.png").read_bytes() == (smoke / f"results/figures/{name}.png").read_bytes()
     findings = pd.read_csv(smoke / "results/aggregate/findings.csv", keep_default_na=False)
     text = readme.read_text()
-    assert "old" not in text and text.endswith("rest\n") and text.count("\n| ") == len(findings) + 1
+    assert "STALE-TABLE" not in text and text.endswith("rest\n") and text.count("\n| ") == len(findings) + 1
     assert all(f"**{h}**" in text for h in findings.holds) and "the smoke run" in (tmp_path / "docs/RUN.md").read_text()
     partial = tmp_path / "partial"
     (partial / "aggregate").mkdir(parents=True)
