@@ -147,6 +147,14 @@ class Slices:
         names = list(factors) if condition == "all_variations" else [condition]
         return _params({"factors": {n: factors[n] for n in names if n in factors}, "train_sets": {}})
 
+    def evaluate_model(self) -> dict:
+        """The slices of an ``evaluate.job: model`` job, per condition (every derived condition).
+
+        Each value is the per-condition job's slice, so switching ``evaluate.job`` changes no table.
+        """
+        return _params({c: {"cfg": self.evaluate(c), "variations": self.evaluate_variations(c)}
+                        for c in self.conditions})  # fmt: skip
+
     def model_id(self, train_set: str, k: int | str, modalities: str, seed: int | str) -> dict:
         """The identity of one trained model, as every evaluation row stores it."""
         return _params({"train_set": train_set, "k": int(k), "modalities": modalities, "seed": int(seed)})

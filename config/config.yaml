@@ -106,6 +106,9 @@ evaluate:
   precision: auto
   device: auto       # where the policy's forward runs (auto, cpu, cuda); the envs stay on the CPU
   videos: 0          # episodes per (model, condition) recorded as GIFs and shown in the report
+  job: model         # one job per model, every condition in it (its startup, ~25 s of imports, the
+                     # policy and the envs, paid once: docs/measurements/laptop_avx2.md), or one
+                     # per (model, condition): more jobs to spread over a cluster, same tables
 
 # The experiments behind the figures (paper Figs. 3-6). Each is the cross product of its training
 # sets x augmentations per demo (k) x modality settings x the scale's seeds, evaluated under its

@@ -1,6 +1,9 @@
 """evaluate: held-out rollouts of one trained policy under one evaluation condition (paper §V-B).
 
-Interface (one job = one model x one condition):
+Interface (one table = one model x one condition; a job writes one table, :func:`run`, or every
+condition's table of one model, :func:`run_conditions`, as ``evaluate.job`` says: the tables are
+byte-identical either way, since each condition draws its own episodes and every start re-applies
+the canonical env before its variations):
 
 * input: a training checkpoint (``results/train/.../checkpoint.pt``; its *selected* weights) and
   the resolved :class:`~auginsert.variations.catalog.Condition` (its evaluation entries and, for
@@ -34,7 +37,7 @@ import dataclasses
 import json
 import logging
 import pathlib
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -97,6 +100,20 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, mod
     Returns ``{"episodes", "success_rate", "strict_success_rate"}``. Nothing is written until every episode has run and
     passed the training-instance check (an interrupted job leaves no partial table).
     """
+    if condition.name != cfg.condition:
+        raise ValueError(f"evaluate: condition {condition.name!r} given for evaluate.condition {cfg.condition!r}")
+    return run_conditions(cfg, checkpoint, [condition], model_id, [out_csv], [video_dir])[condition.name]
+
+
+def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Sequence[Condition],
+                   model_id: Mapping, out_csvs: Sequence[pathlib.Path],
+                   video_dirs: Sequence[pathlib.Path | None] | None = None) -> dict[str, dict]:  # fmt: skip
+    """:func:`run` for several conditions of one model in one process (``evaluate.job: model``).
+
+    The policy is loaded and the envs are built once; each condition then draws its own episodes
+    (``cfg`` with ``condition`` replaced by the condition's name) and writes its own table, so a
+    table is the one :func:`run` writes for that condition alone. Returns the result per condition.
+    """
     import torch
 
     from auginsert.models import load_policy
@@ -106,24 +123,45 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, mod
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
         raise ValueError(f"evaluate: model identity lacks {missing}")
-    if condition.name != cfg.condition:
-        raise ValueError(f"evaluate: condition {condition.name!r} given for evaluate.condition {cfg.condition!r}")
+    video_dirs = list(video_dirs) if video_dirs is not None else [None] * len(conditions)
+    if not len(conditions) == len(out_csvs) == len(video_dirs):
+        n_c, n_t, n_v = len(conditions), len(out_csvs), len(video_dirs)
+        raise ValueError(f"evaluate: {n_c} conditions for {n_t} tables, {n_v} video folders")
+    cfgs = [dataclasses.replace(cfg, condition=c.name) for c in conditions]
+    plans = []
+    # fail before any rollout if a condition could draw a training instance
+    for c, cfg_c in zip(conditions, cfgs, strict=True):
+        plan = plan_episodes(c.variation_set(), cfg_c.seed, STAGE, cfg_c.episodes)
+        for values, _ in plan:
+            c.check(values)
+        plans.append(plan)
     torch.set_num_threads(cfg.threads)
-    entries = list(condition.entries)
-    plan = plan_episodes(condition.variation_set(), cfg.seed, STAGE, cfg.episodes)
-    for values, _ in plan:  # fail before any rollout if the condition could draw a training instance
-        condition.check(values)
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)
     log.info("policy on %s, bf16=%s (evaluate.device: %s)", describe(device), policy.bf16, cfg.device)
     use_images = "vision" in policy.model.cfg.uses
-    runner = RolloutRunner(entries, min(cfg.envs, cfg.episodes), cfg.workers, use_images)
+    runner = RolloutRunner(list(conditions[0].entries), min(cfg.envs, cfg.episodes), cfg.workers, use_images)
+    out = {}
     try:
         log.info("rollouts: %s", runner.renderer())
-        results = runner.run(policy, plan)
+        for c, cfg_c, plan, out_csv, video_dir in zip(conditions, cfgs, plans, out_csvs, video_dirs, strict=True):
+            runner.use(list(c.entries))
+            results = runner.run(policy, plan)
+            out[c.name] = _write(cfg_c, checkpoint, c, model_id, plan, results, state, record(device), out_csv)
+            if cfg.videos and video_dir is not None:
+                from auginsert.evaluate.video import record as record_videos
+
+                record_videos(policy, list(c.entries), plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
+            log.info("%s: %s", c.name, out[c.name])  # a condition's line: its success rates
     finally:
         runner.close()
+    return out
+
+
+def _write(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, model_id: Mapping, plan: list,
+           results: list[dict], state: Mapping, device_record: Mapping, out_csv: pathlib.Path) -> dict:  # fmt: skip
+    """One condition's table and sidecar, written only after its training-instance check passed."""
     rows = episode_rows(model_id, cfg, plan, results)
     success = float(np.mean([r["success"] for r in rows]))
     strict = float(np.mean([r["strict_success"] for r in rows]))
@@ -131,7 +169,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, mod
         "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
         "selected": state.get("selected"), "success_rate": success, "strict_success_rate": strict,
         "episodes": len(rows),
-        "checkpoint_provenance": state["provenance"], "provenance": {**provenance(seed=cfg.seed), **record(device)},
+        "checkpoint_provenance": state["provenance"], "provenance": {**provenance(seed=cfg.seed), **device_record},
     }  # fmt: skip
     out_csv = pathlib.Path(out_csv)
     with atomic_path(out_csv) as tmp:
@@ -142,13 +180,7 @@ def run(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, mod
         check_rows(condition, read_rows(tmp))  # from the stored values, as they will be aggregated
         with atomic_path(out_csv.with_suffix(".json")) as meta_tmp:
             meta_tmp.write_text(json.dumps(meta, indent=1, default=json_default) + "\n")
-    if cfg.videos and video_dir is not None:
-        from auginsert.evaluate.video import record
-
-        record(policy, entries, plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
-    result = {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
-    log.info("%s", result)  # the job log's last line: its success rates
-    return result
+    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
 
 
-__all__ = ["COLUMNS", "check_rows", "episode_rows", "read_rows", "run"]
+__all__ = ["COLUMNS", "check_rows", "episode_rows", "read_rows", "run", "run_conditions"]

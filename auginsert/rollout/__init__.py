@@ -53,9 +53,15 @@ class _EnvGroup:
 
     def __init__(self, n: int, entries: Sequence[Mapping], use_images: bool, seed: int) -> None:
         from auginsert.env import make_env
-        from auginsert.variations.base import VariationSet
 
         self.envs = [make_env(seed=seed, use_images=use_images) for _ in range(n)]
+        self.use(entries)
+
+    def use(self, entries: Sequence[Mapping]) -> None:
+        """Draw the next episodes' variations from ``entries`` (each start re-applies the canonical
+        env first, so nothing of an earlier variation set carries over)."""
+        from auginsert.variations.base import VariationSet
+
         self.varset = VariationSet.from_entries("rollout", entries)
 
     def start(self, slot: int, values: dict, initial: InitialCondition) -> dict:
@@ -83,6 +89,10 @@ def _serve(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
             group.close()
             conn.close()
             return
+        if cmd == "use":
+            group.use(args)
+            conn.send(None)
+            continue
         conn.send([getattr(group, cmd)(*a) for a in args])
 
 
@@ -137,6 +147,17 @@ class RolloutRunner:
             for (s, _), result in zip(items, self._pipes[w].recv(), strict=True):
                 out[s] = result
         return out
+
+    def use(self, entries: Sequence[Mapping]) -> None:
+        """Switch every env to another variation set (an evaluation job's next condition): the envs,
+        their renderers and compiled structures are kept, which saves a job's startup per condition."""
+        if self.workers == 0:
+            self._local.use(entries)
+            return
+        for pipe in self._pipes:
+            pipe.send(("use", list(entries)))
+        for pipe in self._pipes:
+            pipe.recv()
 
     def renderer(self) -> str:
         """The OpenGL renderer of the first env's process (for the job log: EGL may pick the NVIDIA

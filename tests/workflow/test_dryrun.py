@@ -136,4 +136,10 @@ def test_each_experiment_is_a_target_that_plans_only_its_runs():
     out = _snakemake("canonical", "--config", "scale=smoke", "--forceall", "--quiet", "rules")
     assert out.returncode == 0, out.stderr
     jobs = dict(line.split()[:2] for line in out.stdout.splitlines() if len(line.split()) == 2)
-    assert jobs["train_policy"] == "1" and jobs["evaluate_policy"] == "8" and jobs["figures_experiment"] == "1"
+    assert jobs["train_policy"] == "1" and jobs["evaluate_policy"] == "1" and jobs["figures_experiment"] == "1"
+    # evaluate.job: condition, one evaluation job per (model, condition) instead of one per model
+    out = _snakemake("canonical", "--config", "scale=smoke", "evaluate={job: condition}", "--forceall", "--quiet",
+                     "rules")  # fmt: skip
+    assert out.returncode == 0, out.stderr
+    jobs = dict(line.split()[:2] for line in out.stdout.splitlines() if len(line.split()) == 2)
+    assert jobs["evaluate_policy"] == "8"

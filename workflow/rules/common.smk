@@ -53,3 +53,22 @@ def experiment_members(w):
 
 def figure_params(w):
     return SLICES.figure(w.experiment)
+
+
+# evaluate: a model's result folder and log name, and its video output per condition (evaluate.videos > 0)
+VIDEOS = config["evaluate"]["videos"] > 0
+MODEL_DIR = "{train_set}/k{k}/{modalities}/seed{seed}"
+MODEL_LOG = "{train_set}_k{k}_{modalities}_seed{seed}"
+
+
+def video_output(condition):
+    if not VIDEOS:
+        return []
+    return report(
+        directory(f"results/evaluate/{MODEL_DIR}/{condition}_videos"),
+        patterns=["{episode}.gif"],
+        caption="../report/video.rst",
+        category="Rollout clips",
+        subcategory=condition,
+        labels={"model": "{train_set} k{k} {modalities} seed{seed}", "episode": "{episode}"},
+    )

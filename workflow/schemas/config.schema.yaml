@@ -55,9 +55,10 @@ properties:
   evaluate:
     type: object
     additionalProperties: false
-    required: [seed, envs, workers, threads, precision, device, videos]
+    required: [seed, envs, workers, threads, precision, device, videos, job]
     properties:
       seed: {type: integer, minimum: 0}
+      job: {enum: [model, condition]}
       envs: {type: integer, minimum: 1}
       workers: {type: integer, minimum: 0}
       threads: {type: integer, minimum: 1}

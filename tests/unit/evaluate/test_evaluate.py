@@ -142,3 +142,25 @@ def test_videos_on_a_switch(checkpoint, tmp_path):
     (gif,) = (tmp_path / "videos").glob("*.gif")
     with Image.open(gif) as clip:
         assert clip.n_frames >= 2 and clip.size == (320 + 252, 240)  # wrist view scaled x3 | front view
+
+
+def test_one_job_for_several_conditions_writes_the_tables_each_alone_writes(checkpoint, tmp_path):
+    # structural variations first, so the canonical and noise episodes after them run in envs that
+    # compiled other shapes and bodies: the tables must still be the ones a fresh job writes
+    names = ["peg_hole_shape", "body_shape", "canonical", "sensor_noise", "all_variations"]
+    results = evaluate.run_conditions(_cfg("canonical"), checkpoint, [CATALOG.condition(c) for c in names], MODEL,
+                                      [tmp_path / "model" / f"{c}.csv" for c in names])  # fmt: skip
+    assert list(results) == names
+    for c in names:
+        alone = evaluate.run(_cfg(c), checkpoint, CATALOG.condition(c), MODEL, tmp_path / "alone" / f"{c}.csv")
+        assert results[c] == alone
+        assert (tmp_path / "model" / f"{c}.csv").read_bytes() == (tmp_path / "alone" / f"{c}.csv").read_bytes(), c
+        meta = json.loads((tmp_path / "model" / f"{c}.json").read_text())
+        assert meta["config"]["condition"] == c and meta["episodes"] == 3
+
+
+def test_several_conditions_need_one_table_each(checkpoint, tmp_path):
+    with pytest.raises(ValueError, match="2 conditions for 1 tables"):
+        evaluate.run_conditions(_cfg("canonical"), checkpoint, [CATALOG.condition("canonical"),
+                                CATALOG.condition("grasp_pose")], MODEL, [tmp_path / "a.csv"])  # fmt: skip
+    assert not (tmp_path / "a.csv").exists()
