@@ -21,12 +21,12 @@ nothing is computed for them.
 """
 
 from auginsert.models import perceiver  # noqa: F401  (registration)
-from auginsert.models.perceiver import PerceiverBC, PerceiverBCConfig, parameter_count
+from auginsert.models.perceiver import PerceiverBC, PerceiverBCConfig, PerceiverEncoder, parameter_count
 from auginsert.models.policy import TorchPolicy, load_checkpoint, load_policy  # noqa: E402  (after registration)
 from auginsert.models.registry import build_model, model_config, model_names
 from auginsert.models.scaling import InputScaling
 
 __all__ = [
-    "InputScaling", "PerceiverBC", "PerceiverBCConfig", "build_model", "TorchPolicy", "load_checkpoint",
-    "load_policy", "model_config", "model_names", "parameter_count",
+    "InputScaling", "PerceiverBC", "PerceiverBCConfig", "PerceiverEncoder", "build_model", "TorchPolicy",
+    "load_checkpoint", "load_policy", "model_config", "model_names", "parameter_count",
 ]  # fmt: skip

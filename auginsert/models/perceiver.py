@@ -132,10 +132,16 @@ class Block(nn.Module):
         return x + self.ff(x)
 
 
-class PerceiverBC(nn.Module):
-    """Policy: observations (see ``auginsert.models``) -> (B, 3) actions in [-1, 1]."""
+class PerceiverEncoder(nn.Module):
+    """The visuotactile encoder: observations -> (B, ``feature_dim``) features (proprio MLP output,
+    then the latents' feature), shared by every policy head.
 
-    def __init__(self, cfg: PerceiverBCConfig) -> None:
+    ``cfg`` is any config with the encoder's fields (those of :class:`PerceiverBCConfig` but
+    ``actor_hidden``). Its modules are built in the order the BC policy always built them, so a
+    seed gives :class:`PerceiverBC` the same initial weights it had before heads shared this class.
+    """
+
+    def __init__(self, cfg) -> None:
         super().__init__()
         self.cfg = cfg
         d, uses = cfg.dim, cfg.uses
@@ -166,11 +172,7 @@ class PerceiverBC(nn.Module):
                 nn.Linear(128, 32), nn.ReLU(),
             )  # fmt: skip
             feat += 32
-        layers, width = [], feat
-        for hidden in cfg.actor_hidden:
-            layers += [nn.Linear(width, hidden), nn.ReLU()]
-            width = hidden
-        self.actor = nn.Sequential(*layers, nn.Linear(width, 3), nn.Tanh())
+        self.feature_dim = feat
 
     def embed_patches(self, image: torch.Tensor) -> torch.Tensor:
         """(B, 3, H, W) -> (B, (H/p)(W/p), D) patch tokens, row-major over patches.
@@ -195,8 +197,9 @@ class PerceiverBC(nn.Module):
             parts.append(self.ft_embed(obs["ft_history"]) + self.ft_pos)
         return torch.cat(parts, dim=1)
 
-    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
-        """obs: scaled tensors (images (B, 3, 84, 84) float, ft_history (B, 32, 12), proprio (B, 14))."""
+    def features(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """obs: scaled tensors (images (B, 3, 84, 84) float, ft_history (B, 32, 12), proprio (B, 14))
+        -> (B, feature_dim): [proprio features, latent features] of the modalities in use."""
         feats = []
         if self.tokens:
             tokens = self.encode_tokens(obs)
@@ -207,7 +210,24 @@ class PerceiverBC(nn.Module):
             feats.append(self.feature(x))
         if "prop" in self.cfg.uses:
             feats.insert(0, self.prop(obs["proprio"]))
-        return self.actor(torch.cat(feats, dim=-1))
+        return torch.cat(feats, dim=-1)
+
+
+class PerceiverBC(PerceiverEncoder):
+    """Policy: observations (see ``auginsert.models``) -> (B, 3) actions in [-1, 1]: the encoder's
+    features through the actor MLP and tanh (paper §IV-A)."""
+
+    def __init__(self, cfg: PerceiverBCConfig) -> None:
+        super().__init__(cfg)
+        layers, width = [], self.feature_dim
+        for hidden in cfg.actor_hidden:
+            layers += [nn.Linear(width, hidden), nn.ReLU()]
+            width = hidden
+        self.actor = nn.Sequential(*layers, nn.Linear(width, 3), nn.Tanh())
+
+    def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """obs: scaled tensors (images (B, 3, 84, 84) float, ft_history (B, 32, 12), proprio (B, 14))."""
+        return self.actor(self.features(obs))
 
 
 def parameter_count(model: nn.Module) -> int:
