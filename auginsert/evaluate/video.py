@@ -53,7 +53,7 @@ def record(policy, entries: Sequence[Mapping], plan: Sequence, out_dir: pathlib.
         while not done:
             if t % every == 0:
                 frames.append(_frame(obs["left_wrist_rgb"], front()))
-            action = policy({k: v[None] for k, v in obs.items()})[0]
+            action = policy.act({k: v[None] for k, v in obs.items()}, [i], [t])[0]
             obs, _, done, info = env.step(action)
             t += 1
         last = _frame(obs["left_wrist_rgb"], front()).astype(np.float32)

@@ -46,6 +46,10 @@ class TorchPolicy:
         self.model, self.scaling, self.keys, self.bf16 = model, scaling, keys, bf16
         self.device = torch.device(device)
 
+    def act(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
+        """The rollout engine's call: rows' episodes and steps do not matter to a one-step policy."""
+        return self(batch)
+
     @torch.no_grad()
     def __call__(self, batch: Mapping[str, np.ndarray]) -> np.ndarray:
         was_training = self.model.training
@@ -54,6 +58,59 @@ class TorchPolicy:
             out = self.model(self.scaling(batch, self.keys, self.device)).float().cpu().numpy()
         self.model.train(was_training)
         return out
+
+
+class ChunkPolicy(TorchPolicy):
+    """A chunking head's policy: each env executes ``action_steps`` actions of a sampled chunk,
+    then samples the next chunk (a per-env action queue, emptied when the env starts an episode).
+
+    Called as :meth:`act` by the rollout engine, with each row's episode index and step within
+    its episode. A chunk's initial noise is drawn from a generator seeded by (``seed``, episode,
+    step), so the noise of an episode depends on the episode alone, not on which envs share its
+    batch, the order of episodes or an earlier condition of the same job (byte-identical tables).
+    """
+
+    def __init__(self, model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
+                 device: torch.device | str = "cpu", seed: int = 0) -> None:  # fmt: skip
+        super().__init__(model, scaling, keys, bf16, device)
+        self.seed = seed
+        self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
+
+    def noise(self, episode: int, step: int) -> torch.Tensor:
+        """(horizon, 3) initial noise of the chunk sampled at ``step`` of ``episode``."""
+        seed = int(np.random.SeedSequence([self.seed, episode, step]).generate_state(1)[0])
+        generator = torch.Generator().manual_seed(seed)
+        return torch.randn(self.model.horizon, 3, generator=generator)
+
+    @torch.no_grad()
+    def act(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
+        """(B, 3) actions for rows of episodes ``episodes`` at ``steps`` (0: the episode's first step)."""
+        for episode, step in zip(episodes, steps, strict=True):
+            if step == 0:
+                self.queues.pop(episode, None)
+        need = [i for i, e in enumerate(episodes) if not self.queues.get(e)]
+        if need:
+            was_training = self.model.training
+            self.model.eval()
+            rows = {k: v[need] for k, v in batch.items()}
+            noise = torch.stack([self.noise(episodes[i], steps[i]) for i in need]).to(self.device)
+            with autocast(self.device, self.bf16):
+                chunks = self.model.sample(self.scaling(rows, self.keys, self.device), noise).float().cpu().numpy()
+            self.model.train(was_training)
+            for i, chunk in zip(need, chunks, strict=True):
+                self.queues[episodes[i]] = list(chunk[: self.model.action_steps])
+        return np.stack([self.queues[e].pop(0) for e in episodes])
+
+    def __call__(self, batch: Mapping[str, np.ndarray]) -> np.ndarray:
+        raise TypeError("a chunking policy needs each row's episode and step: call act(batch, episodes, steps)")
+
+
+def make_policy(model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
+                device: torch.device | str = "cpu") -> TorchPolicy:  # fmt: skip
+    """The rollout policy of ``model``: :class:`ChunkPolicy` for a chunking head (it has
+    ``sample``), else :class:`TorchPolicy` (one action per forward)."""
+    cls = ChunkPolicy if hasattr(model, "sample") else TorchPolicy
+    return cls(model, scaling, keys, bf16, device)
 
 
 def seal(state: dict) -> dict:
@@ -112,4 +169,4 @@ def load_policy(
         scaling.require(keys)
     except (TypeError, ValueError) as err:
         raise ValueError(f"checkpoint {path}: input scaling is not usable: {err}") from err
-    return TorchPolicy(model, scaling, keys, bf16, device), state
+    return make_policy(model, scaling, keys, bf16, device), state

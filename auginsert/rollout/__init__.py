@@ -31,7 +31,9 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 WORKER_START_TIMEOUT_S = 300
 PROGRESS_EVERY_S = 60.0  # a progress line in the job log at most this often (a long evaluation or round)
-Policy = Callable[[dict[str, np.ndarray]], np.ndarray]  # batched obs -> (B, 3) actions
+# batched obs -> (B, 3) actions; a policy with ``act(batch, episodes, steps)`` is called that way
+# instead, told each row's episode index and step within it (a chunking head's action queues)
+Policy = Callable[[dict[str, np.ndarray]], np.ndarray]
 # The env's info at an episode's last step that a rollout result carries (auginsert.env.insertion):
 # the verdict under the authors' rule and the strict reading (peaks, whether a limit was crossed).
 EPISODE_INFO = ("success", "failure", "strict_success", "limit_crossed", "peak_force_n", "peak_torque_nm")
@@ -186,7 +188,12 @@ class RolloutRunner:
         while active:
             slots = sorted(active)
             batch = {key: np.stack([active[s]["obs"][key] for s in slots]) for key in active[slots[0]]["obs"]}
-            actions = np.asarray(policy(batch), dtype=np.float64)
+            if (act := getattr(policy, "act", None)) is not None:  # a policy told each row's episode and step
+                episodes = [active[s]["episode"] for s in slots]
+                actions = act(batch, episodes, [active[s]["steps"] for s in slots])
+            else:
+                actions = policy(batch)
+            actions = np.asarray(actions, dtype=np.float64)
             stepped = self._call("step", {s: (actions[n],) for n, s in enumerate(slots)})
             policy_steps += len(slots)
             if (now := time.perf_counter()) - last_log >= PROGRESS_EVERY_S:

@@ -40,6 +40,9 @@ class ReplayData:
         split: mask name.
         k: augmented copies per demo to use (0 = canonical only).
         keys: observation keys to load (a removed modality is never read).
+        horizon: actions per target: 1 gives (B, 3) targets (BC), H > 1 gives (B, H, 3) chunks of
+            the actions from the sampled step on, the steps past the copy's end repeating its last
+            action (a chunking head's targets; the batches draw the same rows and copies).
 
     Raises:
         ValueError: ``k`` exceeds the copies stored for some demo, naming it.
@@ -48,8 +51,10 @@ class ReplayData:
             the rule to rerun.
     """
 
-    def __init__(self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...]) -> None:
-        self.keys, self.k = keys, k
+    def __init__(self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...], horizon: int = 1) -> None:
+        if horizon < 1:
+            raise ValueError(f"horizon must be >= 1, got {horizon}")
+        self.keys, self.k, self.horizon = keys, k, horizon
         self.demos: list[list[Trajectory]] = []
         try:
             self._read(path, split)
@@ -96,7 +101,7 @@ class ReplayData:
         return len(self.index)
 
     def batch(self, rng: np.random.Generator, size: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        """A random batch: observations (B, ...) per key and actions (B, 3)."""
+        """A random batch: observations (B, ...) per key and actions (B, 3), or (B, horizon, 3)."""
         rows = self.index[rng.integers(len(self.index), size=size)]
         copies = rng.integers(self.k + 1, size=size)
         return self._gather(rows, copies)
@@ -111,5 +116,9 @@ class ReplayData:
         trajs = [self.demos[d][j] for (d, _), j in zip(rows, copies, strict=True)]
         steps = [min(t, len(tr.actions) - 1) for (_, t), tr in zip(rows, trajs, strict=True)]
         obs = {key: np.stack([tr.obs[key][t] for tr, t in zip(trajs, steps, strict=True)]) for key in self.keys}
-        actions = np.stack([tr.actions[t] for tr, t in zip(trajs, steps, strict=True)]).astype(np.float32)
-        return obs, actions
+        if self.horizon == 1:
+            actions = np.stack([tr.actions[t] for tr, t in zip(trajs, steps, strict=True)]).astype(np.float32)
+            return obs, actions
+        chunks = [tr.actions[np.minimum(np.arange(t, t + self.horizon), len(tr.actions) - 1)]
+                  for tr, t in zip(trajs, steps, strict=True)]  # fmt: skip
+        return obs, np.stack(chunks).astype(np.float32)

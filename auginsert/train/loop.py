@@ -34,8 +34,8 @@ import torch
 
 from auginsert.config import TrainConfig
 from auginsert.modalities import input_keys
-from auginsert.models import InputScaling, build_model, parameter_count
-from auginsert.models.policy import TorchPolicy, seal
+from auginsert.models import InputScaling, build_model, model_config, parameter_count
+from auginsert.models.policy import make_policy, seal
 from auginsert.models.scaling import NORMALIZED_KEYS
 from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
@@ -58,11 +58,19 @@ class Trainer:
         torch.set_num_threads(cfg.threads)
         torch.manual_seed(cfg.seed)
         self.keys = input_keys(cfg.modalities)
-        self.data = ReplayData(dataset, "train", cfg.k, self.keys)
-        self.valid = ReplayData(dataset, "valid", 0, self.keys)
+        entry = {**cfg.model, "modalities": cfg.modalities}
+        horizon = getattr(model_config(entry), "horizon", 1)  # a chunking head trains on (B, horizon, 3) targets
+        self.data = ReplayData(dataset, "train", cfg.k, self.keys, horizon)
+        self.valid = ReplayData(dataset, "valid", 0, self.keys, horizon)
         # built on the CPU from the seed and then moved: the initial weights do not depend on the device
-        self.model = build_model({**cfg.model, "modalities": cfg.modalities}).to(self.device)
+        self.model = build_model(entry).to(self.device)
         self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.lr, weight_decay=0.0, fused=True)
+        self.ema = None  # a head with ema_power keeps an EMA of its weights: rounds use and save it
+        if hasattr(self.model.cfg, "ema_power"):
+            from diffusers.training_utils import EMAModel
+
+            self.ema = EMAModel(self.model.parameters(), decay=self.model.cfg.ema_max_decay, use_ema_warmup=True,
+                                inv_gamma=1.0, power=self.model.cfg.ema_power)  # fmt: skip
         self.rng = np.random.default_rng([cfg.seed, 3])
         self.scaling = InputScaling()
         if cfg.normalize:  # statistics of the data this run trains on (never of validation or evaluation)
@@ -72,7 +80,7 @@ class Trainer:
         self.entries = list(train_entries)
         self.step, self.metrics, self.best = 0, [], {"success": -1.0, "step": 0, "model": None}
         # batched actions for rollouts: envs on the CPU, the forward on the device
-        self.policy = TorchPolicy(self.model, self.scaling, self.keys, self.bf16, self.device)
+        self.policy = make_policy(self.model, self.scaling, self.keys, self.bf16, self.device)
         self._runner = None  # a RolloutRunner, made at the first round (it imports the simulator)
 
     # ------------------------------------------------------------------ one step
@@ -95,15 +103,37 @@ class Trainer:
 
     def optimize(self, obs: dict[str, torch.Tensor], targets: torch.Tensor) -> torch.Tensor:
         """One AdamW step on scaled inputs and (B, 3) targets already on the device (the step
-        counter is :meth:`train_step`'s); returns the detached L2 loss."""
+        counter is :meth:`train_step`'s); returns the detached L2 loss (a head's own
+        ``training_loss`` where it has one, on (B, horizon, 3) targets)."""
         self.model.train()
-        with self._autocast():
-            pred = self.model(obs)
-        loss = torch.nn.functional.mse_loss(pred.float(), targets)
+        if hasattr(self.model, "training_loss"):
+            with self._autocast():
+                loss = self.model.training_loss(obs, targets).float()
+        else:
+            with self._autocast():
+                pred = self.model(obs)
+            loss = torch.nn.functional.mse_loss(pred.float(), targets)
         self.opt.zero_grad(set_to_none=True)
         loss.backward()
         self.opt.step()
+        if self.ema is not None:
+            self.ema.step(self.model.parameters())
         return loss.detach()
+
+    @contextlib.contextmanager
+    def averaged(self):
+        """The EMA weights in the model while the block runs (validation, rollouts, the selected
+        copy), the trained weights back after it; nothing for a head without an EMA."""
+        if self.ema is None:
+            yield
+            return
+        params = list(self.model.parameters())
+        self.ema.store(params)
+        self.ema.copy_to(params)
+        try:
+            yield
+        finally:
+            self.ema.restore(params)
 
     @torch.no_grad()
     def validation_loss(self) -> float | None:
@@ -112,11 +142,16 @@ class Trainer:
             return None
         self.model.eval()
         total, n = 0.0, 0
-        for obs, actions in self.valid.ordered(256):
+        for i, (obs, actions) in enumerate(self.valid.ordered(256)):
             inputs, targets = self.inputs(obs, actions)
-            with self._autocast():
-                pred = self.model(inputs).float()
-            total += float(torch.nn.functional.mse_loss(pred, targets, reduction="sum")) / 3
+            if hasattr(self.model, "training_loss"):  # its loss under noise fixed per batch
+                generator = torch.Generator(self.device).manual_seed(i)
+                with self._autocast():
+                    total += float(self.model.training_loss(inputs, targets, generator)) * len(actions)
+            else:
+                with self._autocast():
+                    pred = self.model(inputs).float()
+                total += float(torch.nn.functional.mse_loss(pred, targets, reduction="sum")) / 3
             n += len(actions)
         return total / n
 
@@ -146,6 +181,7 @@ class Trainer:
             "model": cpu(self.model.state_dict()), "optimizer": cpu(self.opt.state_dict()), "step": self.step,
             "rng": {"numpy": self.rng.bit_generator.state, "torch": torch.get_rng_state()},
             "metrics": self.metrics, "best": cpu(self.best), "config": plain(dataclasses.asdict(self.cfg)),
+            **({"ema": cpu(self.ema.state_dict())} if self.ema is not None else {}),
             "scaling": self.scaling.as_dict(), "model_config": plain(dataclasses.asdict(self.model.cfg)),
             "provenance": {**provenance(seed=self.cfg.seed, rollout_seed=self.cfg.rollout_seed),
                            **devices.record(self.device)},
@@ -155,6 +191,8 @@ class Trainer:
         """Continue from a resume checkpoint."""
         self.model.load_state_dict(state["model"])
         self.opt.load_state_dict(state["optimizer"])
+        if self.ema is not None:
+            self.ema.load_state_dict(state["ema"])
         self.step, self.metrics, self.best = state["step"], state["metrics"], state["best"]
         self.rng.bit_generator.state = state["rng"]["numpy"]
         torch.set_rng_state(state["rng"]["torch"])
@@ -193,12 +231,12 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
             clock.tick(trainer.step, losses[-1])
             at_round = trainer.step % cfg.eval_every == 0 or trainer.step == cfg.steps
             if trainer.step % every == 0 or at_round:
-                with clock.timed("validation"):
+                with clock.timed("validation"), trainer.averaged():
                     valid = trainer.validation_loss()
                 curve.append({"step": trainer.step, "loss": _mean(window), "valid_loss": valid})
                 window = []
             if at_round:
-                with clock.timed("rollouts"):
+                with clock.timed("rollouts"), trainer.averaged():
                     _round(trainer, losses, curve)
                 losses, curve = [], []
                 _save({**trainer.state(), "fingerprint": fingerprint}, resume)
@@ -214,6 +252,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     final["model"] = devices.to_cpu(trainer.best["model"])
     final["selected"] = {"step": trainer.best["step"], "success": trainer.best["success"]}
     final.pop("optimizer")
+    final.pop("ema", None)  # the selected weights are already the EMA's
     final["best"] = {k: v for k, v in trainer.best.items() if k != "model"}
     final["dataset_sha256"] = fingerprint["dataset_sha256"]
     _save(seal(final), out_dir / "checkpoint.pt")

@@ -361,3 +361,61 @@ def test_a_checkpoint_trained_on_the_gpu_loads_and_acts_on_the_cpu(dataset, tmp_
     if devices.bf16_supported("cuda"):
         bf16 = load_policy(tmp_path / "a/checkpoint.pt", precision="bf16", device="cuda")[0](obs)
         np.testing.assert_allclose(on_cpu, bf16, rtol=0, atol=6e-2)  # bf16 autocast: 8 mantissa bits
+
+
+TINY_DIFFUSION = {"type": "perceiver_diffusion", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 1,
+                  "head_hidden": [16, 8, 32, 16], "down_dims": [16, 32], "groups": 4, "step_embed": 16,
+                  "horizon": 4, "action_steps": 2}  # fmt: skip
+
+
+def test_a_chunking_head_trains_on_chunks_of_the_same_rows(dataset):
+    single = ReplayData(dataset, "train", 1, ("proprio",))
+    chunked = ReplayData(dataset, "train", 1, ("proprio",), horizon=4)
+    obs1, actions1 = single.batch(np.random.default_rng(0), 16)
+    obs4, actions4 = chunked.batch(np.random.default_rng(0), 16)
+    assert actions4.shape == (16, 4, 3) and actions4.dtype == np.float32
+    np.testing.assert_array_equal(obs1["proprio"], obs4["proprio"])
+    np.testing.assert_array_equal(actions1, actions4[:, 0])  # the chunk starts at the sampled step
+    last = single.demos[0][0]
+    t = len(last.actions) - 1
+    chunk = chunked._gather(np.array([[0, t]]), np.array([0]))[1][0]  # at the replay's last step
+    padded = np.repeat(last.actions[-1:], 4, axis=0).astype(np.float32)  # the last action, repeated
+    np.testing.assert_array_equal(chunk, padded)
+    with pytest.raises(ValueError, match="horizon"):
+        ReplayData(dataset, "train", 1, ("proprio",), horizon=0)
+
+
+def test_a_diffusion_run_is_deterministic_resumes_with_its_ema_and_selects_the_ema_weights(dataset, tmp_path,
+                                                                                          monkeypatch):  # fmt: skip
+    cfg = _cfg(model=TINY_DIFFUSION)
+    first = loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
+    real_step = loop.Trainer.train_step
+
+    def dying_step(self):
+        if self.step == 4:
+            raise KeyboardInterrupt("killed")
+        return real_step(self)
+
+    monkeypatch.setattr(loop.Trainer, "train_step", dying_step)
+    with pytest.raises(KeyboardInterrupt):
+        loop.run(cfg, dataset, ENTRIES, tmp_path / "c")
+    assert "ema" in torch.load(tmp_path / "c/resume.pt", weights_only=False)
+    monkeypatch.setattr(loop.Trainer, "train_step", real_step)
+    assert loop.run(cfg, dataset, ENTRIES, tmp_path / "c") == first
+    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
+    assert (tmp_path / "a/metrics.jsonl").read_text() == (tmp_path / "c/metrics.jsonl").read_text()
+    state = torch.load(tmp_path / "a/checkpoint.pt", weights_only=False)
+    assert "ema" not in state and state["config"]["model"]["type"] == "perceiver_diffusion"
+    # the selected weights are the EMA's: a plain run of the same steps ends elsewhere
+    trainer = loop.Trainer(cfg, dataset, ENTRIES)
+    for _ in range(state["selected"]["step"]):
+        trainer.train_step()
+    raw = trainer.model.state_dict()
+    with trainer.averaged():
+        averaged = {k: v.clone() for k, v in trainer.model.state_dict().items()}
+    assert any(not torch.equal(raw[k], averaged[k]) for k in raw)
+    for name, value in state["model"].items():
+        torch.testing.assert_close(value, averaged[name], rtol=0, atol=0)
+    policy, _ = load_policy(tmp_path / "a/checkpoint.pt", "fp32")
+    assert type(policy).__name__ == "ChunkPolicy" and policy.model.action_steps == 2

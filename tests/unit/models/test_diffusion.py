@@ -1,0 +1,86 @@
+"""The diffusion head: reference schedule from diffusers, chunk shapes, config checks, the chunk policy's queues."""
+
+import numpy as np
+import pytest
+import torch
+
+from auginsert.modalities import input_keys
+from auginsert.models import InputScaling, build_model, model_config
+from auginsert.models.policy import ChunkPolicy, TorchPolicy, make_policy
+
+TINY = {"type": "perceiver_diffusion", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 1,
+        "head_hidden": [16, 8, 32, 16], "down_dims": [16, 32], "groups": 4, "step_embed": 16, "horizon": 8,
+        "action_steps": 3, "modalities": "no_vision"}  # fmt: skip
+
+
+def _obs(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return {"ft_history": rng.normal(0, 30, (n, 32, 12)).astype(np.float32),
+            "proprio": rng.normal(0, 0.3, (n, 14)).astype(np.float32)}  # fmt: skip
+
+
+def test_the_reference_schedule_comes_from_diffusers():
+    model = build_model({**TINY, "horizon": 16, "action_steps": 8})
+    train, sample = model.noise_scheduler.config, model.sampler.config
+    assert type(model.noise_scheduler).__name__ == "DDPMScheduler" and type(model.sampler).__name__ == "DDIMScheduler"
+    for cfg in (train, sample):
+        assert cfg.num_train_timesteps == 100 and cfg.beta_schedule == "squaredcos_cap_v2"
+        assert cfg.prediction_type == "epsilon" and cfg.clip_sample and cfg.clip_sample_range == 1.0
+    assert len(model.sampler.timesteps) == 8
+    assert not any(isinstance(m, torch.nn.modules.batchnorm._BatchNorm) for m in model.modules())
+    assert any(isinstance(m, torch.nn.GroupNorm) for m in model.unet.modules())
+
+
+def test_a_loss_per_chunk_and_chunks_in_the_action_range():
+    torch.manual_seed(0)
+    model = build_model(TINY)
+    obs = InputScaling()(_obs(5), input_keys("no_vision"))
+    actions = torch.rand(5, 8, 3) * 2 - 1
+    loss = model.training_loss(obs, actions)
+    assert loss.shape == () and loss.item() > 0
+    loss.backward()
+    assert all(p.grad is not None for p in model.unet.parameters())
+    g1, g2 = torch.Generator().manual_seed(3), torch.Generator().manual_seed(3)
+    assert model.training_loss(obs, actions, g1).item() == model.training_loss(obs, actions, g2).item()
+    with torch.no_grad():
+        chunks = model.sample(obs, torch.randn(5, 8, 3))
+    assert chunks.shape == (5, 8, 3) and chunks.abs().max() <= 1
+
+
+@pytest.mark.parametrize(
+    ("over", "message"),
+    [({"action_steps": 9}, "action_steps"), ({"horizon": 7}, "divisible by 2"), ({"down_dims": [16, 30]}, "groups"),
+     ({"inference_steps": 101}, "inference_steps")],
+)  # fmt: skip
+def test_bad_head_settings_are_refused_by_name(over, message):
+    with pytest.raises(ValueError, match=message):
+        model_config({**TINY, **over})
+
+
+def _policy(seed=0):
+    torch.manual_seed(seed)
+    return make_policy(build_model(TINY), InputScaling(), input_keys("no_vision"), bf16=False)
+
+
+def test_a_chunk_policy_executes_action_steps_of_each_chunk_and_restarts_with_the_episode():
+    policy = _policy()
+    assert isinstance(policy, ChunkPolicy) and isinstance(make_policy(torch.nn.Identity(), InputScaling(), (), False),
+                                                         TorchPolicy)  # fmt: skip
+    sampled = []
+    real = policy.model.sample
+    policy.model.sample = lambda obs, noise: sampled.append(len(noise)) or real(obs, noise)
+    obs = _obs(2)
+    first = [policy.act(obs, [0, 1], [t, t]) for t in range(7)]  # a chunk at steps 0, 3, 6
+    assert sampled == [2, 2, 2] and all(a.shape == (2, 3) for a in first)
+    again = [policy.act(obs, [0, 1], [t, t]) for t in range(7)]  # step 0 empties the queues: the same actions
+    np.testing.assert_array_equal(np.stack(first), np.stack(again))
+    with pytest.raises(TypeError, match="act"):
+        policy(obs)
+
+
+def test_an_episodes_noise_does_not_depend_on_its_batch():
+    obs = _obs(3)
+    together = _policy().act(obs, [0, 1, 2], [0, 0, 0])
+    alone = _policy().act({k: v[[1]] for k, v in obs.items()}, [1], [0])
+    np.testing.assert_allclose(alone[0], together[1], atol=1e-5)  # same noise; the batch changes only rounding
+    assert not np.allclose(together[0], together[1])
