@@ -197,16 +197,20 @@ class PerceiverEncoder(nn.Module):
             parts.append(self.ft_embed(obs["ft_history"]) + self.ft_pos)
         return torch.cat(parts, dim=1)
 
+    def latent_tokens(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """(B, latents, dim): the latents after cross-attending to the tokens and the latent blocks."""
+        tokens = self.encode_tokens(obs)
+        x = self.cross(self.latents.expand(tokens.shape[0], -1, -1), tokens)
+        for i in range(self.cfg.latent_depth):
+            x = self.latent_blocks[0 if self.cfg.tie_latent_blocks else i](x)
+        return x
+
     def features(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
         """obs: scaled tensors (images (B, 3, 84, 84) float, ft_history (B, 32, 12), proprio (B, 14))
         -> (B, feature_dim): [proprio features, latent features] of the modalities in use."""
         feats = []
         if self.tokens:
-            tokens = self.encode_tokens(obs)
-            x = self.cross(self.latents.expand(tokens.shape[0], -1, -1), tokens)
-            for i in range(self.cfg.latent_depth):
-                x = self.latent_blocks[0 if self.cfg.tie_latent_blocks else i](x)
-            x = self.per_latent(self.head_norm(x)).flatten(1)
+            x = self.per_latent(self.head_norm(self.latent_tokens(obs))).flatten(1)
             feats.append(self.feature(x))
         if "prop" in self.cfg.uses:
             feats.insert(0, self.prop(obs["proprio"]))
