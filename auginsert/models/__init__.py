@@ -20,7 +20,7 @@ only), ``no_prop`` (no proprio MLP), ``vision_only``; a removed modality's keys 
 nothing is computed for them.
 """
 
-from auginsert.models import diffusion, perceiver  # noqa: F401  (registration)
+from auginsert.models import act, diffusion, perceiver  # noqa: F401  (registration)
 from auginsert.models.perceiver import PerceiverBC, PerceiverBCConfig, PerceiverEncoder, parameter_count
 from auginsert.models.policy import TorchPolicy, load_checkpoint, load_policy  # noqa: E402  (after registration)
 from auginsert.models.registry import build_model, model_config, model_names

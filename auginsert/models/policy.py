@@ -61,20 +61,27 @@ class TorchPolicy:
 
 
 class ChunkPolicy(TorchPolicy):
-    """A chunking head's policy: each env executes ``action_steps`` actions of a sampled chunk,
-    then samples the next chunk (a per-env action queue, emptied when the env starts an episode).
+    """A chunking head's policy, called as :meth:`act` by the rollout engine with each row's
+    episode index and step within its episode (step 0 forgets the episode's earlier chunks).
 
-    Called as :meth:`act` by the rollout engine, with each row's episode index and step within
-    its episode. A chunk's initial noise is drawn from a generator seeded by (``seed``, episode,
-    step), so the noise of an episode depends on the episode alone, not on which envs share its
-    batch, the order of episodes or an earlier condition of the same job (byte-identical tables).
+    * queue (``action_steps``): each env executes that many actions of a sampled chunk, then
+      samples the next one;
+    * temporal ensembling (a model with ``temporal_ensemble``, ACT's): every step samples a chunk
+      and executes the average of all chunks' predictions for this step, weighted
+      ``exp(-ensemble_m * i)``, ``i = 0`` the oldest chunk.
+
+    A chunk's initial noise (for a head that samples from noise) is drawn from a generator seeded
+    by (``seed``, episode, step), so the noise of an episode depends on the episode alone, not on
+    which envs share its batch, the order of episodes or an earlier condition of the same job.
     """
 
     def __init__(self, model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
                  device: torch.device | str = "cpu", seed: int = 0) -> None:  # fmt: skip
         super().__init__(model, scaling, keys, bf16, device)
         self.seed = seed
+        self.ensemble = bool(getattr(model, "temporal_ensemble", False))
         self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
+        self.chunks: dict[int, list[tuple[int, np.ndarray]]] = {}  # episode -> (step, chunk) still covering now
 
     def noise(self, episode: int, step: int) -> torch.Tensor:
         """(horizon, 3) initial noise of the chunk sampled at ``step`` of ``episode``."""
@@ -82,22 +89,37 @@ class ChunkPolicy(TorchPolicy):
         generator = torch.Generator().manual_seed(seed)
         return torch.randn(self.model.horizon, 3, generator=generator)
 
-    @torch.no_grad()
+    def _sample(self, batch: Mapping[str, np.ndarray], rows: list[int], episodes: list[int],
+                steps: list[int]) -> np.ndarray:  # fmt: skip
+        """(len(rows), horizon, 3) chunks for the given rows of the batch."""
+        was_training = self.model.training
+        self.model.eval()
+        obs = {k: v[rows] for k, v in batch.items()}
+        noise = torch.stack([self.noise(episodes[i], steps[i]) for i in rows]).to(self.device)
+        with torch.no_grad(), autocast(self.device, self.bf16):
+            chunks = self.model.sample(self.scaling(obs, self.keys, self.device), noise).float().cpu().numpy()
+        self.model.train(was_training)
+        return chunks
+
     def act(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
         """(B, 3) actions for rows of episodes ``episodes`` at ``steps`` (0: the episode's first step)."""
         for episode, step in zip(episodes, steps, strict=True):
             if step == 0:
                 self.queues.pop(episode, None)
+                self.chunks.pop(episode, None)
+        if self.ensemble:
+            out = []
+            chunks = self._sample(batch, list(range(len(episodes))), episodes, steps)
+            for episode, step, chunk in zip(episodes, steps, chunks, strict=True):
+                live = [(s, c) for s, c in self.chunks.get(episode, []) if step - s < len(c)] + [(step, chunk)]
+                self.chunks[episode] = live  # oldest first
+                weights = np.exp(-self.model.ensemble_m * np.arange(len(live)))
+                predictions = np.stack([c[step - s] for s, c in live])
+                out.append((weights[:, None] * predictions).sum(0) / weights.sum())
+            return np.stack(out).astype(np.float32)
         need = [i for i, e in enumerate(episodes) if not self.queues.get(e)]
         if need:
-            was_training = self.model.training
-            self.model.eval()
-            rows = {k: v[need] for k, v in batch.items()}
-            noise = torch.stack([self.noise(episodes[i], steps[i]) for i in need]).to(self.device)
-            with autocast(self.device, self.bf16):
-                chunks = self.model.sample(self.scaling(rows, self.keys, self.device), noise).float().cpu().numpy()
-            self.model.train(was_training)
-            for i, chunk in zip(need, chunks, strict=True):
+            for i, chunk in zip(need, self._sample(batch, need, episodes, steps), strict=True):
                 self.queues[episodes[i]] = list(chunk[: self.model.action_steps])
         return np.stack([self.queues[e].pop(0) for e in episodes])
 

@@ -171,22 +171,27 @@ TINY_DIFFUSION = {"type": "perceiver_diffusion", "dim": 32, "heads": 4, "latents
                   "horizon": 4, "action_steps": 2}  # fmt: skip
 
 
-def test_a_chunking_head_evaluates_the_same_alone_or_beside_other_conditions(checkpoint, tmp_path):
-    # a 4-step diffusion run on the fixture's dataset (the BC checkpoint's folder holds it)
+TINY_ACT = {"type": "perceiver_act", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 1,
+            "head_hidden": [16, 8, 32, 16], "horizon": 6, "action_steps": 6, "cvae_layers": 1}  # fmt: skip
+
+
+@pytest.mark.parametrize("head", [TINY_DIFFUSION, TINY_ACT], ids=lambda h: h["type"])
+def test_a_chunking_head_evaluates_the_same_alone_or_beside_other_conditions(checkpoint, tmp_path, head):
+    # a 4-step run of the head on the fixture's dataset (the BC checkpoint's folder holds it)
     cfg = TrainConfig.from_dict({
         "modalities": "no_vision", "k": 0, "seed": 0, "steps": 4, "batch_size": 8, "lr": 1e-3, "eval_every": 4,
-        "rollout_episodes": 1, "rollout_seed": 5, "rollout_envs": 1, "rollout_workers": 0, "model": TINY_DIFFUSION,
+        "rollout_episodes": 1, "rollout_seed": 5, "rollout_envs": 1, "rollout_workers": 0, "model": head,
         "precision": "fp32", "threads": 1})  # fmt: skip
     loop.run(cfg, checkpoint.parents[1] / "dataset.hdf5", [], tmp_path / "train")
-    diffusion = tmp_path / "train/checkpoint.pt"
+    chunked = tmp_path / "train/checkpoint.pt"
     names = ["body_shape", "sensor_noise"]
-    evaluate.run_conditions(_cfg("canonical"), diffusion, [CATALOG.condition(c) for c in names], MODEL,
+    evaluate.run_conditions(_cfg("canonical"), chunked, [CATALOG.condition(c) for c in names], MODEL,
                             [tmp_path / "model" / f"{c}.csv" for c in names])  # fmt: skip
     for c in names:
-        evaluate.run(_cfg(c), diffusion, CATALOG.condition(c), MODEL, tmp_path / "alone" / f"{c}.csv")
+        evaluate.run(_cfg(c), chunked, CATALOG.condition(c), MODEL, tmp_path / "alone" / f"{c}.csv")
         assert (tmp_path / "model" / f"{c}.csv").read_bytes() == (tmp_path / "alone" / f"{c}.csv").read_bytes(), c
     rows = evaluate.read_rows(tmp_path / "model/sensor_noise.csv")
     assert len(rows) == 3 and all(float(r["peak_force_n"]) > 0 for r in rows)
     cfg_video = _cfg("camera_pose", episodes=1, videos=1, video_every=20)
-    evaluate.run(cfg_video, diffusion, CATALOG.condition("camera_pose"), MODEL, tmp_path / "cp.csv", tmp_path / "v")
+    evaluate.run(cfg_video, chunked, CATALOG.condition("camera_pose"), MODEL, tmp_path / "cp.csv", tmp_path / "v")
     assert len(list((tmp_path / "v").glob("*.gif"))) == 1

@@ -1,4 +1,4 @@
-"""The diffusion head: reference schedule from diffusers, chunk shapes, config checks, the chunk policy's queues."""
+"""The chunking heads (diffusion, ACT): schedules, chunk shapes, config checks, queues and ensembling."""
 
 import numpy as np
 import pytest
@@ -84,3 +84,54 @@ def test_an_episodes_noise_does_not_depend_on_its_batch():
     alone = _policy().act({k: v[[1]] for k, v in obs.items()}, [1], [0])
     np.testing.assert_allclose(alone[0], together[1], atol=1e-5)  # same noise; the batch changes only rounding
     assert not np.allclose(together[0], together[1])
+
+
+TINY_ACT = {"type": "perceiver_act", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 1,
+            "head_hidden": [16, 8, 32, 16], "horizon": 6, "action_steps": 6, "cvae_layers": 1,
+            "modalities": "no_vision"}  # fmt: skip
+
+
+@pytest.mark.parametrize("cvae", [True, False])
+def test_act_trains_on_l1_and_kl_and_acts_deterministically(cvae):
+    torch.manual_seed(0)
+    model = build_model({**TINY_ACT, "cvae": cvae})
+    obs = InputScaling()(_obs(4), input_keys("no_vision"))
+    actions = torch.rand(4, 6, 3) * 2 - 1
+    loss = model.training_loss(obs, actions)
+    loss.backward()
+    assert loss.shape == () and loss.item() > 0 and model.queries.grad is not None
+    if cvae:
+        assert model.to_style.weight.grad is not None
+    else:
+        assert not hasattr(model, "to_style")
+    model.eval()
+    with torch.no_grad():
+        chunks = model.sample(obs)
+        assert chunks.shape == (4, 6, 3) and chunks.abs().max() <= 1
+        torch.testing.assert_close(model.sample(obs), chunks, rtol=0, atol=0)  # style at its prior mean
+    g1, g2 = torch.Generator().manual_seed(1), torch.Generator().manual_seed(1)
+    assert model.training_loss(obs, actions, g1).item() == model.training_loss(obs, actions, g2).item()
+
+
+def test_act_settings_are_checked_by_name():
+    with pytest.raises(ValueError, match="action_steps"):
+        model_config({**TINY_ACT, "action_steps": 7})
+    with pytest.raises(ValueError, match="dropout"):
+        model_config({**TINY_ACT, "dropout": 1.0})
+
+
+def test_temporal_ensembling_averages_every_chunk_covering_the_step_oldest_weighted_most():
+    torch.manual_seed(0)
+    model = build_model({**TINY_ACT, "ensemble_m": 0.5}).eval()
+    policy = make_policy(model, InputScaling(), input_keys("no_vision"), bf16=False)
+    assert policy.ensemble
+    obs = [_obs(1, seed=t) for t in range(3)]
+    with torch.no_grad():
+        chunks = [model.sample(InputScaling()(o, input_keys("no_vision")))[0].numpy() for o in obs]
+    got = [policy.act(o, [7], [t])[0] for t, o in enumerate(obs)]
+    np.testing.assert_allclose(got[0], chunks[0][0], atol=1e-6)
+    w = np.exp(-0.5 * np.arange(3))
+    np.testing.assert_allclose(got[1], (w[0] * chunks[0][1] + w[1] * chunks[1][0]) / w[:2].sum(), atol=1e-6)
+    want = (w[0] * chunks[0][2] + w[1] * chunks[1][1] + w[2] * chunks[2][0]) / w.sum()
+    np.testing.assert_allclose(got[2], want, atol=1e-6)
+    np.testing.assert_allclose(policy.act(obs[1], [7], [0])[0], chunks[1][0], atol=1e-6)  # a new episode
