@@ -21,7 +21,8 @@ if config["evaluate"]["job"] == "model":
             "../envs/auginsert.yaml"
         threads: config["evaluate"]["threads"]
         resources:
-            mem_mb=3000,
+            # max RSS 5.4 GB (laptop, 10 envs, 8 conditions: the envs keep every compiled structure)
+            mem_mb=7000,
         params:
             conditions=SLICES.evaluate_model(),
             model=model_id,
