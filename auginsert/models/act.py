@@ -29,13 +29,12 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from torch import nn
 
-from auginsert.modalities import MODALITIES
-from auginsert.models.perceiver import PerceiverEncoder
+from auginsert.models.perceiver import EncoderConfig, PerceiverEncoder
 from auginsert.models.registry import register_model
 
 
 @dataclasses.dataclass(frozen=True)
-class PerceiverACTConfig:
+class PerceiverACTConfig(EncoderConfig):
     """The encoder's fields (as :class:`~auginsert.models.perceiver.PerceiverBCConfig`) and the head's.
 
     Attributes:
@@ -51,18 +50,6 @@ class PerceiverACTConfig:
         ensemble_m: the ensembling weights' decay, ``exp(-m * i)``, ``i = 0`` the oldest (ACT: 0.01).
     """
 
-    modalities: str = "full"
-    dim: int = 384
-    latents: int = 8
-    heads: int = 8
-    latent_depth: int = 6
-    tie_latent_blocks: bool = True
-    patch: int = 14
-    image_size: int = 84
-    ft_history: int = 32
-    ff_mult: int = 4
-    head_hidden: tuple[int, int, int, int] = (96, 32, 640, 288)
-    camera_embedding: bool = False
     horizon: int = 40
     action_steps: int = 40
     decoder_layers: int = 1
@@ -75,21 +62,11 @@ class PerceiverACTConfig:
     ensemble_m: float = 0.01
 
     def __post_init__(self) -> None:
-        if self.modalities not in MODALITIES:
-            raise ValueError(f"modalities must be one of {sorted(MODALITIES)}, got {self.modalities!r}")
-        if self.dim % self.heads:
-            raise ValueError(f"dim ({self.dim}) must be divisible by heads ({self.heads})")
-        if self.image_size % self.patch:
-            raise ValueError(f"image_size ({self.image_size}) must be a multiple of patch ({self.patch})")
+        super().__post_init__()
         if not 1 <= self.action_steps <= self.horizon:
             raise ValueError(f"action_steps ({self.action_steps}) must be in [1, horizon = {self.horizon}]")
         if min(self.decoder_layers, self.cvae_layers, self.latent) < 1 or not 0 <= self.dropout < 1:
             raise ValueError("decoder_layers, cvae_layers, latent must be >= 1 and dropout in [0, 1)")
-
-    @property
-    def uses(self) -> tuple[str, ...]:
-        """The modalities this configuration computes."""
-        return MODALITIES[self.modalities]
 
 
 def _layers(cfg: PerceiverACTConfig, decoder: bool, n: int) -> nn.Module:

@@ -34,13 +34,12 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from torch import nn
 
-from auginsert.modalities import MODALITIES
-from auginsert.models.perceiver import PerceiverEncoder
+from auginsert.models.perceiver import EncoderConfig, PerceiverEncoder
 from auginsert.models.registry import register_model
 
 
 @dataclasses.dataclass(frozen=True)
-class PerceiverDiffusionConfig:
+class PerceiverDiffusionConfig(EncoderConfig):
     """The encoder's fields (as :class:`~auginsert.models.perceiver.PerceiverBCConfig`) and the head's.
 
     Attributes:
@@ -56,18 +55,6 @@ class PerceiverDiffusionConfig:
         ema_max_decay: the EMA decay's cap (reference: 0.9999).
     """
 
-    modalities: str = "full"
-    dim: int = 384
-    latents: int = 8
-    heads: int = 8
-    latent_depth: int = 6
-    tie_latent_blocks: bool = True
-    patch: int = 14
-    image_size: int = 84
-    ft_history: int = 32
-    ff_mult: int = 4
-    head_hidden: tuple[int, int, int, int] = (96, 32, 640, 288)
-    camera_embedding: bool = False
     horizon: int = 16
     action_steps: int = 8
     down_dims: tuple[int, ...] = (64, 128, 256)
@@ -80,12 +67,7 @@ class PerceiverDiffusionConfig:
     ema_max_decay: float = 0.9999
 
     def __post_init__(self) -> None:
-        if self.modalities not in MODALITIES:
-            raise ValueError(f"modalities must be one of {sorted(MODALITIES)}, got {self.modalities!r}")
-        if self.dim % self.heads:
-            raise ValueError(f"dim ({self.dim}) must be divisible by heads ({self.heads})")
-        if self.image_size % self.patch:
-            raise ValueError(f"image_size ({self.image_size}) must be a multiple of patch ({self.patch})")
+        super().__post_init__()
         if not 1 <= self.action_steps <= self.horizon:
             raise ValueError(f"action_steps ({self.action_steps}) must be in [1, horizon = {self.horizon}]")
         if self.horizon % 2 ** (len(self.down_dims) - 1):
@@ -94,11 +76,6 @@ class PerceiverDiffusionConfig:
             raise ValueError(f"down_dims {self.down_dims} must be divisible by groups ({self.groups})")
         if not 1 <= self.inference_steps <= self.train_timesteps:
             raise ValueError(f"inference_steps must be in [1, train_timesteps = {self.train_timesteps}]")
-
-    @property
-    def uses(self) -> tuple[str, ...]:
-        """The modalities this configuration computes."""
-        return MODALITIES[self.modalities]
 
 
 def step_embedding(steps: torch.Tensor, dim: int) -> torch.Tensor:

@@ -61,12 +61,45 @@ class PerceiverBCConfig:
     camera_embedding: bool = False
 
     def __post_init__(self) -> None:
-        if self.modalities not in MODALITIES:
-            raise ValueError(f"modalities must be one of {sorted(MODALITIES)}, got {self.modalities!r}")
-        if self.dim % self.heads:
-            raise ValueError(f"dim ({self.dim}) must be divisible by heads ({self.heads})")
-        if self.image_size % self.patch:
-            raise ValueError(f"image_size ({self.image_size}) must be a multiple of patch ({self.patch})")
+        check_encoder(self)
+
+    @property
+    def uses(self) -> tuple[str, ...]:
+        """The modalities this configuration computes."""
+        return MODALITIES[self.modalities]
+
+
+def check_encoder(cfg) -> None:
+    """The encoder fields' checks, shared by every head's config."""
+    if cfg.modalities not in MODALITIES:
+        raise ValueError(f"modalities must be one of {sorted(MODALITIES)}, got {cfg.modalities!r}")
+    if cfg.dim % cfg.heads:
+        raise ValueError(f"dim ({cfg.dim}) must be divisible by heads ({cfg.heads})")
+    if cfg.image_size % cfg.patch:
+        raise ValueError(f"image_size ({cfg.image_size}) must be a multiple of patch ({cfg.patch})")
+
+
+@dataclasses.dataclass(frozen=True)
+class EncoderConfig:
+    """The encoder's fields alone (as :class:`PerceiverBCConfig`'s, without ``actor_hidden``): the
+    base of a new head's config, which adds its own fields after them. :class:`PerceiverBCConfig`
+    keeps its own field order, that of every checkpoint written before heads shared the encoder."""
+
+    modalities: str = "full"
+    dim: int = 384
+    latents: int = 8
+    heads: int = 8
+    latent_depth: int = 6
+    tie_latent_blocks: bool = True
+    patch: int = 14
+    image_size: int = 84
+    ft_history: int = 32
+    ff_mult: int = 4
+    head_hidden: tuple[int, int, int, int] = (96, 32, 640, 288)
+    camera_embedding: bool = False
+
+    def __post_init__(self) -> None:
+        check_encoder(self)
 
     @property
     def uses(self) -> tuple[str, ...]:

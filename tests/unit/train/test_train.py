@@ -389,18 +389,8 @@ def test_a_diffusion_run_is_deterministic_resumes_with_its_ema_and_selects_the_e
                                                                                           monkeypatch):  # fmt: skip
     cfg = _cfg(model=TINY_DIFFUSION)
     first = loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
-    real_step = loop.Trainer.train_step
-
-    def dying_step(self):
-        if self.step == 4:
-            raise KeyboardInterrupt("killed")
-        return real_step(self)
-
-    monkeypatch.setattr(loop.Trainer, "train_step", dying_step)
-    with pytest.raises(KeyboardInterrupt):
-        loop.run(cfg, dataset, ENTRIES, tmp_path / "c")
+    _kill_at_step_4(monkeypatch, cfg, dataset, tmp_path / "c")
     assert "ema" in torch.load(tmp_path / "c/resume.pt", weights_only=False)
-    monkeypatch.setattr(loop.Trainer, "train_step", real_step)
     assert loop.run(cfg, dataset, ENTRIES, tmp_path / "c") == first
     for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
         torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
