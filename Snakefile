@@ -7,6 +7,7 @@
 #   results/demos/demos.hdf5        demonstrations (robomimic layout)
 #   results/augment/{train_set}/dataset.hdf5, summary.json   canonical + augmented replays
 #   results/train/{train_set}/k{k}/{modalities}/seed{seed}/checkpoint.pt, metrics.jsonl
+#   results/train/heads/{head}/{train_set}/k{k}/...   the same for a head of train.heads (as below)
 #   results/evaluate/{train_set}/k{k}/{modalities}/seed{seed}/{condition}.csv, .json   one row per episode
 #   results/aggregate/{experiment}/success.csv, summary.csv; results/aggregate/success.csv, summary.csv
 #   results/figures/{experiment}.png, .pdf
@@ -38,14 +39,15 @@ rule all:
         TARGETS["all"],
 
 
+# one target per experiment: its figure, tables and learning curves (an experiment with in_all:
+# false, e.g. policy_heads at the laptop scale, is made only by its target)
 for _name in EXPERIMENTS:
 
     rule:
         name:
             _name
         input:
-            f"results/figures/{_name}.png",
-            f"results/figures/{_name}.pdf",
+            SLICES.experiment_target(_name),
         localrule: True
 
 

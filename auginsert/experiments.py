@@ -1,10 +1,14 @@
 """The ``experiments`` config section -> the training runs, evaluations and figures of the DAG.
 
-An experiment is the cross product training sets x k x modalities x seeds, evaluated under its
-conditions. Each member is a :class:`Member` (the experiment's view: its declared training set
+An experiment is the cross product training sets x k x modalities x heads x seeds, evaluated under
+its conditions. Each member is a :class:`Member` (the experiment's view: its declared training set
 and ``k``, augmented copies per demo) backed by a :class:`Run` (what is trained). Runs are shared: every k = 0 member,
 and every member of a training set without variations, is the canonical-data run
 ``Run("none", 0, modalities, seed)``, trained once whichever experiments use it.
+
+Heads (``experiments.<name>.heads``, default: the type of ``train.model``) are model types. The
+default head is ``train.model`` itself and its runs keep the folder ``{train_set}/k{k}/{modalities}/seed{seed}``;
+any other head is an entry of ``train.heads`` and its runs live under ``heads/{head}/``.
 """
 
 from __future__ import annotations
@@ -20,23 +24,26 @@ CANONICAL_SET = "none"
 
 @dataclasses.dataclass(frozen=True, order=True)
 class Run:
-    """One training run (a train_policy job): training set, k, modalities, seed."""
+    """One training run (a train_policy job): training set, k, modalities, seed and head (``""``:
+    the default model, ``train.model``; else an entry of ``train.heads``)."""
 
     train_set: str
     k: int
     modalities: str
     seed: int
+    head: str = ""
 
     @property
     def path(self) -> str:
         """Its folder below ``results/train`` and ``results/evaluate``."""
-        return f"{self.train_set}/k{self.k}/{self.modalities}/seed{self.seed}"
+        model = f"{self.train_set}/k{self.k}/{self.modalities}/seed{self.seed}"
+        return f"heads/{self.head}/{model}" if self.head else model
 
 
 @dataclasses.dataclass(frozen=True)
 class Member:
     """A model as an experiment reports it (``k``: augmented copies per demo; a member of training
-    set ``base`` with k = 0 is trained as the canonical-data run ``none/k0``)."""
+    set ``base`` with k = 0 is trained as the canonical-data run ``none/k0``; ``head``: its model type)."""
 
     experiment: str
     train_set: str
@@ -44,6 +51,7 @@ class Member:
     modalities: str
     seed: int
     run: Run
+    head: str
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,6 +64,7 @@ class Experiment:
     members: tuple[Member, ...]
     conditions: tuple[str, ...]
     plot: Mapping
+    in_all: bool = True
 
     @property
     def runs(self) -> list[Run]:
@@ -63,8 +72,12 @@ class Experiment:
         return sorted({m.run for m in self.members})
 
 
-def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int, seeds: Sequence[int]) -> dict:
-    """Experiments by name, with the scale's ``overrides`` applied; errors name the field."""
+def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int, seeds: Sequence[int],
+            default_head: str = "perceiver_bc", heads: Sequence[str] = ()) -> dict:  # fmt: skip
+    """Experiments by name, with the scale's ``overrides`` applied; errors name the field.
+
+    ``default_head`` is the type of ``train.model``; ``heads`` the entries of ``train.heads``.
+    """
     unknown = sorted(set(overrides) - set(section))
     if unknown:
         raise ValueError(
@@ -89,6 +102,11 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
         bad = sorted(set(conditions) - set(catalog.eval_conditions))
         if bad:
             raise ValueError(f"{where}.conditions: unknown condition(s) {bad}; derived: {catalog.eval_conditions}")
+        exp_heads = list(spec.get("heads") or [default_head])
+        bad = sorted(set(exp_heads) - {default_head, *heads})
+        if bad:
+            raise ValueError(f"{where}.heads: {bad} is neither train.model's type ({default_head!r}) nor an entry "
+                             f"of train.heads {sorted(heads)}")  # fmt: skip
         too_big = [k for k in spec["k"] if k > copies]
         if too_big:
             raise ValueError(f"{where}.k: {too_big} exceed the {copies} augmented copies stored per demo at this scale")
@@ -97,12 +115,16 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
             varied = bool(catalog.train_sets[train_set])
             for k in dict.fromkeys(spec["k"] if varied else [0]):
                 for modalities in spec["modalities"]:
-                    for seed in exp_seeds:
-                        run = Run(train_set, k, modalities, seed) if k > 0 else Run(CANONICAL_SET, 0, modalities, seed)
-                        members.append(Member(name, train_set, k, modalities, seed, run))
+                    for head in exp_heads:
+                        run_head = "" if head == default_head else head
+                        for seed in exp_seeds:
+                            run = (Run(train_set, k, modalities, seed, run_head) if k > 0
+                                   else Run(CANONICAL_SET, 0, modalities, seed, run_head))  # fmt: skip
+                            members.append(Member(name, train_set, k, modalities, seed, run, head))
         if any(m.run.train_set == CANONICAL_SET for m in members) and catalog.train_sets.get(CANONICAL_SET) != ():
             raise ValueError(f"{where}: k = 0 needs variations.train_sets.{CANONICAL_SET}: [] (the canonical data)")
-        out[name] = Experiment(name, spec["title"], spec["caption"], tuple(members), conditions, dict(spec["plot"]))
+        out[name] = Experiment(name, spec["title"], spec["caption"], tuple(members), conditions, dict(spec["plot"]),
+                               bool(spec.get("in_all", True)))  # fmt: skip
     return out
 
 
@@ -122,12 +144,12 @@ def datasets(experiments: Mapping[str, Experiment]) -> list[str]:
     return sorted({r.train_set for r in all_runs(experiments)})
 
 
-def check_model(entry: Mapping, scale: str) -> None:
-    """Raise, naming the field, unless ``entry`` (``train.model`` with the scale's ``model``) is a
-    valid model config (imports torch: the model configs live beside their modules)."""
+def check_model(entry: Mapping, scale: str, where: str = "") -> None:
+    """Raise, naming the field, unless ``entry`` (``train.model`` or a head of ``train.heads``, with
+    the scale's fields) is a valid model config (imports torch: the model configs live beside their modules)."""
     from auginsert.models import model_config
 
     try:
         model_config(entry)
     except (KeyError, TypeError, ValueError) as err:
-        raise ValueError(f"train.model (with scales.{scale}.model): {err}") from err
+        raise ValueError(f"{where or f'train.model (with scales.{scale}.model)'}: {err}") from err

@@ -10,6 +10,7 @@ runs from the same methods.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 
@@ -33,6 +34,9 @@ class Slices:
         scale: the scale's name; sizes: its ``scales.<scale>`` section.
         catalog: the validated ``variations`` section.
         experiments: experiment name -> :class:`auginsert.experiments.Experiment`.
+        in_all: the experiments of the ``all`` target and the stage targets (``in_all`` true; the
+            others are their own targets only, e.g. ``snakemake --cores 2 policy_heads``).
+        heads: the entries of ``train.heads`` (the policy heads besides ``train.model``).
         runs: every distinct training run; train_sets: the datasets they need.
         conditions: the evaluation conditions (canonical, each factor, all_variations).
     """
@@ -41,13 +45,22 @@ class Slices:
         self.config, self.scale = config, config["scale"]
         self.sizes = config["scales"][self.scale]
         self.catalog = load_catalog(config["variations"])
-        # a model field typo (train.model or the scale's model) fails here, not in the first training job
+        self.heads = tuple(config["train"].get("heads", {}))
+        unknown = sorted(set(self.sizes.get("heads", {})) - set(self.heads))
+        if unknown:
+            raise ValueError(f"scales.{self.scale}.heads: {unknown} are not entries of train.heads {list(self.heads)}")
+        # a model field typo (train.model, a head, or the scale's fields) fails here, not in the first training job
         experiments.check_model(self.model(), self.scale)
+        for head in self.heads:
+            experiments.check_model(self.head_model(head), self.scale,
+                                    f"train.heads.{head} (with scales.{self.scale}.model's encoder fields and .heads)")
         self.experiments = experiments.resolve(config["experiments"], self.sizes["experiments"], self.catalog,
-                                               self.sizes["copies"], self.sizes["train_seeds"])  # fmt: skip
+                                               self.sizes["copies"], self.sizes["train_seeds"],
+                                               self.model()["type"], self.heads)  # fmt: skip
         clash = sorted(set(self.experiments) & {"all", *STAGES})
         if clash:
             raise ValueError(f"experiments: {clash} is the name of a stage target; rename the experiment")
+        self.in_all = [name for name, exp in self.experiments.items() if exp.in_all]
         self.runs = experiments.all_runs(self.experiments)
         self.train_sets = experiments.datasets(self.experiments)
         self.conditions = self.catalog.eval_conditions
@@ -58,20 +71,26 @@ class Slices:
         return {
             "train_set": "|".join(self.catalog.train_sets), "shard": r"\d+", "k": r"\d+", "seed": r"\d+",
             "modalities": modality_table.wildcard(), "condition": "|".join(self.conditions),
-            "experiment": "|".join(self.experiments),
+            "experiment": "|".join(self.experiments), "head": "|".join(self.heads) or "(?!)",
         }  # fmt: skip
 
     def shards(self) -> list[int]:
         """Shard indices of an augment dataset."""
         return list(range(self.sizes["shards"]))
 
-    def learning_curves(self) -> list[str]:
-        """The learning-curve figure of every training run."""
-        return [f"results/figures/learning_curves/{r.path}.png" for r in self.runs]
+    def learning_curves(self, names: list[str] | None = None) -> list[str]:
+        """The learning-curve figure of every training run of the experiments ``names`` (default: ``all``'s)."""
+        runs = experiments.all_runs({n: self.experiments[n] for n in (self.in_all if names is None else names)})
+        return [f"results/figures/learning_curves/{r.path}.png" for r in runs]
 
-    def figures(self) -> list[str]:
-        """Every experiment figure."""
-        return [f"results/figures/{name}.{ext}" for name in self.experiments for ext in FIGURE_EXTS]
+    def figures(self, names: list[str] | None = None) -> list[str]:
+        """The figures of the experiments ``names`` (default: those of ``all``)."""
+        return [f"results/figures/{name}.{ext}" for name in (self.in_all if names is None else names)
+                for ext in FIGURE_EXTS]  # fmt: skip
+
+    def experiment_target(self, name: str) -> list[str]:
+        """What ``snakemake <experiment>`` makes: its figure, tables and its runs' learning curves."""
+        return [*self.figures([name]), f"results/aggregate/{name}/success.csv", *self.learning_curves([name])]
 
     def tables(self, experiment: str) -> list[str]:
         """Every evaluation table of one experiment."""
@@ -80,11 +99,13 @@ class Slices:
 
     def targets(self) -> dict[str, list[str]]:
         """The files of each stage target (``snakemake demos``, ...) and of ``all``."""
+        runs = experiments.all_runs({n: self.experiments[n] for n in self.in_all})
         stage = {
             "demos": [DEMOS],
-            "augment": [f"results/augment/{s}/dataset.hdf5" for s in self.train_sets],
-            "train": [f"results/train/{r.path}/checkpoint.pt" for r in self.runs],
-            "evaluate": sorted({t for name in self.experiments for t in self.tables(name)}),
+            "augment": [f"results/augment/{s}/dataset.hdf5" for s in experiments.datasets(
+                {n: self.experiments[n] for n in self.in_all})],
+            "train": [f"results/train/{r.path}/checkpoint.pt" for r in runs],
+            "evaluate": sorted({t for name in self.in_all for t in self.tables(name)}),
             "aggregate": list(AGGREGATE),
             "figures": [*self.figures(), *self.learning_curves()],
         }
@@ -115,14 +136,15 @@ class Slices:
             "shards": self.sizes["shards"],
         })  # fmt: skip
 
-    def train(self, modalities: str, k: int | str, seed: int | str) -> dict:
-        """The slice of one training run (a TrainConfig; ``device`` is read by the job, not a param)."""
+    def train(self, modalities: str, k: int | str, seed: int | str, head: str = "") -> dict:
+        """The slice of one training run (a TrainConfig; ``device`` is read by the job, not a param);
+        ``head``: an entry of ``train.heads``, or ``""`` for ``train.model``."""
         t, s = self.config["train"], self.sizes
         return _params({"modalities": modalities, "k": int(k), "seed": int(seed),
                       "steps": s["train_steps"], "batch_size": s["batch_size"], "lr": s["lr"],
                       "eval_every": s["eval_every"], "rollout_episodes": s["rollout_episodes"],
                       "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"],
-                      "rollout_workers": t["rollout_workers"], "model": self.model(), "precision": t["precision"],
+                      "rollout_workers": t["rollout_workers"], "model": self.head_model(head), "precision": t["precision"],
                       "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"],
                       "stop_when_perfect": t["stop_when_perfect"]})  # fmt: skip
 
@@ -155,26 +177,44 @@ class Slices:
         return _params({c: {"cfg": self.evaluate(c), "variations": self.evaluate_variations(c)}
                         for c in self.conditions})  # fmt: skip
 
-    def model_id(self, train_set: str, k: int | str, modalities: str, seed: int | str) -> dict:
-        """The identity of one trained model, as every evaluation row stores it."""
-        return _params({"train_set": train_set, "k": int(k), "modalities": modalities, "seed": int(seed)})
+    def model_id(self, train_set: str, k: int | str, modalities: str, seed: int | str, head: str = "") -> dict:
+        """The identity of one trained model, as every evaluation row stores it (``head`` in the
+        sidecar only, for a run of ``train.heads``: the tables of ``train.model``'s runs stay as they were)."""
+        model = {"train_set": train_set, "k": int(k), "modalities": modalities, "seed": int(seed)}
+        return _params({**model, "head": head} if head else model)
 
     def aggregate_members(self, experiment: str) -> list[dict]:
         """The aggregate slice: each member with its tables (no plot or caption, so restyling reruns nothing)."""
         exp = self.experiments[experiment]
         return _params([{"experiment": m.experiment, "train_set": m.train_set, "k": m.k, "modalities": m.modalities,
-                       "seed": m.seed, "tables": [evaluation_table(m.run, c) for c in exp.conditions]}
+                       "head": m.head, "seed": m.seed, "model": m.run.path,
+                       "tables": [evaluation_table(m.run, c) for c in exp.conditions]}
                       for m in exp.members])  # fmt: skip
 
     def figure(self, experiment: str) -> dict:
         """One experiment figure's plot spec, title, caption and the order of its categories."""
         exp = self.experiments[experiment]
-        order = [*self.conditions, *self.catalog.train_sets, *modality_table.NAMES]
+        order = [*self.conditions, *self.catalog.train_sets, *modality_table.NAMES, self.model()["type"], *self.heads]
         return _params({"plot": exp.plot, "title": exp.title, "caption": exp.caption, "order": order})
 
     def model(self) -> dict:
         """``train.model`` with the scale's ``model`` fields over it."""
         return {**self.config["train"]["model"], **self.sizes["model"]}
+
+    def head_model(self, head: str = "") -> dict:
+        """The model of a head: ``""`` is :meth:`model`; an entry of ``train.heads`` is its type with
+        :meth:`model`'s encoder fields (those of ``EncoderConfig``: the same encoder at every head),
+        then the entry's own fields and the scale's ``heads.<head>`` fields over them."""
+        if not head:
+            return self.model()
+        if head not in self.heads:
+            raise ValueError(f"head {head!r} is not an entry of train.heads {list(self.heads)}")
+        from auginsert.models.perceiver import EncoderConfig  # torch: only where heads are configured
+
+        shared = {f.name for f in dataclasses.fields(EncoderConfig)} - {"modalities"}
+        encoder = {k: v for k, v in self.model().items() if k in shared}
+        own = {**self.config["train"]["heads"][head], **self.sizes.get("heads", {}).get(head, {})}
+        return {"type": head, **encoder, **own}
 
 
 def _params(value):

@@ -4,7 +4,7 @@ dataset-statistics normalisation of F/T and proprio, with the project's own trai
     .venv/bin/python benchmarks/learning_probe.py [--dataset results/augment/none/dataset.hdf5]
         [--steps 500] [--points 250 500] [--batch 64] [--lr 1e-4] [--threads 2]
         [--modalities full no_vision no_touch no_prop] [--normalize on off] [--rollouts 0]
-        [--model JSON ...] [--ft-std channel|quantity]
+        [--model JSON ...] [--ft-std channel|quantity] [--head perceiver_bc|perceiver_diffusion|perceiver_act]
 
 Trains ``auginsert.train.loop.Trainer`` (seed 0, k = 0: canonical replays of ``mask/train``) and
 prints the validation loss (mean squared error per action component over every step of
@@ -15,7 +15,10 @@ predictions clipped to the policy's tanh range [-1, 1].
 ``--model`` gives model fields to compare (each a run; default the paper's architecture), e.g.
 ``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--ft-std`` is ``train.ft_std`` (the workflow's
 default is ``quantity``). ``--rollouts N`` adds the success rate of N canonical rollouts (the
-selection episodes, seed 20252025) after the last step. Build the dataset first:
+selection episodes, seed 20252025) after the last step. ``--head`` is the model type (default
+``perceiver_bc``); a chunking head's validation loss is its own training loss (diffusion: the
+epsilon MSE at noise fixed per batch; ACT: L1 + KL weight x KL), not comparable with the
+baselines' MSE: compare heads by their rollout success. Build the dataset first:
 ``snakemake --cores 2 results/augment/none/dataset.hdf5`` (laptop scale: 50 + 7 demos).
 """
 
@@ -63,7 +66,7 @@ def probe(args, modalities: str, normalize: bool, model: dict) -> dict:
     """One training run: validation loss at ``args.points`` and optional rollout success."""
     cfg = TrainConfig(modalities=modalities, k=0, seed=0, steps=max(args.points), batch_size=args.batch, lr=args.lr,
                       eval_every=max(args.points), rollout_episodes=max(args.rollouts, 1), rollout_seed=20252025,
-                      rollout_envs=16, rollout_workers=0, model={"type": "perceiver_bc", **model},
+                      rollout_envs=16, rollout_workers=0, model={"type": args.head, **model},
                       threads=args.threads, normalize=normalize, ft_std=args.ft_std)  # fmt: skip
     trainer = Trainer(cfg, args.dataset, [])
     row, start = {"modalities": modalities, "normalize": normalize, "model": model}, time.perf_counter()
@@ -92,6 +95,7 @@ def main() -> None:
     parser.add_argument("--normalize", nargs="+", choices=["on", "off"], default=["off", "on"])
     parser.add_argument("--rollouts", type=int, default=0)
     parser.add_argument("--model", nargs="+", type=json.loads, default=[{}], help="model fields (JSON), one run each")
+    parser.add_argument("--head", default="perceiver_bc", help="model type (a registered head)")
     parser.add_argument("--ft-std", choices=["channel", "quantity"], default="channel")
     parser.add_argument("--json", help="also write the rows to this file")
     parser.add_argument(

@@ -17,6 +17,13 @@ lockstep over ``--workers`` processes, one batched forward per step, canonical e
 ``--side-by-side`` also times two 1-thread trainings running at once in two processes (how the
 workflow runs trainings on 2 cores, ``train.threads: 1``) against one 2-thread training.
 Targets (issue 5): >= 300 samples/s and >= 1.7x the reference at batch 128; >= 150 policy steps/s.
+
+``--head TYPE`` times a registered policy head instead (``perceiver_diffusion``, ``perceiver_act``:
+the encoder with ``--model``'s fields): its own training loss on (batch, horizon, 3) action chunks,
+and rollouts through its chunking policy (a diffusion head samples a chunk with its DDIM
+inference steps every ``action_steps`` steps; ACT decodes a chunk every step and ensembles). The
+previous-code and fp32-reference comparisons are of the BC model's history, so with a head the
+baseline in the same run is ``perceiver_bc`` with the same encoder fields instead.
 """
 
 from __future__ import annotations
@@ -24,6 +31,7 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import contextlib
+import dataclasses
 import json
 import multiprocessing
 import time
@@ -33,7 +41,10 @@ import torch
 
 from auginsert.modalities import input_keys
 from auginsert.models import InputScaling, build_model, perceiver
+from auginsert.models.policy import make_policy
 from auginsert.utils.device import bf16_supported
+
+BC = "perceiver_bc"
 
 
 def _batch(n: int) -> dict[str, np.ndarray]:
@@ -61,22 +72,26 @@ def previous_model_code():
 def _training_step(batch: int, bf16: bool, fused: bool, model_fields: dict | None = None, clock=None):
     """A closure running one training step; ``clock(phase)`` is called after each phase when given."""
     torch.manual_seed(0)
-    model = build_model({"type": "perceiver_bc", **(model_fields or {})})
+    model = build_model({"type": BC, **(model_fields or {})})
     opt = (
         torch.optim.AdamW(model.parameters(), lr=1e-4, fused=fused)
         if fused
         else torch.optim.AdamW(model.parameters(), lr=1e-4)
     )
     keys, scaling = input_keys("full"), InputScaling()
-    raw, target = _batch(batch), torch.zeros(batch, 3)
+    chunked = hasattr(model, "training_loss")  # a head's own loss on (B, horizon, 3) chunks
+    raw = _batch(batch)
+    target = torch.rand(batch, model.cfg.horizon, 3) * 2 - 1 if chunked else torch.zeros(batch, 3)
     tick = clock or (lambda _: None)
 
     def step() -> None:
         obs = scaling(raw, keys)
         tick("input scaling")
         with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-            pred = model(obs)
-        loss = torch.nn.functional.mse_loss(pred.float(), target)
+            if chunked:
+                loss = model.training_loss(obs, target).float()
+            else:
+                loss = torch.nn.functional.mse_loss(model(obs).float(), target)
         tick("forward")
         opt.zero_grad(set_to_none=True)
         loss.backward()
@@ -156,17 +171,19 @@ def rollout_steps_per_s(
     from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.variations.base import VariationSet
 
-    model = build_model({"type": "perceiver_bc", **(model_fields or {})}).eval()
+    model = build_model({"type": BC, **(model_fields or {})}).eval()
     keys, scaling, bf16 = input_keys("full"), InputScaling(), bf16_supported()
+    inner = make_policy(model, scaling, keys, bf16)  # the rollout engine's policy (a head's: chunked)
     in_policy = [0.0]
 
-    @torch.no_grad()
-    def policy(obs):
-        start = time.perf_counter()
-        with torch.autocast("cpu", dtype=torch.bfloat16, enabled=bf16):
-            actions = model(scaling(obs, keys)).float().numpy()
-        in_policy[0] += time.perf_counter() - start
-        return actions
+    class Timed:
+        def act(self, batch, episodes, steps):
+            start = time.perf_counter()
+            actions = inner.act(batch, episodes, steps)
+            in_policy[0] += time.perf_counter() - start
+            return actions
+
+    policy = Timed()
 
     runner = RolloutRunner([], envs, workers, use_images=True)
     plan = plan_episodes(VariationSet("canonical", ()), 0, "evaluate", episodes)
@@ -197,11 +214,15 @@ def main() -> None:
                         help='also time a variant of the model, e.g. \'{"latent_depth": 2}\' (repeatable)')  # fmt: skip
     parser.add_argument("--model", default="{}", metavar="JSON",
                         help="model fields of every timing (default: the paper's architecture)")  # fmt: skip
+    parser.add_argument("--head", default=BC, help=f"model type timed (default {BC}; e.g. perceiver_diffusion)")
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     base = json.loads(args.model)
     if base:
         print(f"model fields: {base}")
+    if args.head != BC:
+        head_speed(args, base)
+        return
     ours = samples_per_s(args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=base)
     previous = samples_per_s(
         args.batch, args.steps, bf16=bf16_supported(), fused=True, model_fields=base, previous=True
@@ -228,6 +249,24 @@ def main() -> None:
     runs = ", ".join(f"{r:.0f} ({share:.0%} in the policy)" for r, share in rates)
     print(f"rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} runs: {runs} "
           f"({args.envs} envs in lockstep, {args.workers} worker processes)")  # fmt: skip
+
+
+def head_speed(args, base: dict) -> None:
+    """``--head``: the head's training samples/s and rollout policy steps/s beside perceiver_bc's
+    with the same encoder fields, in this run."""
+    from auginsert.models.perceiver import EncoderConfig
+
+    shared = {f.name for f in dataclasses.fields(EncoderConfig)}
+    bc = {k: v for k, v in base.items() if k != "type"}
+    head = {"type": args.head, **{k: v for k, v in bc.items() if k in shared}}
+    bf16 = bf16_supported()
+    for name, fields in ((BC, bc), (args.head, head)):
+        rate = samples_per_s(args.batch, args.steps, bf16=bf16, fused=True, model_fields=fields)
+        rates = rollout_steps_per_s(args.envs, args.workers, args.episodes, args.rollout_runs, model_fields=fields)
+        runs = ", ".join(f"{r:.0f} ({share:.0%} in the policy)" for r, share in rates)
+        print(f"{name}: training, batch {args.batch}, {args.threads} threads: {rate:.0f} samples/s (bf16={bf16}); "
+              f"rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} runs: "
+              f"{runs} ({args.envs} envs, {args.workers} workers)")  # fmt: skip
 
 
 if __name__ == "__main__":

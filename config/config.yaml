@@ -25,6 +25,7 @@ scales:
       train_sets: {train_sets: [none, visual, base], k: [1]}
       augmentations: {k: [0, 1]}
       modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
+      policy_heads: {train_sets: [none], k: [1]}  # every head of train.heads through the whole DAG
   laptop:                       # every figure on 2 cores (docs/measurements/laptop_avx2.md: choices, time)
     demonstrator_episodes: 100
     n_train_demos: 50           # the paper's demo count (20 + 4 overfit: laptop_amx_2026-12.md); augment
@@ -46,6 +47,7 @@ scales:
       train_sets: {train_sets: [none, visual, noise, base]}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
+      policy_heads: {in_all: false}   # 8 more trainings: its own target, `snakemake --cores 2 policy_heads`
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
@@ -80,6 +82,11 @@ augment:
 
 train:
   model: {type: perceiver_bc}   # the authors' Perceiver-IO + BC-MLP; a scale's `model` overrides fields
+  heads:                        # other policy heads on the same encoder (experiments.policy_heads): each
+                                # takes train.model's encoder fields (the scale's too), then its own
+                                # here and the scale's `heads.<type>` (docs/training.md, "Policy heads")
+    perceiver_diffusion: {}     # Diffusion Policy: 1-D U-Net, DDPM 100 / DDIM 8 steps, horizon 16, runs 8
+    perceiver_act: {}           # ACT: action-query decoder over the latents, CVAE, horizon 40, ensembled
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
   rollout_workers: 0            # processes holding them (0: in the training process)
@@ -158,6 +165,19 @@ experiments:
     k: [6]
     modalities: [full, no_vision, no_touch, no_prop, vision_only]
     plot: {x: condition, y: pct_change, hue: modalities, col: train_set}
+
+  policy_heads:
+    title: Policy heads on the paper's encoder (beyond the paper)
+    caption: >-
+      Success rate (top) and the fraction of episodes ended by the force/torque limit (bottom) per
+      evaluation condition for BC-MLP (the paper's head), a diffusion head and an ACT chunking head
+      on the same Perceiver-IO encoder, trained on canonical data (left) and with base augmentation
+      (right); +-1 std over seeds. The paper names Diffusion Policy and ACT as its next step.
+    train_sets: [none, base]
+    k: [6]
+    modalities: [full]
+    heads: [perceiver_bc, perceiver_diffusion, perceiver_act]
+    plot: {x: condition, y: success, hue: head, col: train_set, more_y: [limit_failure]}
 
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented

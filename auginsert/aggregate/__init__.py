@@ -6,19 +6,24 @@ anywhere the CSVs are.
 Interface:
 
 * input: ``runs``, one mapping per (experiment, model) with ``experiment``, ``train_set``,
-  ``k``, ``modalities``, ``seed`` (the experiment's view of the model) and ``tables`` (the
-  evaluation CSVs of that model, one per condition, written by ``auginsert.evaluate``);
-* ``success.csv``: one row per (experiment, train_set, k, modalities, seed, condition)
+  ``k``, ``modalities``, ``seed`` (the experiment's view of the model), ``head`` (its model type;
+  default ``perceiver_bc``), ``model`` (its run's folder; default the tables' model columns) and
+  ``tables`` (the evaluation CSVs of that model, one per condition, written by ``auginsert.evaluate``);
+* ``success.csv``: one row per (experiment, train_set, k, modalities, head, seed, condition)
   with ``n_episodes, successes, success_rate`` (the authors' rule: success on the step the peg
   is in even if the F/T limit trips on it), ``strict_successes, strict_success_rate`` (success
-  with no F/T limit crossed on any step) and ``model`` (the trained run it came from: every run
-  with k = 0 is the canonical-data run ``none/k0/...``, trained once);
-* ``summary.csv``: one row per (experiment, train_set, k, modalities, condition) with
+  with no F/T limit crossed on any step), ``limit_failures, limit_failure_rate`` (episodes ended
+  by the force or torque limit without success), ``peak_force_n`` (mean over episodes of the
+  episode's peak insertion force, N), ``success_steps`` (mean steps of the successful episodes;
+  empty without one) and ``model`` (the trained run it came from: every run with k = 0 is the
+  canonical-data run ``none/k0/...``, trained once);
+* ``summary.csv``: one row per (experiment, train_set, k, modalities, head, condition) with
   ``n_seeds``, ``n_episodes`` (over all seeds), ``success_mean``, ``success_std``, ``strict_success_mean``,
-  ``strict_success_std`` and the paper's % success-rate change,
+  ``strict_success_std``, the paper's % success-rate change,
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
-  seed (NaN where the seed's canonical success is 0). Standard deviations are over seeds, ddof 0
-  (the authors' population std; 0 for one seed);
+  seed (NaN where the seed's canonical success is 0), and ``limit_failure_*``, ``peak_force_*``,
+  ``success_steps_*`` (mean and std over seeds of the per-seed values). Standard deviations are
+  over seeds, ddof 0 (the authors' population std; 0 for one seed);
 * ``findings.csv`` (workflow-wide only): the paper's qualitative findings judged on the per-seed
   success table, seeds as the independent units (``auginsert.aggregate.findings``): finding, paper,
   ours, holds, effect, margin.
@@ -35,13 +40,20 @@ import pandas as pd
 from auginsert.aggregate.findings import findings_table
 from auginsert.utils.atomic import atomic_path
 
-KEYS = ("experiment", "train_set", "k", "modalities", "seed", "condition")
-SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "strict_successes", "strict_success_rate", "model")
-GROUP = ("experiment", "train_set", "k", "modalities", "condition")
+KEYS = ("experiment", "train_set", "k", "modalities", "head", "seed", "condition")
+SUCCESS_COLUMNS = (*KEYS, "n_episodes", "successes", "success_rate", "strict_successes", "strict_success_rate",
+                   "limit_failures", "limit_failure_rate", "peak_force_n", "success_steps", "model")  # fmt: skip
+GROUP = ("experiment", "train_set", "k", "modalities", "head", "condition")
+# per-seed column -> its summary columns' stem (mean and std over seeds)
+CONTACT = {"limit_failure_rate": "limit_failure", "peak_force_n": "peak_force", "success_steps": "success_steps"}
 SUMMARY_COLUMNS = (*GROUP, "n_seeds", "n_episodes", "success_mean", "success_std", "strict_success_mean",
-                   "strict_success_std", "pct_change_mean", "pct_change_std")  # fmt: skip
+                   "strict_success_std", "pct_change_mean", "pct_change_std",
+                   *(f"{stem}_{stat}" for stem in CONTACT.values() for stat in ("mean", "std")))  # fmt: skip
 CANONICAL = "canonical"
-_TABLE_COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "success", "strict_success")
+DEFAULT_HEAD = "perceiver_bc"  # a run mapping without ``head`` (the paper's Perceiver-IO + BC-MLP)
+LIMIT_FAILURES = ("force_limit", "torque_limit")
+_TABLE_COLUMNS = ("train_set", "k", "modalities", "seed", "condition", "success", "strict_success", "steps",
+                  "failure", "peak_force_n")  # fmt: skip
 
 
 def read_table(path: pathlib.Path) -> pd.DataFrame:
@@ -69,14 +81,20 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
             first = table.iloc[0]
             if int(first["seed"]) != int(run["seed"]) or first["modalities"] != run["modalities"]:
                 raise ValueError(f"{path}: holds model {dict(first[list(_TABLE_COLUMNS[:4])])}, expected {dict(run)}")
-            successes = int(table["success"].astype(int).sum())
+            success = table["success"].astype(int).to_numpy()
             strict = int(table["strict_success"].astype(int).sum())
+            limit = int(table["failure"].isin(LIMIT_FAILURES).sum())
+            steps = table["steps"].astype(float).to_numpy()[success == 1]
             rows.append({
                 "experiment": run["experiment"], "train_set": run["train_set"], "k": int(run["k"]),
-                "modalities": run["modalities"], "seed": int(run["seed"]), "condition": first["condition"],
-                "n_episodes": len(table), "successes": successes, "success_rate": successes / len(table),
-                "strict_successes": strict, "strict_success_rate": strict / len(table),
-                "model": f"{first['train_set']}/k{first['k']}/{first['modalities']}/seed{first['seed']}",
+                "modalities": run["modalities"], "head": run.get("head", DEFAULT_HEAD), "seed": int(run["seed"]),
+                "condition": first["condition"], "n_episodes": len(table), "successes": int(success.sum()),
+                "success_rate": success.sum() / len(table), "strict_successes": strict,
+                "strict_success_rate": strict / len(table), "limit_failures": limit,
+                "limit_failure_rate": limit / len(table),
+                "peak_force_n": float(table["peak_force_n"].astype(float).mean()),
+                "success_steps": float(steps.mean()) if len(steps) else np.nan,
+                "model": run.get("model") or f"{first['train_set']}/k{first['k']}/{first['modalities']}/seed{first['seed']}",
             })  # fmt: skip
     out = pd.DataFrame(rows, columns=SUCCESS_COLUMNS)
     dupes = out[out.duplicated(list(KEYS), keep=False)]
@@ -87,7 +105,7 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
 
 def summary_table(success: pd.DataFrame) -> pd.DataFrame:
     """Mean and std over seeds of the success rate (authors' rule and strict) and of the % change from canonical."""
-    model_keys = ["experiment", "train_set", "k", "modalities", "seed"]
+    model_keys = ["experiment", "train_set", "k", "modalities", "head", "seed"]
     canonical = success[success["condition"] == CANONICAL][[*model_keys, "success_rate"]]
     per_seed = success.merge(canonical.rename(columns={"success_rate": "canonical_rate"}), on=model_keys, how="left")
     base = per_seed["canonical_rate"].to_numpy(float)  # NaN where a model has no canonical row
@@ -104,6 +122,8 @@ def summary_table(success: pd.DataFrame) -> pd.DataFrame:
         "strict_success_std": grouped["strict_success_rate"].std(ddof=0),
         "pct_change_mean": grouped["pct_change"].mean(),
         "pct_change_std": grouped["pct_change"].std(ddof=0),
+        **{f"{stem}_{stat}": getattr(grouped[column], stat)(**({"ddof": 0} if stat == "std" else {}))
+           for column, stem in CONTACT.items() for stat in ("mean", "std")},
     }).reset_index()  # fmt: skip
     return out[list(SUMMARY_COLUMNS)]
 
@@ -130,7 +150,7 @@ def combine(
     findings_csv: pathlib.Path | None = None,
 ) -> None:
     """Concatenate per-experiment success tables into the workflow-wide pair (and the findings check)."""
-    frames = [pd.read_csv(p, keep_default_na=False) for p in success_csvs]
+    frames = [pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in success_csvs]
     success = pd.concat(frames, ignore_index=True).sort_values(list(KEYS), kind="stable").reset_index(drop=True)
     summary = summary_table(success)
     write_csv(success, success_csv)

@@ -31,7 +31,8 @@ def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None 
     sizes = config["scales"][scale or config["scale"]]
     catalog = load_catalog(config["variations"])
     resolved = experiments.resolve(
-        config["experiments"], sizes["experiments"], catalog, sizes["copies"], sizes["train_seeds"]
+        config["experiments"], sizes["experiments"], catalog, sizes["copies"], sizes["train_seeds"],
+        {**config["train"]["model"], **sizes["model"]}["type"], tuple(config["train"].get("heads", {})),
     )
     done, missing = [], set()
     for exp in resolved.values():
@@ -39,7 +40,8 @@ def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None 
             tables = [results / "evaluate" / m.run.path / f"{c}.csv" for c in exp.conditions]
             if all(t.is_file() for t in tables):
                 done.append({"experiment": m.experiment, "train_set": m.train_set, "k": m.k,
-                             "modalities": m.modalities, "seed": m.seed, "tables": tables})  # fmt: skip
+                             "modalities": m.modalities, "head": m.head, "seed": m.seed, "model": m.run.path,
+                             "tables": tables})  # fmt: skip
             else:
                 missing.add(m.run)
     return done, sorted(missing)

@@ -7,8 +7,12 @@ Imports neither torch nor MuJoCo. One figure per experiment, drawn from its plot
 * ``y``: ``success`` (success-rate mean, error bars +-1 std over seeds) or ``pct_change``
   (the paper's % success-rate change from canonical; canonical itself is left out; a model whose
   canonical success is 0 has no % change, and its bars read ``n/a``);
-* ``hue``: none or a column (``train_set``, ``modalities``, ``k``, ``condition``) whose
+* ``hue``: none or a column (``train_set``, ``modalities``, ``head``, ``k``, ``condition``) whose
   values get one colour each; ``col``: none or a column split into side-by-side panels;
+* ``more_y``: further metrics, one row of panels each below the first: ``limit_failure``
+  (fraction of episodes ended by the F/T limit without success), ``peak_force`` (mean peak
+  insertion force, N), ``success_steps`` (mean steps of the successful episodes), or ``success``
+  / ``pct_change``; +-1 std over seeds;
 * ``kind``: ``bar`` or ``line``.
 
 Written as PDF (vector, for the paper) and PNG (200 dpi, for the report), sized for an IEEE
@@ -34,16 +38,21 @@ from auginsert.params import params_from_dict  # noqa: E402
 from auginsert.utils.atomic import atomic_path  # noqa: E402
 
 COLUMN_IN, TEXT_IN = 3.5, 7.16
-AXES = {"condition", "k", "train_set", "modalities"}
-Y_LABEL = {"success": "Success rate", "pct_change": "% success-rate change"}
-Y_COLUMNS = {"success": ("success_mean", "success_std"), "pct_change": ("pct_change_mean", "pct_change_std")}
+AXES = {"condition", "k", "train_set", "modalities", "head"}
+Y_LABEL = {"success": "Success rate", "pct_change": "% success-rate change", "limit_failure": "F/T-limit failures",
+           "peak_force": "Peak force (N)", "success_steps": "Steps to success"}  # fmt: skip
+Y_COLUMNS = {"success": ("success_mean", "success_std"), "pct_change": ("pct_change_mean", "pct_change_std"),
+             "limit_failure": ("limit_failure_mean", "limit_failure_std"),
+             "peak_force": ("peak_force_mean", "peak_force_std"),
+             "success_steps": ("success_steps_mean", "success_steps_std")}  # fmt: skip
 LABELS = {
     "canonical": "Canonical", "all_variations": "All Variations", "grasp_pose": "Grasp Pose",
     "peg_hole_shape": "Peg/Hole Shape", "body_shape": "Object Body Shape", "scene_appearance": "Scene Appearance",
     "camera_pose": "Camera Pose", "sensor_noise": "Sensor Noise", "none": "None", "base": "Base",
     "visual": "Visual", "noise": "Noise", "visual_noise": "Visual+Noise", "base_visual_noise": "Base+Visual+Noise",
     **modality_table.LABELS, "k": "Augmentations per demo", "condition": "Evaluation condition",
-    "train_set": "Training set", "modalities": "Modalities",
+    "train_set": "Training set", "modalities": "Modalities", "head": "Policy head", "perceiver_bc": "BC-MLP",
+    "perceiver_diffusion": "Diffusion", "perceiver_act": "ACT",
 }  # fmt: skip
 
 
@@ -61,14 +70,16 @@ class PlotSpec:
     hue: str | None = None
     col: str | None = None
     kind: str = "bar"
+    more_y: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for field in ("x", "hue", "col"):
             value = getattr(self, field)
             if value is not None and value not in AXES:
                 raise ValueError(f"plot.{field} must be one of {sorted(AXES)}, got {value!r}")
-        if self.y not in Y_LABEL:
-            raise ValueError(f"plot.y must be one of {sorted(Y_LABEL)}, got {self.y!r}")
+        for y in (self.y, *self.more_y):
+            if y not in Y_LABEL:
+                raise ValueError(f"plot.y and plot.more_y must be among {sorted(Y_LABEL)}, got {y!r}")
         if self.kind not in ("bar", "line"):
             raise ValueError(f"plot.kind must be bar or line, got {self.kind!r}")
 
@@ -88,56 +99,63 @@ def _ordered(values: Sequence, order: Sequence) -> list:
 
 
 def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str] = ()) -> plt.Figure:
-    """The figure of one experiment's summary (not saved)."""
-    data = summary.copy()
-    if spec.y == "pct_change":
-        data = data[data["condition"] != "canonical"]
-    if data.empty:
-        raise ValueError(f"figure {title!r}: nothing to plot (no rows for y={spec.y})")
-    mean_col, std_col = Y_COLUMNS[spec.y]
+    """The figure of one experiment's summary (not saved): a row of panels per metric (``y``, ``more_y``)."""
     used = [c for c in (spec.x, spec.hue, spec.col) if c]
+    data = summary.copy()
     if data.duplicated(used).any():
-        varying = [c for c in ("train_set", "k", "modalities", "condition") if c not in used
-                   and data[c].nunique() > 1]  # fmt: skip
+        varying = [c for c in ("train_set", "k", "modalities", "head", "condition") if c not in used
+                   and c in data and data[c].nunique() > 1]  # fmt: skip
         raise ValueError(f"figure {title!r}: several rows per ({', '.join(used)}); {varying} vary but are not drawn")
+    metrics = [spec.y, *spec.more_y]
+    rows_of = {y: data[data["condition"] != "canonical"] if y == "pct_change" else data for y in metrics}
+    if any(rows.empty for rows in rows_of.values()):
+        raise ValueError(f"figure {title!r}: nothing to plot (no rows for y={spec.y})")
     panels = _ordered(data[spec.col], order) if spec.col else [None]
     hues = _ordered(data[spec.hue], order) if spec.hue else [None]
-    xs = _ordered(data[spec.x], order)
-    bars = len(xs) * len(hues) * len(panels)
+    xs_of = {y: _ordered(rows[spec.x], order) for y, rows in rows_of.items()}
+    bars = len(xs_of[spec.y]) * len(hues) * len(panels)
     width = COLUMN_IN if bars <= 24 else TEXT_IN
     sns.set_theme(context="paper", style="whitegrid", font_scale=0.8)
     palette = sns.color_palette("colorblind", len(hues))
-    fig, axes = plt.subplots(1, len(panels), figsize=(width, 2.4), sharey=True, squeeze=False, layout="constrained")
-    for ax, panel in zip(axes[0], panels, strict=True):
-        sub = data if panel is None else data[data[spec.col] == panel]
-        for h, (hue, colour) in enumerate(zip(hues, palette, strict=True)):
-            rows = sub if hue is None else sub[sub[spec.hue] == hue]
-            present = np.isin(xs, rows[spec.x].to_numpy())
-            rows = rows.set_index(spec.x).reindex(xs)
-            mean, std = rows[mean_col].to_numpy(float), np.nan_to_num(rows[std_col].to_numpy(float))
-            pos = np.arange(len(xs), dtype=float)
-            name = None if hue is None else label(hue)
-            if spec.kind == "bar":
-                step = 0.8 / len(hues)
-                at = pos - 0.4 + step * (h + 0.5)
-                bars = ax.bar(at, mean, step * 0.95, yerr=std, color=colour, label=name,
-                              error_kw={"lw": 0.6, "capsize": 1})  # fmt: skip
-                for i in np.flatnonzero(present & np.isnan(mean)):  # evaluated, but undefined (canonical 0)
-                    ax.text(at[i], 0, "n/a", rotation=90, fontsize=4.5, ha="center", va="bottom", color=colour)
-                if len(hues) <= 2:  # few bars: print the values, so a zero is not mistaken for a gap
-                    fmt = "%.2f" if spec.y == "success" else "%.0f"
-                    ax.bar_label(bars, fmt=fmt, fontsize=5, padding=1)
+    fig, axes = plt.subplots(len(metrics), len(panels), figsize=(width, 2.4 + 1.6 * len(spec.more_y)), sharey="row",
+                             squeeze=False, layout="constrained")  # fmt: skip
+    for r, y in enumerate(metrics):
+        mean_col, std_col = Y_COLUMNS[y]
+        xs, last_row = xs_of[y], r == len(metrics) - 1
+        for ax, panel in zip(axes[r], panels, strict=True):
+            sub = rows_of[y] if panel is None else rows_of[y][rows_of[y][spec.col] == panel]
+            for h, (hue, colour) in enumerate(zip(hues, palette, strict=True)):
+                rows = sub if hue is None else sub[sub[spec.hue] == hue]
+                present = np.isin(xs, rows[spec.x].to_numpy())
+                rows = rows.set_index(spec.x).reindex(xs)
+                mean, std = rows[mean_col].to_numpy(float), np.nan_to_num(rows[std_col].to_numpy(float))
+                pos = np.arange(len(xs), dtype=float)
+                name = None if hue is None else label(hue)
+                if spec.kind == "bar":
+                    step = 0.8 / len(hues)
+                    at = pos - 0.4 + step * (h + 0.5)
+                    drawn = ax.bar(at, mean, step * 0.95, yerr=std, color=colour, label=name,
+                                   error_kw={"lw": 0.6, "capsize": 1})  # fmt: skip
+                    for i in np.flatnonzero(present & np.isnan(mean)):  # evaluated, but undefined (canonical 0)
+                        ax.text(at[i], 0, "n/a", rotation=90, fontsize=4.5, ha="center", va="bottom", color=colour)
+                    if len(hues) <= 2:  # few bars: print the values, so a zero is not mistaken for a gap
+                        fmt = "%.2f" if y in ("success", "limit_failure") else "%.0f"
+                        ax.bar_label(drawn, fmt=fmt, fontsize=5, padding=1)
+                else:
+                    ax.errorbar(pos, mean, yerr=std, color=colour, label=name, marker="o", ms=3, lw=1, capsize=2)
+            if last_row:
+                ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "k" else 0,
+                              ha="right" if spec.x != "k" else "center")  # fmt: skip
+                ax.set_xlabel(label(spec.x) if spec.x == "k" else "")
             else:
-                ax.errorbar(pos, mean, yerr=std, color=colour, label=name, marker="o", ms=3, lw=1, capsize=2)
-        ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "k" else 0,
-                      ha="right" if spec.x != "k" else "center")  # fmt: skip
-        ax.set_xlabel(label(spec.x) if spec.x == "k" else "")
-        ax.set_title("" if panel is None else f"{label(spec.col)}: {label(panel)}", fontsize=7)
-        if spec.y == "success":
-            ax.set_ylim(0, 1.05)
-        else:
-            ax.axhline(0, color="0.3", lw=0.6)
-    axes[0][0].set_ylabel(Y_LABEL[spec.y])
+                ax.set_xticks(np.arange(len(xs)), [""] * len(xs))
+            if r == 0:
+                ax.set_title("" if panel is None else f"{label(spec.col)}: {label(panel)}", fontsize=7)
+            if y in ("success", "limit_failure"):
+                ax.set_ylim(0, 1.05)
+            elif y == "pct_change":
+                ax.axhline(0, color="0.3", lw=0.6)
+        axes[r][0].set_ylabel(Y_LABEL[y])
     if spec.hue:
         # beside the last panel, never on it: "best" still covered bars whose heights vary by seed
         axes[0][-1].legend(title=label(spec.hue), fontsize=6, title_fontsize=6, frameon=True,

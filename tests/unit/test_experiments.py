@@ -14,15 +14,22 @@ CATALOG = load_catalog(CONFIG["variations"])
 
 
 def _resolve(section=None, overrides=None, copies=12, seeds=(0, 1)):
-    return experiments.resolve(section or CONFIG["experiments"], overrides or {}, CATALOG, copies, seeds)
+    return experiments.resolve(section or CONFIG["experiments"], overrides or {}, CATALOG, copies, seeds,
+                               CONFIG["train"]["model"]["type"], tuple(CONFIG["train"]["heads"]))  # fmt: skip
 
 
 def test_paper_grid_and_shared_runs():
     exps = _resolve()
     assert len(exps["augmentations"].members) == 7 * 2 and len(exps["modality_ablation"].members) == 2 * 5 * 2
     runs = experiments.all_runs(exps)
-    # none x 5 modalities, base k6 x 5, 4 other sets at k6, base k 2..12 except 6: 5; x 2 seeds
-    assert len(runs) == (5 + 5 + 4 + 5) * 2
+    # none x 5 modalities, base k6 x 5, 4 other sets at k6, base k 2..12 except 6: 5; policy_heads:
+    # 2 heads of train.heads on none and base k6 (its BC-MLP runs are shared); x 2 seeds
+    assert len(runs) == (5 + 5 + 4 + 5 + 2 * 2) * 2
+    heads = [m for m in exps["policy_heads"].members if m.head != "perceiver_bc"]
+    assert {m.run.path.split("/")[1] for m in heads} == {"perceiver_diffusion", "perceiver_act"}
+    assert all(m.run.path == f"heads/{m.head}/{m.run.train_set}/k{m.run.k}/full/seed{m.seed}" for m in heads)
+    bc = {m.run for m in exps["policy_heads"].members if m.head == "perceiver_bc"}
+    assert bc <= {m.run for m in exps["modality_ablation"].members}  # the same folders as every BC run
     k0 = [m for m in exps["augmentations"].members if m.k == 0]
     assert all(m.run == experiments.Run("none", 0, "full", m.seed) and m.train_set == "base" for m in k0)
     none_k6 = [m for m in exps["train_sets"].members if m.train_set == "none"]
@@ -33,8 +40,11 @@ def test_paper_grid_and_shared_runs():
 
 def test_scale_overrides_and_errors_name_the_field():
     exps = _resolve(
-        overrides={"augmentations": {"k": [0, 3]}, "train_sets": {"k": [3]}, "modality_ablation": {"k": [3]}}, copies=3
-    )
+        overrides={"augmentations": {"k": [0, 3]}, "train_sets": {"k": [3]}, "modality_ablation": {"k": [3]},
+                   "policy_heads": {"k": [3]}}, copies=3,
+    )  # fmt: skip
+    with pytest.raises(ValueError, match=r"experiments.policy_heads.heads: \['perceiver_dp'\] is neither"):
+        _resolve(overrides={"policy_heads": {"heads": ["perceiver_bc", "perceiver_dp"]}})
     assert sorted({m.k for m in exps["augmentations"].members}) == [0, 3]
     with pytest.raises(ValueError, match=r"experiments.augmentations.k: \[12\] exceed the 6"):
         _resolve(overrides={"augmentations": {"k": [0, 12]}}, copies=6)

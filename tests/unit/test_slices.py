@@ -68,7 +68,8 @@ def test_targets_cover_every_stage_and_derive_the_wildcards():
     assert set(targets) == {*STAGES, "all"} and all(targets[stage] for stage in STAGES)
     assert len(targets["train"]) == len(s.runs) and len(targets["evaluate"]) == len(set(targets["evaluate"]))
     assert s.wildcard_constraints()["modalities"].split("|") == list(modalities.NAMES)
-    assert s.figure("modality_ablation")["order"][-len(modalities.NAMES) :] == list(modalities.NAMES)
+    order = s.figure("modality_ablation")["order"]
+    assert [o for o in order if o in modalities.NAMES] == list(modalities.NAMES)
     members = s.aggregate_members("augmentations")
     assert {m["k"] for m in members} == set(CONFIG["scales"]["smoke"]["experiments"]["augmentations"]["k"])
 

@@ -22,7 +22,8 @@ rule aggregate_experiment:
 
 rule aggregate_all:
     input:
-        expand("results/aggregate/{experiment}/success.csv", experiment=EXPERIMENTS),
+        # the experiments of `all` (in_all: true); the others have their own tables only
+        expand("results/aggregate/{experiment}/success.csv", experiment=SLICES.in_all),
     output:
         success=report("results/aggregate/success.csv", caption="../report/success.rst", category="Tables"),
         summary=report("results/aggregate/summary.csv", caption="../report/summary.rst", category="Tables"),

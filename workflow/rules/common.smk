@@ -23,8 +23,9 @@ def augment_params(w):
     return SLICES.augment(w.train_set)
 
 
+# a wildcard `head` exists only in the rules of train.heads' runs (the *_head rules below)
 def train_params(w):
-    return SLICES.train(w.modalities, w.k, w.seed)
+    return SLICES.train(w.modalities, w.k, w.seed, getattr(w, "head", ""))
 
 
 def train_entries(w):
@@ -40,7 +41,7 @@ def evaluate_variations(w):
 
 
 def model_id(w):
-    return SLICES.model_id(w.train_set, w.k, w.modalities, w.seed)
+    return SLICES.model_id(w.train_set, w.k, w.modalities, w.seed, getattr(w, "head", ""))
 
 
 def experiment_tables(w):
@@ -55,20 +56,29 @@ def figure_params(w):
     return SLICES.figure(w.experiment)
 
 
-# evaluate: a model's result folder and log name, and its video output per condition (evaluate.videos > 0)
-VIDEOS = config["evaluate"]["videos"] > 0
+# A model's result folder and log name: train.model's runs, and (under heads/{head}/) the runs of
+# a head of train.heads. Each per-model rule exists once per row: (rule-name suffix, folder, log name).
 MODEL_DIR = "{train_set}/k{k}/{modalities}/seed{seed}"
 MODEL_LOG = "{train_set}_k{k}_{modalities}_seed{seed}"
+MODEL_GRAINS = [("", MODEL_DIR, MODEL_LOG), ("_head", "heads/{head}/" + MODEL_DIR, "{head}_" + MODEL_LOG)]
 
 
-def video_output(condition):
+def model_label(model_dir):
+    return model_dir.replace("/k{k}/", " k{k} ").replace("/", " ")
+
+
+# evaluate: the video output of a model folder per condition (evaluate.videos > 0)
+VIDEOS = config["evaluate"]["videos"] > 0
+
+
+def video_output(condition, model_dir=MODEL_DIR):
     if not VIDEOS:
         return []
     return report(
-        directory(f"results/evaluate/{MODEL_DIR}/{condition}_videos"),
+        directory(f"results/evaluate/{model_dir}/{condition}_videos"),
         patterns=["{episode}.gif"],
         caption="../report/video.rst",
         category="Rollout clips",
         subcategory=condition,
-        labels={"model": "{train_set} k{k} {modalities} seed{seed}", "episode": "{episode}"},
+        labels={"model": model_label(model_dir), "episode": "{episode}"},
     )

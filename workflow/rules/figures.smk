@@ -25,20 +25,24 @@ rule figures_experiment:
         "../scripts/figures_experiment.py"
 
 
-rule figures_learning_curve:
-    input:
-        "results/train/{train_set}/k{k}/{modalities}/seed{seed}/metrics.jsonl",
-    output:
-        report(
-            "results/figures/learning_curves/{train_set}/k{k}/{modalities}/seed{seed}.png",
-            caption="../report/learning_curve.rst",
-            category="Learning curves",
-            labels={"model": "{train_set}/k{k}/{modalities}/seed{seed}"},
-        ),
-    log:
-        "logs/figures/figures_learning_curve/{train_set}_k{k}_{modalities}_seed{seed}.log",
-    localrule: True
-    conda:
-        "../envs/auginsert.yaml"
-    script:
-        "../scripts/figures_learning_curve.py"
+for _suffix, _dir, _log in MODEL_GRAINS:
+
+    rule:
+        name:
+            f"figures_learning_curve{_suffix}"
+        input:
+            f"results/train/{_dir}/metrics.jsonl",
+        output:
+            report(
+                f"results/figures/learning_curves/{_dir}.png",
+                caption="../report/learning_curve.rst",
+                category="Learning curves",
+                labels={"model": _dir},
+            ),
+        log:
+            f"logs/figures/figures_learning_curve{_suffix}/{_log}.log",
+        localrule: True
+        conda:
+            "../envs/auginsert.yaml"
+        script:
+            "../scripts/figures_learning_curve.py"

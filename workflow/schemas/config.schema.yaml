@@ -43,6 +43,10 @@ properties:
                stop_when_perfect]
     properties:
       model: {type: object, required: [type]}
+      heads:
+        description: policy heads besides train.model, by model type; each entry holds its own fields
+        type: object
+        additionalProperties: {type: object}
       rollout_seed: {type: integer, minimum: 0}
       rollout_envs: {type: integer, minimum: 1}
       rollout_workers: {type: integer, minimum: 0}
@@ -104,6 +108,10 @@ $defs:
       rollout_episodes: {type: integer, minimum: 1}
       train_seeds: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
       model: {type: object}
+      heads:
+        description: per-head fields over train.heads.<head> at this scale
+        type: object
+        additionalProperties: {type: object}
       eval_episodes: {type: integer, minimum: 1}
       experiments:
         description: per-experiment overrides of the experiments section's fields
@@ -116,6 +124,8 @@ $defs:
             k: {$ref: "#/$defs/ks"}
             modalities: {$ref: "#/$defs/modalities"}
             conditions: {$ref: "#/$defs/names"}
+            heads: {$ref: "#/$defs/names"}
+            in_all: {type: boolean}
             seeds:
               description: this experiment's seeds at this scale (default train_seeds)
               type: array
@@ -144,15 +154,20 @@ $defs:
       k: {$ref: "#/$defs/ks"}
       modalities: {$ref: "#/$defs/modalities"}
       conditions: {$ref: "#/$defs/names", description: "default: every evaluation condition"}
+      heads: {$ref: "#/$defs/names", description: "model types: train.model's and entries of train.heads"}
+      in_all: {type: boolean, description: "part of the all target (default true)"}
       plot:
         type: object
         additionalProperties: false
         properties:
-          x: {enum: [condition, k, train_set, modalities]}
-          y: {enum: [success, pct_change]}
-          hue: {enum: [condition, k, train_set, modalities, null]}
-          col: {enum: [condition, k, train_set, modalities, null]}
+          x: {enum: [condition, k, train_set, modalities, head]}
+          y: {enum: [success, pct_change, limit_failure, peak_force, success_steps]}
+          hue: {enum: [condition, k, train_set, modalities, head, null]}
+          col: {enum: [condition, k, train_set, modalities, head, null]}
           kind: {enum: [bar, line]}
+          more_y:
+            type: array
+            items: {enum: [success, pct_change, limit_failure, peak_force, success_steps]}
   instances:
     description: variation entries; each kind's own parameters are checked by auginsert.variations
     type: array

@@ -7,5 +7,8 @@ from auginsert.utils.provenance import record_snakemake_job
 job_logging(snakemake.log[0], robosuite=False)  # noqa: F821
 
 w = snakemake.wildcards  # noqa: F821
-curves.run(snakemake.input[0], snakemake.output[0], f"Learning curve: {w.train_set}/k{w.k}/{w.modalities}/seed{w.seed}")  # noqa: F821
+model = f"{w.train_set}/k{w.k}/{w.modalities}/seed{w.seed}"
+if "head" in w.keys():  # a run of train.heads
+    model = f"{w.head}: {model}"
+curves.run(snakemake.input[0], snakemake.output[0], f"Learning curve: {model}")  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821

@@ -38,6 +38,8 @@ def _table(models, n=20):
                 rows.append({"experiment": experiment, "train_set": train_set, "k": k, "modalities": modalities,
                              "seed": seed, "condition": condition, "n_episodes": n, "successes": s,
                              "success_rate": s / n, "strict_successes": s, "strict_success_rate": s / n,
+                             "head": "perceiver_bc", "limit_failures": 0, "limit_failure_rate": 0.0,
+                             "peak_force_n": 30.0, "success_steps": 60.0,
                              "model": f"{train_set}/k{k}/{modalities}/seed{seed}"})  # fmt: skip
     return pd.DataFrame(rows)
 

@@ -17,7 +17,8 @@ def _write_tables(results, run_path, conditions, success):
     folder.mkdir(parents=True)
     for condition in conditions:
         pd.DataFrame({"train_set": train_set, "k": int(k[1:]), "modalities": modalities, "seed": int(seed[4:]),
-                      "condition": condition, "success": [success, 1], "strict_success": [success, 1]}
+                      "condition": condition, "success": [success, 1], "strict_success": [success, 1],
+                      "steps": [60, 70], "failure": ["" if success else "horizon", ""], "peak_force_n": [30.0, 40.0]}
                      ).to_csv(folder / f"{condition}.csv", index=False)  # fmt: skip
 
 

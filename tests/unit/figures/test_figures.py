@@ -18,16 +18,19 @@ CONDITIONS = ["canonical", "grasp_pose", "camera_pose", "all_variations"]
 def _summary(name: str | None = None) -> pd.DataFrame:
     """A summary shaped like the experiment's (its members x conditions), or a generic one."""
     if name is None:
-        members = [(t, k, m) for t, k in (("none", 0), ("base", 6)) for m in ("full", "no_touch")]
+        members = [(t, k, m, "perceiver_bc") for t, k in (("none", 0), ("base", 6)) for m in ("full", "no_touch")]
     else:
-        exps = experiments.resolve(CONFIG["experiments"], {}, load_catalog(CONFIG["variations"]), 12, [0])
-        members = sorted({(m.train_set, m.k, m.modalities) for m in exps[name].members})
+        exps = experiments.resolve(CONFIG["experiments"], {}, load_catalog(CONFIG["variations"]), 12, [0],
+                                   CONFIG["train"]["model"]["type"], tuple(CONFIG["train"]["heads"]))  # fmt: skip
+        members = sorted({(m.train_set, m.k, m.modalities, m.head) for m in exps[name].members})
     rows = []
-    for j, (train_set, k, modalities) in enumerate(members):
+    for j, (train_set, k, modalities, head) in enumerate(members):
         for i, condition in enumerate(CONDITIONS):
-            rows.append({"experiment": "e", "train_set": train_set, "k": k, "modalities": modalities,
+            rows.append({"experiment": "e", "train_set": train_set, "k": k, "modalities": modalities, "head": head,
                          "condition": condition, "n_seeds": 2, "success_mean": 0.9 - 0.2 * i + 0.01 * j,
-                         "success_std": 0.05, "pct_change_mean": -20.0 * i, "pct_change_std": 3.0})  # fmt: skip
+                         "success_std": 0.05, "pct_change_mean": -20.0 * i, "pct_change_std": 3.0,
+                         "limit_failure_mean": 0.05 * i, "limit_failure_std": 0.02, "peak_force_mean": 40.0 + i,
+                         "peak_force_std": 2.0, "success_steps_mean": 60.0 + 5 * i, "success_steps_std": 4.0})  # fmt: skip
     return pd.DataFrame(rows, columns=aggregate.SUMMARY_COLUMNS)
 
 
