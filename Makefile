@@ -10,8 +10,8 @@ run:  ## the whole workflow at the default (laptop) scale
 test:  ## the test suite (CPU)
 	.venv/bin/pytest -q
 
-report:  ## the results view: figures, learning curves, findings and tables in one HTML file
-	.venv/bin/snakemake --report report.html
+report:  ## the results view: figures, learning curves, findings and tables in one HTML file (REPORT_TARGETS="all policy_heads" adds an experiment outside all)
+	.venv/bin/snakemake --report report.html $(REPORT_TARGETS)
 
 readme-results:  ## copy the finished default run's figures and findings into docs/results and the README
 	.venv/bin/python scripts/readme_results.py results

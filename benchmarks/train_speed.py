@@ -18,7 +18,7 @@ lockstep over ``--workers`` processes, one batched forward per step, canonical e
 workflow runs trainings on 2 cores, ``train.threads: 1``) against one 2-thread training.
 Targets (issue 5): >= 300 samples/s and >= 1.7x the reference at batch 128; >= 150 policy steps/s.
 
-``--head TYPE`` times a registered policy head instead (``perceiver_diffusion``, ``perceiver_act``:
+``--head TYPE`` times a registered policy head instead (training at batch 64, 128 and ``--batch``) (``perceiver_diffusion``, ``perceiver_act``:
 the encoder with ``--model``'s fields): its own training loss on (batch, horizon, 3) action chunks,
 and rollouts through its chunking policy (a diffusion head samples a chunk with its DDIM
 inference steps every ``action_steps`` steps; ACT decodes a chunk every step and ensembles). The
@@ -261,12 +261,14 @@ def head_speed(args, base: dict) -> None:
     head = {"type": args.head, **{k: v for k, v in bc.items() if k in shared}}
     bf16 = bf16_supported()
     for name, fields in ((BC, bc), (args.head, head)):
-        rate = samples_per_s(args.batch, args.steps, bf16=bf16, fused=True, model_fields=fields)
+        for batch in sorted({args.batch, 64, 128}):
+            rate = samples_per_s(batch, args.steps, bf16=bf16, fused=True, model_fields=fields)
+            print(f"{name}: training, batch {batch}, {args.threads} threads: {rate:.0f} samples/s (bf16={bf16})",
+                  flush=True)  # fmt: skip
         rates = rollout_steps_per_s(args.envs, args.workers, args.episodes, args.rollout_runs, model_fields=fields)
         runs = ", ".join(f"{r:.0f} ({share:.0%} in the policy)" for r, share in rates)
-        print(f"{name}: training, batch {args.batch}, {args.threads} threads: {rate:.0f} samples/s (bf16={bf16}); "
-              f"rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} runs: "
-              f"{runs} ({args.envs} envs, {args.workers} workers)")  # fmt: skip
+        print(f"{name}: rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} "
+              f"runs: {runs} ({args.envs} envs, {args.workers} workers)", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

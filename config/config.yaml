@@ -47,7 +47,8 @@ scales:
       train_sets: {train_sets: [none, visual, noise, base]}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
-      policy_heads: {in_all: false}   # 8 more trainings: its own target, `snakemake --cores 2 policy_heads`
+      policy_heads: {in_all: false, seeds: [1]}  # its own target, `snakemake --cores 2 policy_heads`: one
+                                # seed (4 head trainings, ~1 h 40 min on 2 AVX2 cores; two seeds ~2 h 30)
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50

@@ -35,8 +35,9 @@ def test_every_slice_builds_its_stage_config(scale):
         cfg = AugmentConfig.from_dict(s.augment(train_set))
         assert list(cfg.entries) == s.train_entries(train_set) == s.catalog.train_entries(train_set)
     for run in s.runs:
-        cfg = TrainConfig.from_dict(s.train(run.modalities, str(run.k), str(run.seed)))  # wildcards are strings
+        cfg = TrainConfig.from_dict(s.train(run.modalities, str(run.k), str(run.seed), run.head))  # wildcards: strings
         assert (cfg.k, cfg.seed, cfg.modalities) == (run.k, run.seed, run.modalities)
+        assert cfg.model["type"] == (run.head or "perceiver_bc")
         assert s.model_id(run.train_set, str(run.k), run.modalities, str(run.seed))["k"] == run.k
     for condition in s.conditions:
         assert EvaluateConfig.from_dict(s.evaluate(condition)).condition == condition
@@ -94,3 +95,57 @@ def test_errors_name_the_config_key():
 
     with pytest.raises(ValueError, match=r"train.model \(with scales.smoke.model\)"):
         _slices(edit=bad_model)
+
+
+def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
+    laptop, smoke = _slices("laptop"), _slices("smoke")
+    assert laptop.head_model("perceiver_diffusion") == {"type": "perceiver_diffusion", "dim": 192, "latent_depth": 2}
+    encoder = {k: v for k, v in smoke.model().items() if k not in ("type", "actor_hidden")}  # BC's own field stays
+    assert smoke.head_model("perceiver_act") == {"type": "perceiver_act", **encoder}
+    bc = laptop.train("full", "0", "0")
+    assert bc == laptop.train("full", "0", "0", "") and bc["model"] == laptop.model()
+    assert laptop.train("full", "0", "0", "perceiver_act") == {**bc, "model": laptop.head_model("perceiver_act")}
+    assert laptop.model_id("none", "0", "full", "0") == {"train_set": "none", "k": 0, "modalities": "full", "seed": 0}
+    assert laptop.model_id("none", "0", "full", "0", "perceiver_act")["head"] == "perceiver_act"
+    assert laptop.wildcard_constraints()["head"] == "perceiver_diffusion|perceiver_act"
+    # laptop: policy_heads is its own target, not part of all or of the stage targets
+    assert "policy_heads" not in laptop.in_all and not any("heads/" in t for v in laptop.targets().values() for t in v)
+    target = laptop.experiment_target("policy_heads")
+    assert "results/figures/policy_heads.png" in target and "results/aggregate/policy_heads/success.csv" in target
+    assert "results/figures/learning_curves/heads/perceiver_act/base/k6/full/seed1.png" in target
+    assert "results/figures/learning_curves/none/k0/full/seed0.png" in target  # BC-MLP's run, shared
+    members = laptop.aggregate_members("policy_heads")
+    assert {m["head"] for m in members} == {"perceiver_bc", "perceiver_diffusion", "perceiver_act"}
+    assert all(t.startswith(f"results/evaluate/{m['model']}/") for m in members for t in m["tables"])
+    # smoke: every head through the whole DAG
+    assert "policy_heads" in smoke.in_all and any("heads/perceiver_diffusion/" in t for t in smoke.targets()["all"])
+
+
+def test_head_errors_name_the_key():
+    def bad_field(config):
+        config["train"]["heads"]["perceiver_act"] = {"horizn": 10}
+
+    with pytest.raises(ValueError, match=r"train.heads.perceiver_act \(with scales.smoke.model's .*horizn"):
+        _slices(edit=bad_field)
+
+    def unknown_scale_head(config):
+        config["scales"]["smoke"]["heads"] = {"perceiver_dp": {}}
+
+    with pytest.raises(ValueError, match=r"scales.smoke.heads: \['perceiver_dp'\] are not entries of train.heads"):
+        _slices(edit=unknown_scale_head)
+
+    def unregistered(config):
+        config["train"]["heads"]["perceiver_dp"] = {}
+
+    with pytest.raises(ValueError, match=r"train.heads.perceiver_dp .*unknown model type 'perceiver_dp'"):
+        _slices(edit=unregistered)
+
+
+def test_every_registered_model_type_runs_in_the_smoke_dag():
+    """A new head is registered, given a train.heads entry and listed in policy_heads: the smoke DAG
+    (tests/workflow/test_smoke_run.py) then trains and evaluates it."""
+    from auginsert.models import model_names
+
+    smoke = _slices("smoke")
+    heads = {m.head for m in smoke.experiments["policy_heads"].members}
+    assert heads == set(model_names()), "list every registered head in experiments.policy_heads.heads"

@@ -77,6 +77,16 @@ def test_whole_dag_tables_and_figures(smoke):
     assert len(table) == CONFIG["scales"]["smoke"]["eval_episodes"] and table.variations.str.contains("grasp").all()
     curve = smoke / "results/figures/learning_curves/none/k0/full/seed0.png"  # one per training run
     assert curve.read_bytes()[:4] == b"\x89PNG"
+    # every head of train.heads trained, evaluated under every condition and aggregated (policy_heads)
+    heads = success[success.experiment == "policy_heads"]
+    assert set(heads["head"]) == {"perceiver_bc", *CONFIG["train"]["heads"]}
+    for head in CONFIG["train"]["heads"]:
+        folder = smoke / f"results/evaluate/heads/{head}/none/k0/full/seed0"
+        assert {p.stem for p in folder.glob("*.csv")} == set(conditions)
+        assert json.loads((folder / "canonical.json").read_text())["model"]["head"] == head
+        assert (smoke / f"results/figures/learning_curves/heads/{head}/none/k0/full/seed0.png").is_file()
+    assert set(success.loc[success["head"] != "perceiver_bc", "experiment"]) == {"policy_heads"}
+    assert not (smoke / "results/evaluate/none/k0/full/seed0/canonical.json").read_text().count('"head"')
     report = _snakemake(smoke, "--report", str(smoke / "report.html"))
     assert report.returncode == 0, report.stderr[-3000:]
     html = (smoke / "report.html").read_text()

@@ -59,6 +59,30 @@ def test_success_rows_and_seed_summary(runs, tmp_path):
     assert canon.strict_success_mean == pytest.approx(0.625) and canon.strict_success_std == pytest.approx(0.125)
 
 
+def test_contact_columns_per_seed_and_over_seeds(runs, tmp_path):
+    """Limit failures, peak force and steps to success: per seed in success.csv, mean/std in summary.csv."""
+    grasp_seed0 = runs[0]["tables"][1]
+    table = pd.read_csv(grasp_seed0, keep_default_na=False)
+    table.loc[1, "failure"], table.loc[2, "failure"] = "force_limit", "torque_limit"  # 2 of the 3 failures
+    table.loc[0, "steps"] = 30
+    table.to_csv(grasp_seed0, index=False)
+    for run in runs:
+        run["head"], run["model"] = "perceiver_act", f"heads/perceiver_act/none/k0/full/seed{run['seed']}"
+    summary = aggregate.run(runs, tmp_path / "success.csv", tmp_path / "summary.csv")
+    success = pd.read_csv(tmp_path / "success.csv").set_index(["seed", "condition"])
+    assert (success["head"] == "perceiver_act").all() and success.loc[(1, "grasp_pose"), "model"].startswith("heads/")
+    assert success.loc[(0, "grasp_pose"), ["limit_failures", "limit_failure_rate"]].tolist() == [2, 0.5]
+    assert success.loc[(0, "grasp_pose"), "success_steps"] == 30  # the one success's steps
+    assert np.isnan(success.loc[(1, "grasp_pose"), "success_steps"])  # no success: undefined
+    assert success.loc[(0, "canonical"), "peak_force_n"] == pytest.approx((120 + 3 * 40) / 4)
+    grasp = summary.set_index("condition").loc["grasp_pose"]
+    assert grasp.limit_failure_mean == pytest.approx(0.25) and grasp.limit_failure_std == pytest.approx(0.25)
+    assert grasp.success_steps_mean == 30  # over the seeds that have one
+    combined = tmp_path / "all_success.csv"
+    aggregate.combine([tmp_path / "success.csv"], combined, tmp_path / "all_summary.csv")
+    assert pd.read_csv(tmp_path / "all_summary.csv").success_steps_mean.notna().any()  # empty cells read as NaN
+
+
 def test_zero_canonical_success_gives_no_percent_change(tmp_path):
     model = {"train_set": "none", "k": 0, "modalities": "full", "seed": 0}
     run = {"experiment": "e", "train_set": "none", "k": 0, "modalities": "full", "seed": 0,

@@ -69,3 +69,16 @@ def test_a_bad_plot_spec_is_named():
         figures.PlotSpec.from_dict({"hue": "colour"})
     with pytest.raises(ValueError, match="unknown key"):
         figures.PlotSpec.from_dict({"colour": "red"})
+
+
+def test_more_y_draws_a_row_of_panels_per_metric(tmp_path):
+    heads = ["perceiver_bc", "perceiver_diffusion", "perceiver_act"]
+    data = pd.concat([_summary().assign(head=h) for h in heads]).query("modalities == 'full'")
+    spec = figures.PlotSpec.from_dict({"hue": "head", "col": "train_set", "more_y": ["limit_failure", "success_steps"]})
+    fig = figures.draw(data, spec, "t", [*CONDITIONS, "none", "base", *heads])
+    assert len(fig.axes) == 3 * 2  # 3 metrics x 2 training sets
+    assert [ax.get_ylabel() for ax in fig.axes[::2]] == ["Success rate", "F/T-limit failures", "Steps to success"]
+    assert [t.get_text() for t in fig.axes[1].get_legend().get_texts()] == ["BC-MLP", "Diffusion", "ACT"]
+    plt.close(fig)
+    with pytest.raises(ValueError, match="plot.y and plot.more_y must be among"):
+        figures.PlotSpec.from_dict({"more_y": ["force"]})
