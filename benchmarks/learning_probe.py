@@ -119,6 +119,7 @@ def main() -> None:
     for r in rows:
         vals = " | ".join(f"{r[c]:.4f}" if r.get(c) is not None else "-" for c in cols)
         model = json.dumps(r["model"]) if r["model"] else "paper"
+        model = model if args.head == "perceiver_bc" else f"{args.head} {model}"
         print(f"| {model} | {r['modalities']} | {'on' if r['normalize'] else 'off'} | {vals} | {r['train_s']:.0f} |")
     if args.json:
         with open(args.json, "w") as f:

@@ -9,6 +9,13 @@ description) and replaces the
 README's block between ``<!-- findings:begin -->`` and ``<!-- findings:end -->`` with the findings
 table, so the pictures, the table and ``results/`` cannot drift apart. Refuses (exit 1, nothing
 written) when a file is missing: a partial run is not the default run's result.
+
+    .venv/bin/python scripts/readme_results.py RESULTS_DIR --heads [--run "..."]
+
+does the same for the ``policy_heads`` experiment (its own target at the laptop scale): its figure
+and ``aggregate/policy_heads/{success,summary}.csv`` to ``docs/results/policy_heads*``, the run's
+description to ``docs/results/RUN_policy_heads.md`` and the head-against-BC-MLP table
+(:mod:`auginsert.aggregate.heads`) between ``<!-- heads:begin -->`` and ``<!-- heads:end -->``.
 """
 
 from __future__ import annotations
@@ -26,6 +33,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 FIGURES = ("canonical", "train_sets", "augmentations", "modality_ablation")
 TABLES = ("findings", "summary", "success")
 BEGIN, END = "<!-- findings:begin -->", "<!-- findings:end -->"
+HEADS_BEGIN, HEADS_END = "<!-- heads:begin -->", "<!-- heads:end -->"
 
 
 def findings_markdown(findings: pd.DataFrame) -> str:
@@ -43,13 +51,47 @@ def findings_markdown(findings: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
-def replace_block(text: str, block: str) -> str:
+def replace_block(text: str, block: str, begin: str = BEGIN, end: str = END) -> str:
     """``text`` with the part between the markers replaced by ``block``."""
-    if text.count(BEGIN) != 1 or text.count(END) != 1:
-        raise ValueError(f"README.md needs exactly one {BEGIN} and one {END}")
-    head, rest = text.split(BEGIN)
-    _, tail = rest.split(END)
-    return f"{head}{BEGIN}\n{block}\n{END}{tail}"
+    if text.count(begin) != 1 or text.count(end) != 1:
+        raise ValueError(f"README.md needs exactly one {begin} and one {end}")
+    head, rest = text.split(begin)
+    _, tail = rest.split(end)
+    return f"{head}{begin}\n{block}\n{end}{tail}"
+
+
+def _commit(results: pathlib.Path) -> str:
+    where = results.resolve().parent  # the checkout the run was made in
+    out = subprocess.run(["git", "-C", str(where), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
+    return out.stdout.strip() or "unknown"
+
+
+def heads_results(args) -> None:
+    """``--heads``: the policy_heads experiment's figure, tables and comparison (module docstring)."""
+    from auginsert.aggregate.heads import compare, to_markdown, to_markdown_wide
+    from auginsert.figures import LABELS
+
+    sources = {args.results / "figures/policy_heads.png": "policy_heads.png",
+               args.results / "aggregate/policy_heads/success.csv": "policy_heads_success.csv",
+               args.results / "aggregate/policy_heads/summary.csv": "policy_heads_summary.csv"}  # fmt: skip
+    missing = [str(p) for p in sources if not p.is_file()]
+    if missing:
+        sys.exit(f"policy_heads not finished, missing: {', '.join(missing)}")
+    success = pd.read_csv(args.results / "aggregate/policy_heads/success.csv", keep_default_na=False, na_values=[""])
+    table = compare(success)
+    readme = replace_block(args.readme.read_text(), to_markdown_wide(table, LABELS), HEADS_BEGIN, HEADS_END)
+    args.docs.mkdir(parents=True, exist_ok=True)
+    for source, name in sources.items():
+        shutil.copyfile(source, args.docs / name)
+    (args.docs / "RUN_policy_heads.md").write_text(
+        f"# The run behind the README's policy-head results\n\n{args.run}; copied {datetime.date.today()} from "
+        f"`{args.results}`, made at commit `{_commit(args.results)}`, by `scripts/readme_results.py --heads`.\n\n"
+        "Each head against BC-MLP on the same training set, condition and episodes (seed means; gap and 2 SE "
+        "as `auginsert.aggregate.findings` estimates them; `python -m auginsert.aggregate.heads "
+        "results/aggregate/policy_heads/success.csv`):\n\n" + to_markdown(table) + "\n"
+    )
+    args.readme.write_text(readme)
+    print(f"copied {len(sources)} files to {args.docs} and the heads table into {args.readme}")
 
 
 def main() -> None:
@@ -58,7 +100,11 @@ def main() -> None:
     parser.add_argument("--run", default="the default `snakemake --cores 2` (laptop scale)", help="what run it was")
     parser.add_argument("--docs", type=pathlib.Path, default=ROOT / "docs/results")
     parser.add_argument("--readme", type=pathlib.Path, default=ROOT / "README.md")
+    parser.add_argument("--heads", action="store_true", help="the policy_heads experiment instead")
     args = parser.parse_args()
+    if args.heads:
+        heads_results(args)
+        return
     sources = [args.results / f"figures/{name}.png" for name in FIGURES]
     sources += [args.results / f"aggregate/{name}.csv" for name in TABLES]
     missing = [str(p) for p in sources if not p.is_file()]
@@ -69,11 +115,9 @@ def main() -> None:
     args.docs.mkdir(parents=True, exist_ok=True)
     for source in sources:
         shutil.copyfile(source, args.docs / source.name)
-    where = args.results.resolve().parent  # the checkout the run was made in
-    commit = subprocess.run(["git", "-C", str(where), "rev-parse", "--short", "HEAD"], capture_output=True, text=True)
     (args.docs / "RUN.md").write_text(
         f"# The run behind the README's results\n\n{args.run}; copied {datetime.date.today()} from "
-        f"`{args.results}`, made at commit `{commit.stdout.strip() or 'unknown'}`, by `scripts/readme_results.py`.\n"
+        f"`{args.results}`, made at commit `{_commit(args.results)}`, by `scripts/readme_results.py`.\n"
     )
     args.readme.write_text(readme)
     print(f"copied {len(sources)} files to {args.docs} and the findings table into {args.readme}")

@@ -111,6 +111,14 @@ def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
     out = subprocess.run([*cmd[:2], str(partial), *cmd[3:]], capture_output=True, text=True)
     assert out.returncode == 1 and "not a finished run, missing:" in out.stderr
     assert readme.read_text() == text  # nothing written
+    # --heads: the policy_heads figure, tables and the head-against-BC table
+    readme.write_text("# t\n\n<!-- heads:begin -->\nSTALE\n<!-- heads:end -->\n")
+    out = subprocess.run([*cmd, "--heads"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "docs/policy_heads.png").read_bytes() == (smoke / "results/figures/policy_heads.png").read_bytes()
+    text = readme.read_text()
+    assert "STALE" not in text and "| None | ACT | success | 0." in text and "| None | Diffusion | F/T-limit" in text
+    assert "| none | perceiver_diffusion | all_variations |" in (tmp_path / "docs/RUN_policy_heads.md").read_text()
 
 
 def test_a_new_factor_and_training_set_from_config_alone(smoke, tmp_path):

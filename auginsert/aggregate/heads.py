@@ -1,0 +1,114 @@
+"""Each policy head against the baseline head, per training set and condition, with the findings' margins.
+
+    python -m auginsert.aggregate.heads results/aggregate/policy_heads/success.csv   # Markdown table
+
+Judged on the per-seed success table of an experiment with a ``head`` column (``policy_heads``):
+for every (training set, head other than the baseline, condition), the head's seed-mean success
+and the baseline's on the same training set, condition and episodes, their gap and 2 standard
+errors of it, estimated as :mod:`auginsert.aggregate.findings` does (seeds the independent units,
+the SE floored at the binomial variance of each seed's episodes). ``verdict`` is ``better`` /
+``worse`` when the gap exceeds its margin, else ``within noise``. The same for the fraction of
+episodes ended by the F/T limit (``limit_failure_rate``), whose binomial variance is the same.
+Imports neither torch nor MuJoCo.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+
+import pandas as pd
+
+from auginsert.aggregate.findings import _gap, estimate_success
+
+BASELINE = "perceiver_bc"
+COLUMNS = ("train_set", "head", "condition", "success", "baseline_success", "gap", "margin", "verdict",
+           "limit_failures", "baseline_limit_failures", "limit_gap", "limit_margin", "limit_verdict")  # fmt: skip
+
+
+def _verdict(gap: float, margin: float, up: str, down: str) -> str:
+    if abs(gap) <= margin:
+        return "within noise"
+    return up if gap > 0 else down
+
+
+def compare(success: pd.DataFrame, baseline: str = BASELINE, experiment: str = "policy_heads") -> pd.DataFrame:
+    """One row per (train_set, head, condition) of the heads other than ``baseline`` in ``experiment``'s
+    rows (module docstring)."""
+    if "head" not in success.columns:
+        raise ValueError("the success table has no head column (an aggregate made before policy heads?)")
+    success = success[success["experiment"] == experiment]
+    if success.empty:
+        raise ValueError(f"the success table has no rows of experiment {experiment!r}")
+    if baseline not in set(success["head"]):
+        raise ValueError(f"the success table has no rows of the baseline head {baseline!r}")
+    limits = success.assign(successes=success["limit_failures"])  # the same binomial estimate, of trips
+    rows = []
+    for (train_set, head), group in success.groupby(["train_set", "head"], sort=False):
+        if head == baseline:
+            continue
+        base = success[(success["train_set"] == train_set) & (success["head"] == baseline)]
+        conditions = sorted(group["condition"].unique(), key=lambda c: (c != "canonical", c == "all_variations", c))
+        for condition in conditions:
+            if condition not in set(base["condition"]):
+                continue
+            a, b = estimate_success(group, [condition]), estimate_success(base, [condition])
+            gap, margin = _gap(a, b)
+            la = estimate_success(limits.loc[group.index], [condition])
+            lb = estimate_success(limits.loc[base.index], [condition])
+            lgap, lmargin = _gap(la, lb)
+            rows.append({
+                "train_set": train_set, "head": head, "condition": condition, "success": a.value,
+                "baseline_success": b.value, "gap": gap, "margin": margin,
+                "verdict": _verdict(gap, margin, "better", "worse"), "limit_failures": la.value,
+                "baseline_limit_failures": lb.value, "limit_gap": lgap, "limit_margin": lmargin,
+                "limit_verdict": _verdict(lgap, lmargin, "more", "fewer"),
+            })  # fmt: skip
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+def to_markdown(table: pd.DataFrame) -> str:
+    """The comparison as a Markdown table (rates to 2 decimals)."""
+    lines = ["| training set | head | condition | success (BC-MLP) | gap, 2 SE | verdict | F/T-limit failures "
+             "(BC-MLP) | gap, 2 SE | verdict |", "|---" * 9 + "|"]  # fmt: skip
+    for r in table.itertuples():
+        lines.append(f"| {r.train_set} | {r.head} | {r.condition} | {r.success:.2f} ({r.baseline_success:.2f}) | "
+                     f"{r.gap:+.2f}, {r.margin:.2f} | {r.verdict} | {r.limit_failures:.2f} "
+                     f"({r.baseline_limit_failures:.2f}) | {r.limit_gap:+.2f}, {r.limit_margin:.2f} | "
+                     f"{r.limit_verdict} |")  # fmt: skip
+    return "\n".join(lines)
+
+
+def to_markdown_wide(table: pd.DataFrame, labels: dict | None = None) -> str:
+    """One row per (training set, head), one column per condition: ``success (gap to BC-MLP)``, the
+    gap in bold where it exceeds its 2-SE margin; then the same row of F/T-limit failures."""
+    labels = labels or {}
+    conditions = list(dict.fromkeys(table["condition"]))
+    lines = ["| training set | head | | " + " | ".join(labels.get(c, c) for c in conditions) + " |",
+             "|---" * (len(conditions) + 3) + "|"]  # fmt: skip
+    for (train_set, head), rows in table.groupby(["train_set", "head"], sort=False):
+        rows = rows.set_index("condition")
+        for what, value, gap, margin in (("success", "success", "gap", "margin"),
+                                         ("F/T-limit failures", "limit_failures", "limit_gap", "limit_margin")):
+            cells = []
+            for c in conditions:
+                r = rows.loc[c]
+                delta = f"{r[gap]:+.2f}"
+                cells.append(f"{r[value]:.2f} ({f'**{delta}**' if abs(r[gap]) > r[margin] else delta})")
+            lines.append(f"| {labels.get(train_set, train_set)} | {labels.get(head, head)} | {what} | "
+                         + " | ".join(cells) + " |")  # fmt: skip
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("success", type=pathlib.Path, help="an experiment's success.csv with a head column")
+    parser.add_argument("--baseline", default=BASELINE)
+    parser.add_argument("--experiment", default="policy_heads")
+    args = parser.parse_args()
+    success = pd.read_csv(args.success, keep_default_na=False, na_values=[""])
+    print(to_markdown(compare(success, args.baseline, args.experiment)))
+
+
+if __name__ == "__main__":
+    main()
