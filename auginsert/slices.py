@@ -52,8 +52,11 @@ class Slices:
         # a model field typo (train.model, a head, or the scale's fields) fails here, not in the first training job
         experiments.check_model(self.model(), self.scale)
         for head in self.heads:
-            experiments.check_model(self.head_model(head), self.scale,
-                                    f"train.heads.{head} (with scales.{self.scale}.model's encoder fields and .heads)")
+            experiments.check_model(
+                self.head_model(head),
+                self.scale,
+                f"train.heads.{head} (with scales.{self.scale}.model's encoder fields and .heads)",
+            )
         self.experiments = experiments.resolve(config["experiments"], self.sizes["experiments"], self.catalog,
                                                self.sizes["copies"], self.sizes["train_seeds"],
                                                self.model()["type"], self.heads)  # fmt: skip
@@ -102,8 +105,10 @@ class Slices:
         runs = experiments.all_runs({n: self.experiments[n] for n in self.in_all})
         stage = {
             "demos": [DEMOS],
-            "augment": [f"results/augment/{s}/dataset.hdf5" for s in experiments.datasets(
-                {n: self.experiments[n] for n in self.in_all})],
+            "augment": [
+                f"results/augment/{s}/dataset.hdf5"
+                for s in experiments.datasets({n: self.experiments[n] for n in self.in_all})
+            ],
             "train": [f"results/train/{r.path}/checkpoint.pt" for r in runs],
             "evaluate": sorted({t for name in self.in_all for t in self.tables(name)}),
             "aggregate": list(AGGREGATE),
@@ -144,7 +149,8 @@ class Slices:
                       "steps": s["train_steps"], "batch_size": s["batch_size"], "lr": s["lr"],
                       "eval_every": s["eval_every"], "rollout_episodes": s["rollout_episodes"],
                       "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"],
-                      "rollout_workers": t["rollout_workers"], "model": self.head_model(head), "precision": t["precision"],
+                      "rollout_workers": t["rollout_workers"], "model": self.head_model(head),
+                      "precision": t["precision"],
                       "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"],
                       "stop_when_perfect": t["stop_when_perfect"]})  # fmt: skip
 

@@ -18,12 +18,13 @@ lockstep over ``--workers`` processes, one batched forward per step, canonical e
 workflow runs trainings on 2 cores, ``train.threads: 1``) against one 2-thread training.
 Targets (issue 5): >= 300 samples/s and >= 1.7x the reference at batch 128; >= 150 policy steps/s.
 
-``--head TYPE`` times a registered policy head instead (training at batch 64, 128 and ``--batch``) (``perceiver_diffusion``, ``perceiver_act``:
-the encoder with ``--model``'s fields): its own training loss on (batch, horizon, 3) action chunks,
-and rollouts through its chunking policy (a diffusion head samples a chunk with its DDIM
-inference steps every ``action_steps`` steps; ACT decodes a chunk every step and ensembles). The
-previous-code and fp32-reference comparisons are of the BC model's history, so with a head the
-baseline in the same run is ``perceiver_bc`` with the same encoder fields instead.
+``--head TYPE`` times a registered policy head instead, training at batch 64, 128 and ``--batch``
+(``perceiver_diffusion``, ``perceiver_act``: the encoder with ``--model``'s fields): its own
+training loss on (batch, horizon, 3) action chunks, and rollouts through its chunking policy (a
+diffusion head samples a chunk with its DDIM inference steps every ``action_steps`` steps; ACT
+decodes a chunk every step and ensembles). The previous-code and fp32-reference comparisons are
+of the BC model's history, so with a head the baseline in the same run is ``perceiver_bc`` with
+the same encoder fields instead.
 """
 
 from __future__ import annotations

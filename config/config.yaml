@@ -48,7 +48,7 @@ scales:
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
       policy_heads: {in_all: false, seeds: [1]}  # its own target, `snakemake --cores 2 policy_heads`: one
-                                # seed (4 head trainings, ~1 h 40 min on 2 AVX2 cores; two seeds ~2 h 30)
+                                # seed (4 head trainings: 1 h 38 min on 2 AVX2 cores; two seeds ~2 h 50)
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50

@@ -94,7 +94,8 @@ def success_table(runs: Sequence[Mapping]) -> pd.DataFrame:
                 "limit_failure_rate": limit / len(table),
                 "peak_force_n": float(table["peak_force_n"].astype(float).mean()),
                 "success_steps": float(steps.mean()) if len(steps) else np.nan,
-                "model": run.get("model") or f"{first['train_set']}/k{first['k']}/{first['modalities']}/seed{first['seed']}",
+                "model": run.get("model")
+                or f"{first['train_set']}/k{first['k']}/{first['modalities']}/seed{first['seed']}",
             })  # fmt: skip
     out = pd.DataFrame(rows, columns=SUCCESS_COLUMNS)
     dupes = out[out.duplicated(list(KEYS), keep=False)]

@@ -88,8 +88,10 @@ def to_markdown_wide(table: pd.DataFrame, labels: dict | None = None) -> str:
              "|---" * (len(conditions) + 3) + "|"]  # fmt: skip
     for (train_set, head), rows in table.groupby(["train_set", "head"], sort=False):
         rows = rows.set_index("condition")
-        for what, value, gap, margin in (("success", "success", "gap", "margin"),
-                                         ("F/T-limit failures", "limit_failures", "limit_gap", "limit_margin")):
+        for what, value, gap, margin in (
+            ("success", "success", "gap", "margin"),
+            ("F/T-limit failures", "limit_failures", "limit_gap", "limit_margin"),
+        ):
             cells = []
             for c in conditions:
                 r = rows.loc[c]

@@ -31,8 +31,13 @@ def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None 
     sizes = config["scales"][scale or config["scale"]]
     catalog = load_catalog(config["variations"])
     resolved = experiments.resolve(
-        config["experiments"], sizes["experiments"], catalog, sizes["copies"], sizes["train_seeds"],
-        {**config["train"]["model"], **sizes["model"]}["type"], tuple(config["train"].get("heads", {})),
+        config["experiments"],
+        sizes["experiments"],
+        catalog,
+        sizes["copies"],
+        sizes["train_seeds"],
+        {**config["train"]["model"], **sizes["model"]}["type"],
+        tuple(config["train"].get("heads", {})),
     )
     done, missing = [], set()
     for exp in resolved.values():

@@ -115,7 +115,8 @@ def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
     readme.write_text("# t\n\n<!-- heads:begin -->\nSTALE\n<!-- heads:end -->\n")
     out = subprocess.run([*cmd, "--heads"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
-    assert (tmp_path / "docs/policy_heads.png").read_bytes() == (smoke / "results/figures/policy_heads.png").read_bytes()
+    figure = (smoke / "results/figures/policy_heads.png").read_bytes()
+    assert (tmp_path / "docs/policy_heads.png").read_bytes() == figure
     text = readme.read_text()
     assert "STALE" not in text and "| None | ACT | success | 0." in text and "| None | Diffusion | F/T-limit" in text
     assert "| none | perceiver_diffusion | all_variations |" in (tmp_path / "docs/RUN_policy_heads.md").read_text()

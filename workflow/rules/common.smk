@@ -57,14 +57,12 @@ def figure_params(w):
 
 
 # A model's result folder and log name: train.model's runs, and (under heads/{head}/) the runs of
-# a head of train.heads. Each per-model rule exists once per row: (rule-name suffix, folder, log name).
+# a head of train.heads. The per-model rules are made once per row (name suffix, folder, log name).
 MODEL_DIR = "{train_set}/k{k}/{modalities}/seed{seed}"
 MODEL_LOG = "{train_set}_k{k}_{modalities}_seed{seed}"
-MODEL_GRAINS = [("", MODEL_DIR, MODEL_LOG), ("_head", "heads/{head}/" + MODEL_DIR, "{head}_" + MODEL_LOG)]
-
-
-def model_label(model_dir):
-    return model_dir.replace("/k{k}/", " k{k} ").replace("/", " ")
+MODEL_GRAINS = [("", MODEL_DIR, MODEL_LOG), ("_head", f"heads/{{head}}/{MODEL_DIR}", f"{{head}}_{MODEL_LOG}")]
+# the report's label of a model folder
+MODEL_LABELS = {MODEL_DIR: "{train_set} k{k} {modalities} seed{seed}"}
 
 
 # evaluate: the video output of a model folder per condition (evaluate.videos > 0)
@@ -80,5 +78,5 @@ def video_output(condition, model_dir=MODEL_DIR):
         caption="../report/video.rst",
         category="Rollout clips",
         subcategory=condition,
-        labels={"model": model_label(model_dir), "episode": "{episode}"},
+        labels={"model": MODEL_LABELS.get(model_dir, model_dir), "episode": "{episode}"},
     )

@@ -30,7 +30,8 @@ def _summary(name: str | None = None) -> pd.DataFrame:
                          "condition": condition, "n_seeds": 2, "success_mean": 0.9 - 0.2 * i + 0.01 * j,
                          "success_std": 0.05, "pct_change_mean": -20.0 * i, "pct_change_std": 3.0,
                          "limit_failure_mean": 0.05 * i, "limit_failure_std": 0.02, "peak_force_mean": 40.0 + i,
-                         "peak_force_std": 2.0, "success_steps_mean": 60.0 + 5 * i, "success_steps_std": 4.0})  # fmt: skip
+                         "peak_force_std": 2.0, "success_steps_mean": 60.0 + 5 * i,
+                         "success_steps_std": 4.0})  # fmt: skip
     return pd.DataFrame(rows, columns=aggregate.SUMMARY_COLUMNS)
 
 
