@@ -113,7 +113,7 @@ def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
     target = laptop.experiment_target("policy_heads")
     assert "results/figures/policy_heads.png" in target and "results/aggregate/policy_heads/success.csv" in target
     assert "results/figures/learning_curves/heads/perceiver_act/base/k6/full/seed1.png" in target
-    assert "results/figures/learning_curves/none/k0/full/seed0.png" in target  # BC-MLP's run, shared
+    assert "results/figures/learning_curves/none/k0/full/seed1.png" in target  # BC-MLP's run, shared (laptop: seed 1)
     members = laptop.aggregate_members("policy_heads")
     assert {m["head"] for m in members} == {"perceiver_bc", "perceiver_diffusion", "perceiver_act"}
     assert all(t.startswith(f"results/evaluate/{m['model']}/") for m in members for t in m["tables"])
