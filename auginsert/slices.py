@@ -10,7 +10,6 @@ runs from the same methods.
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Mapping
 
@@ -83,13 +82,15 @@ class Slices:
 
     def learning_curves(self, names: list[str] | None = None) -> list[str]:
         """The learning-curve figure of every training run of the experiments ``names`` (default: ``all``'s)."""
-        runs = experiments.all_runs({n: self.experiments[n] for n in (self.in_all if names is None else names)})
-        return [f"results/figures/learning_curves/{r.path}.png" for r in runs]
+        return [f"results/figures/learning_curves/{r.path}.png" for r in experiments.all_runs(self._named(names))]
 
     def figures(self, names: list[str] | None = None) -> list[str]:
         """The figures of the experiments ``names`` (default: those of ``all``)."""
-        return [f"results/figures/{name}.{ext}" for name in (self.in_all if names is None else names)
-                for ext in FIGURE_EXTS]  # fmt: skip
+        return [f"results/figures/{name}.{ext}" for name in self._named(names) for ext in FIGURE_EXTS]
+
+    def _named(self, names: list[str] | None) -> dict:
+        """The experiments ``names`` by name (default: those of ``all``)."""
+        return {n: self.experiments[n] for n in (self.in_all if names is None else names)}
 
     def experiment_target(self, name: str) -> list[str]:
         """What ``snakemake <experiment>`` makes: its figure, tables and its runs' learning curves."""
@@ -102,14 +103,11 @@ class Slices:
 
     def targets(self) -> dict[str, list[str]]:
         """The files of each stage target (``snakemake demos``, ...) and of ``all``."""
-        runs = experiments.all_runs({n: self.experiments[n] for n in self.in_all})
+        included = self._named(None)
         stage = {
             "demos": [DEMOS],
-            "augment": [
-                f"results/augment/{s}/dataset.hdf5"
-                for s in experiments.datasets({n: self.experiments[n] for n in self.in_all})
-            ],
-            "train": [f"results/train/{r.path}/checkpoint.pt" for r in runs],
+            "augment": [f"results/augment/{s}/dataset.hdf5" for s in experiments.datasets(included)],
+            "train": [f"results/train/{r.path}/checkpoint.pt" for r in experiments.all_runs(included)],
             "evaluate": sorted({t for name in self.in_all for t in self.tables(name)}),
             "aggregate": list(AGGREGATE),
             "figures": [*self.figures(), *self.learning_curves()],
@@ -215,12 +213,10 @@ class Slices:
             return self.model()
         if head not in self.heads:
             raise ValueError(f"head {head!r} is not an entry of train.heads {list(self.heads)}")
-        from auginsert.models.perceiver import EncoderConfig  # torch: only where heads are configured
+        from auginsert.models.perceiver import encoder_fields  # torch: only where heads are configured
 
-        shared = {f.name for f in dataclasses.fields(EncoderConfig)} - {"modalities"}
-        encoder = {k: v for k, v in self.model().items() if k in shared}
         own = {**self.config["train"]["heads"][head], **self.sizes.get("heads", {}).get(head, {})}
-        return {"type": head, **encoder, **own}
+        return {"type": head, **encoder_fields(self.model()), **own}
 
 
 def _params(value):

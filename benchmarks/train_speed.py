@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import concurrent.futures
 import contextlib
-import dataclasses
 import json
 import multiprocessing
 import time
@@ -255,11 +254,10 @@ def main() -> None:
 def head_speed(args, base: dict) -> None:
     """``--head``: the head's training samples/s and rollout policy steps/s beside perceiver_bc's
     with the same encoder fields, in this run."""
-    from auginsert.models.perceiver import EncoderConfig
+    from auginsert.models.perceiver import encoder_fields
 
-    shared = {f.name for f in dataclasses.fields(EncoderConfig)}
     bc = {k: v for k, v in base.items() if k != "type"}
-    head = {"type": args.head, **{k: v for k, v in bc.items() if k in shared}}
+    head = {"type": args.head, **encoder_fields(bc)}
     bf16 = bf16_supported()
     for name, fields in ((BC, bc), (args.head, head)):
         for batch in sorted({args.batch, 64, 128}):

@@ -123,9 +123,10 @@ def summary_table(success: pd.DataFrame) -> pd.DataFrame:
         "strict_success_std": grouped["strict_success_rate"].std(ddof=0),
         "pct_change_mean": grouped["pct_change"].mean(),
         "pct_change_std": grouped["pct_change"].std(ddof=0),
-        **{f"{stem}_{stat}": getattr(grouped[column], stat)(**({"ddof": 0} if stat == "std" else {}))
-           for column, stem in CONTACT.items() for stat in ("mean", "std")},
-    }).reset_index()  # fmt: skip
+    })  # fmt: skip
+    for column, stem in CONTACT.items():
+        out[f"{stem}_mean"], out[f"{stem}_std"] = grouped[column].mean(), grouped[column].std(ddof=0)
+    out = out.reset_index()
     return out[list(SUMMARY_COLUMNS)]
 
 

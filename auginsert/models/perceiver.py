@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+from collections.abc import Mapping
 
 import torch
 import torch.nn.functional as F  # noqa: N812
@@ -24,49 +25,6 @@ from torch.nn.attention import SDPBackend, sdpa_kernel
 
 from auginsert.modalities import MODALITIES
 from auginsert.models.registry import register_model
-
-
-@dataclasses.dataclass(frozen=True)
-class PerceiverBCConfig:
-    """Architecture (defaults: the authors').
-
-    Attributes:
-        modalities: a setting of :data:`auginsert.modalities.MODALITIES`.
-        dim: token and latent width.
-        latents: number of learned latents.
-        heads: attention heads (dim / heads per head).
-        latent_depth: latent self-attention blocks.
-        tie_latent_blocks: apply one block ``latent_depth`` times (authors) instead of separate ones.
-        patch: image patch size in pixels.
-        image_size: square image side.
-        ft_history: F/T rows per observation.
-        ff_mult: GEGLU hidden width / dim (the first linear has 2 x this for value and gate).
-        head_hidden: per-latent head widths (authors 96 -> 32) and then the feature MLP (640 -> 288).
-        actor_hidden: actor MLP widths.
-        camera_embedding: add a learned per-camera embedding to image tokens (departs from the authors).
-    """
-
-    modalities: str = "full"
-    dim: int = 384
-    latents: int = 8
-    heads: int = 8
-    latent_depth: int = 6
-    tie_latent_blocks: bool = True
-    patch: int = 14
-    image_size: int = 84
-    ft_history: int = 32
-    ff_mult: int = 4
-    head_hidden: tuple[int, int, int, int] = (96, 32, 640, 288)
-    actor_hidden: tuple[int, ...] = (1024, 1024)
-    camera_embedding: bool = False
-
-    def __post_init__(self) -> None:
-        check_encoder(self)
-
-    @property
-    def uses(self) -> tuple[str, ...]:
-        """The modalities this configuration computes."""
-        return MODALITIES[self.modalities]
 
 
 def check_encoder(cfg) -> None:
@@ -81,9 +39,23 @@ def check_encoder(cfg) -> None:
 
 @dataclasses.dataclass(frozen=True)
 class EncoderConfig:
-    """The encoder's fields alone (as :class:`PerceiverBCConfig`'s, without ``actor_hidden``): the
-    base of a new head's config, which adds its own fields after them. :class:`PerceiverBCConfig`
-    keeps its own field order, that of every checkpoint written before heads shared the encoder."""
+    """The encoder's fields (defaults: the authors'), shared by every head's config: a head's config
+    subclasses it and adds its own fields after them.
+
+    Attributes:
+        modalities: a setting of :data:`auginsert.modalities.MODALITIES`.
+        dim: token and latent width.
+        latents: number of learned latents.
+        heads: attention heads (dim / heads per head).
+        latent_depth: latent self-attention blocks.
+        tie_latent_blocks: apply one block ``latent_depth`` times (authors) instead of separate ones.
+        patch: image patch size in pixels.
+        image_size: square image side.
+        ft_history: F/T rows per observation.
+        ff_mult: GEGLU hidden width / dim (the first linear has 2 x this for value and gate).
+        head_hidden: per-latent head widths (authors 96 -> 32) and then the feature MLP (640 -> 288).
+        camera_embedding: add a learned per-camera embedding to image tokens (departs from the authors).
+    """
 
     modalities: str = "full"
     dim: int = 384
@@ -105,6 +77,24 @@ class EncoderConfig:
     def uses(self) -> tuple[str, ...]:
         """The modalities this configuration computes."""
         return MODALITIES[self.modalities]
+
+
+def encoder_fields(entry: Mapping) -> dict:
+    """The encoder fields of a model entry (those of :class:`EncoderConfig`; ``type`` and a head's
+    own fields left out): what every head shares with ``train.model``."""
+    names = {f.name for f in dataclasses.fields(EncoderConfig)}
+    return {k: v for k, v in entry.items() if k in names}
+
+
+@dataclasses.dataclass(frozen=True)
+class PerceiverBCConfig(EncoderConfig):
+    """The authors' BC-MLP head: :class:`EncoderConfig`'s fields, then
+
+    Attributes:
+        actor_hidden: actor MLP widths.
+    """
+
+    actor_hidden: tuple[int, ...] = (1024, 1024)
 
 
 class Attention(nn.Module):
