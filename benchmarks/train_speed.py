@@ -24,7 +24,8 @@ training loss on (batch, horizon, 3) action chunks, and rollouts through its chu
 diffusion head samples a chunk with its DDIM inference steps every ``action_steps`` steps; ACT
 decodes a chunk every step and ensembles). The previous-code and fp32-reference comparisons are
 of the BC model's history, so with a head the baseline in the same run is ``perceiver_bc`` with
-the same encoder fields instead.
+the same encoder fields instead, and ``--variant`` gives the head's own fields (each timed at ``--batch``
+with its rollouts), e.g. ``'{"down_dims": [256, 512, 1024], "step_embed": 256}'``.
 """
 
 from __future__ import annotations
@@ -268,6 +269,12 @@ def head_speed(args, base: dict) -> None:
         runs = ", ".join(f"{r:.0f} ({share:.0%} in the policy)" for r, share in rates)
         print(f"{name}: rollouts: median {np.median([r for r, _ in rates]):.0f} policy steps/s over {len(rates)} "
               f"runs: {runs} ({args.envs} envs, {args.workers} workers)", flush=True)  # fmt: skip
+    for variant in args.variant:  # the head's own fields, e.g. the reference's sizes
+        fields = {**head, **json.loads(variant)}
+        rate = samples_per_s(args.batch, args.steps, bf16=bf16, fused=True, model_fields=fields)
+        rates = rollout_steps_per_s(args.envs, args.workers, args.episodes, args.rollout_runs, model_fields=fields)
+        print(f"variant {json.loads(variant)}: training, batch {args.batch}: {rate:.0f} samples/s; rollouts: median "
+              f"{np.median([r for r, _ in rates]):.0f} policy steps/s", flush=True)  # fmt: skip
 
 
 if __name__ == "__main__":

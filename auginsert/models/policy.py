@@ -79,6 +79,8 @@ class ChunkPolicy(TorchPolicy):
                  device: torch.device | str = "cpu", seed: int = 0) -> None:  # fmt: skip
         super().__init__(model, scaling, keys, bf16, device)
         self.seed = seed
+        # the execution settings, the policy's own (with_execution gives the same weights other ones)
+        self.action_steps: int = model.action_steps
         self.ensemble = bool(getattr(model, "temporal_ensemble", False))
         self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
         self.chunks: dict[int, list[tuple[int, np.ndarray]]] = {}  # episode -> (step, chunk) still covering now
@@ -120,7 +122,7 @@ class ChunkPolicy(TorchPolicy):
         need = [i for i, e in enumerate(episodes) if not self.queues.get(e)]
         if need:
             for i, chunk in zip(need, self._sample(batch, need, episodes, steps), strict=True):
-                self.queues[episodes[i]] = list(chunk[: self.model.action_steps])
+                self.queues[episodes[i]] = list(chunk[: self.action_steps])
         return np.stack([self.queues[e].pop(0) for e in episodes])
 
     def __call__(self, batch: Mapping[str, np.ndarray]) -> np.ndarray:
@@ -133,6 +135,27 @@ def make_policy(model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, 
     ``sample``), else :class:`TorchPolicy` (one action per forward)."""
     cls = ChunkPolicy if hasattr(model, "sample") else TorchPolicy
     return cls(model, scaling, keys, bf16, device)
+
+
+def with_execution(policy: ChunkPolicy, action_steps: int | None = None,
+                   temporal_ensemble: bool | None = None) -> ChunkPolicy:  # fmt: skip
+    """A new :class:`ChunkPolicy` on ``policy``'s weights, scaling and noise seed that executes its
+    chunks otherwise: ``action_steps`` actions of each chunk open loop, or temporal ensembling on
+    or off (a head with ``ensemble_m``, ACT's). Its queues start empty; ``policy`` is unchanged.
+    What ``benchmarks/execution_horizon.py`` separates a trained head's execution from its training with.
+    """
+    if not isinstance(policy, ChunkPolicy):
+        raise TypeError(f"with_execution: {type(policy).__name__} executes no chunks")
+    horizon = policy.model.horizon
+    steps = policy.action_steps if action_steps is None else int(action_steps)
+    if not 1 <= steps <= horizon:
+        raise ValueError(f"with_execution: action_steps ({steps}) must be in [1, horizon = {horizon}]")
+    if temporal_ensemble and not hasattr(policy.model, "ensemble_m"):
+        raise ValueError(f"with_execution: {type(policy.model).__name__} has no temporal ensembling (ensemble_m)")
+    out = ChunkPolicy(policy.model, policy.scaling, policy.keys, policy.bf16, policy.device, policy.seed)
+    out.action_steps = steps
+    out.ensemble = policy.ensemble if temporal_ensemble is None else bool(temporal_ensemble)
+    return out
 
 
 def seal(state: dict) -> dict:

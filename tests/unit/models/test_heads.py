@@ -6,7 +6,7 @@ import torch
 
 from auginsert.modalities import input_keys
 from auginsert.models import InputScaling, build_model, model_config
-from auginsert.models.policy import ChunkPolicy, TorchPolicy, make_policy
+from auginsert.models.policy import ChunkPolicy, TorchPolicy, make_policy, with_execution
 
 TINY = {"type": "perceiver_diffusion", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 1,
         "head_hidden": [16, 8, 32, 16], "down_dims": [16, 32], "groups": 4, "step_embed": 16, "horizon": 8,
@@ -135,3 +135,32 @@ def test_temporal_ensembling_averages_every_chunk_covering_the_step_oldest_weigh
     want = (w[0] * chunks[0][2] + w[1] * chunks[1][1] + w[2] * chunks[2][0]) / w.sum()
     np.testing.assert_allclose(got[2], want, atol=1e-6)
     np.testing.assert_allclose(policy.act(obs[1], [7], [0])[0], chunks[1][0], atol=1e-6)  # a new episode
+
+
+def test_other_execution_settings_share_the_weights_and_leave_the_trained_policy_as_it_was():
+    policy = _policy()  # horizon 8, action_steps 3
+    obs = _obs(2)
+    trained = [policy.act(obs, [0, 1], [t, t]) for t in range(8)]
+    every = with_execution(policy, action_steps=1)
+    assert every.model is policy.model and policy.action_steps == 3 and every.action_steps == 1
+    sampled = []
+    real = every.model.sample
+    every.model.sample = lambda o, noise: sampled.append(len(noise)) or real(o, noise)
+    steps = [every.act(obs, [0, 1], [t, t]) for t in range(8)]
+    del every.model.sample
+    assert sampled == [2] * 8  # a chunk every step: each step executes its chunk's first action
+    np.testing.assert_allclose(steps[0], trained[0], atol=1e-6)  # step 0: the same chunk (noise of episode, step)
+    assert not np.allclose(np.stack(steps[1:3]), np.stack(trained[1:3]))
+    again = [with_execution(policy).act(obs, [0, 1], [t, t]) for t in range(1)]
+    np.testing.assert_array_equal(again[0], trained[0])
+    with pytest.raises(ValueError, match="action_steps"):
+        with_execution(policy, action_steps=9)
+    with pytest.raises(ValueError, match="ensembl"):
+        with_execution(policy, temporal_ensemble=True)  # diffusion has no ensembling
+    with pytest.raises(TypeError, match="no chunks"):
+        with_execution(make_policy(torch.nn.Identity(), InputScaling(), (), False))
+    torch.manual_seed(0)
+    act = make_policy(build_model({**TINY_ACT, "action_steps": 2}).eval(), InputScaling(), input_keys("no_vision"),
+                      bf16=False)  # fmt: skip
+    queued = with_execution(act, temporal_ensemble=False)
+    assert act.ensemble and not queued.ensemble and queued.action_steps == 2

@@ -1,0 +1,145 @@
+"""Benchmark: a trained chunking head rolled out with other execution settings, its weights unchanged.
+
+    .venv/bin/python benchmarks/execution_horizon.py CHECKPOINT --conditions canonical grasp_pose
+        [--settings trained 4 1 ensemble] [--scale laptop] [--json OUT]
+    e.g. benchmarks/execution_horizon.py results/train/heads/perceiver_diffusion/base/k6/full/seed1/checkpoint.pt
+        --conditions canonical grasp_pose --settings trained 4 2 1
+
+Separates what a chunking head does because of its training from what it does because of how its
+chunks are executed: a setting ``n`` (an integer) executes ``n`` actions of each chunk open loop
+before sampling the next one (``1``: a chunk every step, only its first action executed);
+``ensemble`` samples every step and executes ACT's temporal ensemble; ``trained`` is the
+checkpoint's own setting. Every setting meets the episodes of the workflow's evaluation: the
+condition's held-out instances, the seed, episode count and env batch of the table
+``results/evaluate/<the checkpoint's model path>/<condition>.csv`` and its sidecar, which must
+exist; the ``trained`` setting's rows are compared with that table (``reproduces: yes`` means
+byte-identical), so the other settings differ from the table by their execution alone.
+
+Prints per setting and condition: success, F/T-limit failures, time-outs, mean peak |force|
+component of the episodes (N), mean steps of the successes and policy steps/s (one thread).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import pathlib
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+
+
+def parse_setting(text: str) -> dict:
+    """``trained`` -> {}, ``ensemble`` -> temporal ensembling, ``n`` -> n actions per chunk open loop."""
+    if text == "trained":
+        return {}
+    if text == "ensemble":
+        return {"temporal_ensemble": True}
+    try:
+        return {"action_steps": int(text), "temporal_ensemble": False}
+    except ValueError:
+        raise ValueError(f"setting {text!r}: 'trained', 'ensemble' or an integer") from None
+
+
+def table_text(rows: list[dict]) -> str:
+    """The CSV text the evaluate stage writes for ``rows``."""
+    from auginsert.evaluate import COLUMNS
+
+    out = io.StringIO()
+    writer = csv.DictWriter(out, fieldnames=COLUMNS, lineterminator="\n")
+    writer.writeheader()
+    writer.writerows(rows)
+    return out.getvalue()
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("checkpoint", type=pathlib.Path, help=".../results/train/<model path>/checkpoint.pt")
+    parser.add_argument("--conditions", nargs="+", default=["canonical"])
+    parser.add_argument("--settings", nargs="+", default=["trained", "1"])
+    parser.add_argument("--scale", default="laptop", help="the scale whose evaluation conditions resolve")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--json", help="also write the rows to this file")
+    parser.add_argument("--log", default="logs/benchmarks/execution_horizon.log")
+    args = parser.parse_args()
+    try:
+        settings = {s: parse_setting(s) for s in args.settings}
+    except ValueError as err:
+        parser.error(str(err))
+
+    import torch
+    import yaml
+
+    from auginsert.evaluate import STAGE, episode_rows
+    from auginsert.models.policy import load_policy, with_execution
+    from auginsert.rollout import RolloutRunner, plan_episodes
+    from auginsert.slices import Slices
+    from auginsert.utils.logs import job_logging
+    from auginsert.variations.catalog import Condition
+
+    parts = args.checkpoint.resolve().parts
+    if "train" not in parts or args.checkpoint.name != "checkpoint.pt":
+        raise SystemExit(f"{args.checkpoint}: not a workflow checkpoint (.../train/<model path>/checkpoint.pt)")
+    at = len(parts) - 1 - parts[::-1].index("train")
+    tables = pathlib.Path(*parts[:at], "evaluate", *parts[at + 1 : -1])
+    sidecars = {c: tables / f"{c}.json" for c in args.conditions}
+    missing = [str(p) for p in sidecars.values() if not p.exists()]
+    if missing:
+        raise SystemExit(f"no workflow evaluation table to meet the same episodes: {missing}")
+    pathlib.Path(args.log).parent.mkdir(parents=True, exist_ok=True)
+    job_logging(args.log)
+    torch.set_num_threads(args.threads)
+    slices = Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale})
+    precision = json.loads(sidecars[args.conditions[0]].read_text())["config"]["precision"]
+    policy, _ = load_policy(args.checkpoint, precision, "cpu")  # as the workflow's evaluation ran it
+    use_images = "vision" in policy.model.cfg.uses
+    policies = {s: with_execution(policy, **over) for s, over in settings.items()}
+    print(f"{args.checkpoint}: horizon {policy.model.horizon}, trained action_steps {policy.action_steps}, "
+          f"ensemble {policy.ensemble}", flush=True)  # fmt: skip
+    out = []
+    for name in args.conditions:
+        meta = json.loads(sidecars[name].read_text())
+        cfg, model_id = meta["config"], meta["model"]
+        condition = Condition.from_factors(slices.evaluate_variations(name)["factors"], name)
+        plan = plan_episodes(condition.variation_set(), cfg["seed"], STAGE, cfg["episodes"])
+        runner = RolloutRunner(list(condition.entries), min(cfg["envs"], cfg["episodes"]), 0, use_images)
+        try:
+            for setting, chunked in policies.items():
+                start = time.perf_counter()
+                results = runner.run(with_execution(chunked), plan)  # empty queues for each run
+                seconds = time.perf_counter() - start
+                rows = episode_rows(model_id, argparse.Namespace(condition=name, seed=cfg["seed"]), plan, results)
+                same = table_text(rows) == (tables / f"{name}.csv").read_text() if setting == "trained" else None
+                failures = [r["failure"] for r in rows if not r["success"]]
+                wins = [r["steps"] for r in rows if r["success"]]
+                out.append({
+                    "condition": name, "setting": setting, "episodes": len(rows),
+                    "success": sum(r["success"] for r in rows) / len(rows),
+                    "limit_failures": sum(f in ("force_limit", "torque_limit") for f in failures) / len(rows),
+                    "horizon": failures.count("horizon") / len(rows),
+                    "peak_force_n": sum(r["peak_force_n"] for r in rows) / len(rows),
+                    "success_steps": sum(wins) / len(wins) if wins else None,
+                    "policy_steps_s": sum(r["steps"] for r in rows) / seconds, "reproduces": same,
+                })  # fmt: skip
+                print(json.dumps(out[-1]), flush=True)
+        finally:
+            runner.close()
+    print("\n| condition | setting | success | F/T-limit failures | time-outs | peak force N | steps to success "
+          "| policy steps/s | reproduces the table |")  # fmt: skip
+    print("|---" * 9 + "|")
+    for r in out:
+        steps = f"{r['success_steps']:.0f}" if r["success_steps"] is not None else "-"
+        same = {True: "yes", False: "NO", None: ""}[r["reproduces"]]
+        print(
+            f"| {r['condition']} | {r['setting']} | {r['success']:.2f} | {r['limit_failures']:.2f} | "
+            f"{r['horizon']:.2f} | {r['peak_force_n']:.1f} | {steps} | {r['policy_steps_s']:.0f} | {same} |"
+        )
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps({"args": vars(args) | {"checkpoint": str(args.checkpoint)},
+                                                        "rows": out}, indent=1, default=str) + "\n")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
