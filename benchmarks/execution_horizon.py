@@ -15,6 +15,11 @@ condition's held-out instances, the seed, episode count and env batch of the tab
 exist; the ``trained`` setting's rows are compared with that table (``reproduces: yes`` means
 byte-identical), so the other settings differ from the table by their execution alone.
 
+``--selection`` rolls out on the training's selection episodes instead (its training variations,
+``train.rollout_seed``, ``rollout_episodes``, from ``checkpoint.pt.meta.json``): where a setting can be
+chosen without looking at held-out episodes. There ``trained`` must give the selected round's
+success (``checkpoint.pt``'s ``selected``).
+
 Prints per setting and condition: success, F/T-limit failures, time-outs, mean peak |force|
 component of the episodes (N), mean steps of the successes and policy steps/s (one thread).
 """
@@ -59,6 +64,7 @@ def main() -> None:
     parser.add_argument("checkpoint", type=pathlib.Path, help=".../results/train/<model path>/checkpoint.pt")
     parser.add_argument("--conditions", nargs="+", default=["canonical"])
     parser.add_argument("--settings", nargs="+", default=["trained", "1"])
+    parser.add_argument("--selection", action="store_true", help="the selection episodes, not the evaluation's")
     parser.add_argument("--scale", default="laptop", help="the scale whose evaluation conditions resolve")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--json", help="also write the rows to this file")
@@ -77,6 +83,7 @@ def main() -> None:
     from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.slices import Slices
     from auginsert.utils.logs import job_logging
+    from auginsert.variations.base import VariationSet
     from auginsert.variations.catalog import Condition
 
     parts = args.checkpoint.resolve().parts
@@ -86,32 +93,49 @@ def main() -> None:
     tables = pathlib.Path(*parts[:at], "evaluate", *parts[at + 1 : -1])
     sidecars = {c: tables / f"{c}.json" for c in args.conditions}
     missing = [str(p) for p in sidecars.values() if not p.exists()]
-    if missing:
+    if missing and not args.selection:
         raise SystemExit(f"no workflow evaluation table to meet the same episodes: {missing}")
     pathlib.Path(args.log).parent.mkdir(parents=True, exist_ok=True)
     job_logging(args.log)
     torch.set_num_threads(args.threads)
     slices = Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale})
-    precision = json.loads(sidecars[args.conditions[0]].read_text())["config"]["precision"]
-    policy, _ = load_policy(args.checkpoint, precision, "cpu")  # as the workflow's evaluation ran it
+    if args.selection:
+        train = json.loads(args.checkpoint.with_name("checkpoint.pt.meta.json").read_text())["config"]
+        precision = train["cfg"]["precision"]
+    else:
+        precision = json.loads(sidecars[args.conditions[0]].read_text())["config"]["precision"]
+    policy, state = load_policy(args.checkpoint, precision, "cpu")  # as the workflow ran it
     use_images = "vision" in policy.model.cfg.uses
     policies = {s: with_execution(policy, **over) for s, over in settings.items()}
     print(f"{args.checkpoint}: horizon {policy.model.horizon}, trained action_steps {policy.action_steps}, "
           f"ensemble {policy.ensemble}", flush=True)  # fmt: skip
+    runs = []  # (name, entries, plan, envs, seed, model identity, trained rows -> whether they reproduce)
+    if args.selection:
+        cfg = train["cfg"]
+        plan = plan_episodes(VariationSet.from_entries("train", train["entries"]), cfg["rollout_seed"], "train",
+                             cfg["rollout_episodes"])  # fmt: skip
+        selected = state["selected"]["success"]
+        blank = {"train_set": "", "k": "", "modalities": "", "seed": ""}  # the rows' identity columns: unused
+        runs.append(("selection", train["entries"], plan, min(cfg["rollout_envs"], cfg["rollout_episodes"]), 0, blank,
+                     lambda rows: sum(r["success"] for r in rows) / len(rows) == selected))  # fmt: skip
+    else:
+        for name in args.conditions:
+            meta = json.loads(sidecars[name].read_text())
+            cfg, model_id = meta["config"], meta["model"]
+            condition = Condition.from_factors(slices.evaluate_variations(name)["factors"], name)
+            plan = plan_episodes(condition.variation_set(), cfg["seed"], STAGE, cfg["episodes"])
+            table = (tables / f"{name}.csv").read_text()
+            runs.append((name, list(condition.entries), plan, min(cfg["envs"], cfg["episodes"]), cfg["seed"], model_id,
+                         lambda rows, table=table: table_text(rows) == table))  # fmt: skip
     out = []
-    for name in args.conditions:
-        meta = json.loads(sidecars[name].read_text())
-        cfg, model_id = meta["config"], meta["model"]
-        condition = Condition.from_factors(slices.evaluate_variations(name)["factors"], name)
-        plan = plan_episodes(condition.variation_set(), cfg["seed"], STAGE, cfg["episodes"])
-        runner = RolloutRunner(list(condition.entries), min(cfg["envs"], cfg["episodes"]), 0, use_images)
+    for name, entries, plan, envs, seed, model_id, reproduces in runs:
+        runner = RolloutRunner(entries, envs, 0, use_images)
         try:
             for setting, chunked in policies.items():
                 start = time.perf_counter()
                 results = runner.run(with_execution(chunked), plan)  # empty queues for each run
                 seconds = time.perf_counter() - start
-                rows = episode_rows(model_id, argparse.Namespace(condition=name, seed=cfg["seed"]), plan, results)
-                same = table_text(rows) == (tables / f"{name}.csv").read_text() if setting == "trained" else None
+                rows = episode_rows(model_id, argparse.Namespace(condition=name, seed=seed), plan, results)
                 failures = [r["failure"] for r in rows if not r["success"]]
                 wins = [r["steps"] for r in rows if r["success"]]
                 out.append({
@@ -121,7 +145,8 @@ def main() -> None:
                     "horizon": failures.count("horizon") / len(rows),
                     "peak_force_n": sum(r["peak_force_n"] for r in rows) / len(rows),
                     "success_steps": sum(wins) / len(wins) if wins else None,
-                    "policy_steps_s": sum(r["steps"] for r in rows) / seconds, "reproduces": same,
+                    "policy_steps_s": sum(r["steps"] for r in rows) / seconds,
+                    "reproduces": reproduces(rows) if setting == "trained" else None,
                 })  # fmt: skip
                 print(json.dumps(out[-1]), flush=True)
         finally:
