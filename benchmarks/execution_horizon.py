@@ -1,7 +1,7 @@
 """Benchmark: a trained chunking head rolled out with other execution settings, its weights unchanged.
 
     .venv/bin/python benchmarks/execution_horizon.py CHECKPOINT --conditions canonical grasp_pose
-        [--settings trained 4 1 ensemble] [--scale laptop] [--json OUT]
+        [--settings trained 4 1 ensemble] [--selection] [--scale laptop] [--json OUT]
     e.g. benchmarks/execution_horizon.py results/train/heads/perceiver_diffusion/base/k6/full/seed1/checkpoint.pt
         --conditions canonical grasp_pose --settings trained 4 2 1
 
@@ -152,7 +152,7 @@ def main() -> None:
         finally:
             runner.close()
     print("\n| condition | setting | success | F/T-limit failures | time-outs | peak force N | steps to success "
-          "| policy steps/s | reproduces the table |")  # fmt: skip
+          "| policy steps/s | reproduces the workflow |")  # fmt: skip
     print("|---" * 9 + "|")
     for r in out:
         steps = f"{r['success_steps']:.0f}" if r["success_steps"] is not None else "-"
