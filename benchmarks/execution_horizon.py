@@ -98,7 +98,6 @@ def main() -> None:
     pathlib.Path(args.log).parent.mkdir(parents=True, exist_ok=True)
     job_logging(args.log)
     torch.set_num_threads(args.threads)
-    slices = Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale})
     if args.selection:
         train = json.loads(args.checkpoint.with_name("checkpoint.pt.meta.json").read_text())["config"]
         precision = train["cfg"]["precision"]
@@ -109,28 +108,32 @@ def main() -> None:
     policies = {s: with_execution(policy, **over) for s, over in settings.items()}
     print(f"{args.checkpoint}: horizon {policy.model.horizon}, trained action_steps {policy.action_steps}, "
           f"ensemble {policy.ensemble}", flush=True)  # fmt: skip
-    runs = []  # (name, entries, plan, envs, seed, model identity, trained rows -> whether they reproduce)
+    runs = []  # (name, entries, plan, seed, model identity, trained rows -> whether they reproduce)
     if args.selection:
         cfg = train["cfg"]
         plan = plan_episodes(VariationSet.from_entries("train", train["entries"]), cfg["rollout_seed"], "train",
                              cfg["rollout_episodes"])  # fmt: skip
         selected = state["selected"]["success"]
         blank = {"train_set": "", "k": "", "modalities": "", "seed": ""}  # the rows' identity columns: unused
-        runs.append(("selection", train["entries"], plan, min(cfg["rollout_envs"], cfg["rollout_episodes"]), 0, blank,
+        envs = min(cfg["rollout_envs"], cfg["rollout_episodes"])
+        runs.append(("selection", train["entries"], plan, 0, blank,
                      lambda rows: sum(r["success"] for r in rows) / len(rows) == selected))  # fmt: skip
     else:
+        slices = Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale})
         for name in args.conditions:
             meta = json.loads(sidecars[name].read_text())
             cfg, model_id = meta["config"], meta["model"]
             condition = Condition.from_factors(slices.evaluate_variations(name)["factors"], name)
             plan = plan_episodes(condition.variation_set(), cfg["seed"], STAGE, cfg["episodes"])
             table = (tables / f"{name}.csv").read_text()
-            runs.append((name, list(condition.entries), plan, min(cfg["envs"], cfg["episodes"]), cfg["seed"], model_id,
+            envs = min(cfg["envs"], cfg["episodes"])  # one env batch for every condition, as evaluate's job
+            runs.append((name, list(condition.entries), plan, cfg["seed"], model_id,
                          lambda rows, table=table: table_text(rows) == table))  # fmt: skip
     out = []
-    for name, entries, plan, envs, seed, model_id, reproduces in runs:
-        runner = RolloutRunner(entries, envs, 0, use_images)
-        try:
+    runner = RolloutRunner(runs[0][1], envs, 0, use_images)  # the same envs serve every run (runner.use)
+    try:
+        for name, entries, plan, seed, model_id, reproduces in runs:
+            runner.use(entries)
             for setting, chunked in policies.items():
                 start = time.perf_counter()
                 results = runner.run(with_execution(chunked), plan)  # empty queues for each run
@@ -149,8 +152,8 @@ def main() -> None:
                     "reproduces": reproduces(rows) if setting == "trained" else None,
                 })  # fmt: skip
                 print(json.dumps(out[-1]), flush=True)
-        finally:
-            runner.close()
+    finally:
+        runner.close()
     print("\n| condition | setting | success | F/T-limit failures | time-outs | peak force N | steps to success "
           "| policy steps/s | reproduces the workflow |")  # fmt: skip
     print("|---" * 9 + "|")

@@ -8,6 +8,7 @@ load unverified, with a warning in the log.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import pathlib
 from collections.abc import Mapping
@@ -76,12 +77,13 @@ class ChunkPolicy(TorchPolicy):
     """
 
     def __init__(self, model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
-                 device: torch.device | str = "cpu", seed: int = 0) -> None:  # fmt: skip
+                 device: torch.device | str = "cpu", seed: int = 0, action_steps: int | None = None,
+                 ensemble: bool | None = None) -> None:  # fmt: skip
         super().__init__(model, scaling, keys, bf16, device)
         self.seed = seed
-        # the execution settings, the policy's own (with_execution gives the same weights other ones)
-        self.action_steps: int = model.action_steps
-        self.ensemble = bool(getattr(model, "temporal_ensemble", False))
+        # how chunks are executed: the model's settings unless given (with_execution)
+        self.action_steps: int = model.action_steps if action_steps is None else action_steps
+        self.ensemble = bool(getattr(model, "temporal_ensemble", False) if ensemble is None else ensemble)
         self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
         self.chunks: dict[int, list[tuple[int, np.ndarray]]] = {}  # episode -> (step, chunk) still covering now
 
@@ -141,21 +143,25 @@ def with_execution(policy: ChunkPolicy, action_steps: int | None = None,
                    temporal_ensemble: bool | None = None) -> ChunkPolicy:  # fmt: skip
     """A new :class:`ChunkPolicy` on ``policy``'s weights, scaling and noise seed that executes its
     chunks otherwise: ``action_steps`` actions of each chunk open loop, or temporal ensembling on
-    or off (a head with ``ensemble_m``, ACT's). Its queues start empty; ``policy`` is unchanged.
-    What ``benchmarks/execution_horizon.py`` separates a trained head's execution from its training with.
+    or off (a head with that field, ACT's). The settings are checked by the head's own config, as
+    at training; the queues start empty and ``policy`` is unchanged. What
+    ``benchmarks/execution_horizon.py`` separates a trained head's execution from its training with.
     """
     if not isinstance(policy, ChunkPolicy):
         raise TypeError(f"with_execution: {type(policy).__name__} executes no chunks")
-    horizon = policy.model.horizon
-    steps = policy.action_steps if action_steps is None else int(action_steps)
-    if not 1 <= steps <= horizon:
-        raise ValueError(f"with_execution: action_steps ({steps}) must be in [1, horizon = {horizon}]")
-    if temporal_ensemble and not hasattr(policy.model, "ensemble_m"):
-        raise ValueError(f"with_execution: {type(policy.model).__name__} has no temporal ensembling (ensemble_m)")
-    out = ChunkPolicy(policy.model, policy.scaling, policy.keys, policy.bf16, policy.device, policy.seed)
-    out.action_steps = steps
-    out.ensemble = policy.ensemble if temporal_ensemble is None else bool(temporal_ensemble)
-    return out
+    cfg = policy.model.cfg
+    fields = {f.name for f in dataclasses.fields(cfg)}
+    if temporal_ensemble and "temporal_ensemble" not in fields:
+        raise ValueError(f"with_execution: {type(cfg).__name__} has no temporal ensembling")
+    given = {"action_steps": action_steps, "temporal_ensemble": temporal_ensemble}
+    try:
+        cfg = dataclasses.replace(cfg, **{k: v for k, v in given.items() if v is not None and k in fields})
+    except ValueError as err:
+        raise ValueError(f"with_execution: {err}") from err
+    ensemble = policy.ensemble if temporal_ensemble is None else bool(temporal_ensemble)
+    steps = policy.action_steps if action_steps is None else cfg.action_steps
+    return ChunkPolicy(policy.model, policy.scaling, policy.keys, policy.bf16, policy.device, policy.seed,
+                       action_steps=steps, ensemble=ensemble)  # fmt: skip
 
 
 def seal(state: dict) -> dict:
