@@ -47,8 +47,9 @@ scales:
       train_sets: {train_sets: [none, visual, noise, base]}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: [full, no_vision, no_touch], seeds: [0]}  # ... one of Fig. 6
-      policy_heads: {in_all: false, seeds: [1]}  # its own target, `snakemake --cores 2 policy_heads`: one
-                                # seed (4 head trainings: 1 h 38 min on 2 AVX2 cores; two seeds ~2 h 50)
+      policy_heads: {in_all: false, seeds: [0, 1]}  # its own target, `snakemake --cores 2 policy_heads`:
+                                # 8 head trainings, 2 h 59 min on 2 AVX2 cores after the default run
+                                # (policy_heads.md; one seed, [1], ~1 h 20)
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
