@@ -9,17 +9,27 @@ and every member of a training set without variations, is the canonical-data run
 Heads (``experiments.<name>.heads``, default: the type of ``train.model``) are model types. The
 default head is ``train.model`` itself and its runs keep the folder ``{train_set}/k{k}/{modalities}/seed{seed}``;
 any other head is an entry of ``train.heads`` and its runs live under ``heads/{head}/``.
+
+A scale overrides an experiment's fields (``scales.<scale>.experiments.<name>``). A list of names
+(``train_sets``, ``modalities``, ``heads``, ``conditions``) is best *narrowed*, ``{without: [...]}``:
+the experiment's list less those entries, so a training set a user adds to the experiment is
+trained at every scale. A plain list replaces the experiment's; where it leaves out names the
+experiment lists, :func:`resolve` logs a warning naming the key (``snakemake -n`` shows it).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import logging
 from collections.abc import Mapping, Sequence
 
 from auginsert import modalities as modality_table
 from auginsert.variations.catalog import Catalog
 
 CANONICAL_SET = "none"
+NAME_LISTS = ("train_sets", "modalities", "heads", "conditions")  # fields a scale may narrow with {without: [...]}
+
+log = logging.getLogger(__name__)
 
 
 @dataclasses.dataclass(frozen=True, order=True)
@@ -85,8 +95,9 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
         )
     _check_seeds(seeds, "scales.*.train_seeds")
     out = {}
+    defaults = {"heads": [default_head], "conditions": list(catalog.eval_conditions)}
     for name, spec in section.items():
-        spec = {**spec, **overrides.get(name, {})}
+        spec = _apply_override(name, spec, overrides.get(name, {}), defaults)
         where = f"experiments.{name}"
         exp_seeds = spec.get("seeds", seeds)  # a scale may give an experiment fewer (or other) seeds
         _check_seeds(exp_seeds, f"scales.*.experiments.{name}.seeds")
@@ -125,6 +136,30 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
             raise ValueError(f"{where}: k = 0 needs variations.train_sets.{CANONICAL_SET}: [] (the canonical data)")
         out[name] = Experiment(name, spec["title"], spec["caption"], tuple(members), conditions, dict(spec["plot"]),
                                bool(spec.get("in_all", True)))  # fmt: skip
+    return out
+
+
+def _apply_override(name: str, spec: Mapping, override: Mapping, defaults: Mapping) -> dict:
+    """``spec`` with a scale's ``override`` of it: ``{without: [...]}`` narrows a list of names, any
+    other value replaces the field (a warning names a replacing list that leaves names out)."""
+    out = {**spec}
+    for field, value in override.items():
+        where = f"scales.*.experiments.{name}.{field}"
+        listed = list(spec.get(field) or defaults.get(field, []))
+        if isinstance(value, Mapping):  # {without: [...]}
+            if field not in NAME_LISTS or set(value) != {"without"}:
+                raise ValueError(f"{where}: {dict(value)} is not a list; only {list(NAME_LISTS)} may be "
+                                 f"narrowed, as {{without: [names]}}")  # fmt: skip
+            out[field] = [n for n in listed if n not in set(value["without"])]
+            if not out[field]:
+                raise ValueError(f"{where}: without {list(value['without'])} leaves none of experiments.{name}."
+                                 f"{field} {listed}")  # fmt: skip
+            continue
+        dropped = [n for n in listed if n not in set(value)] if field in NAME_LISTS else []
+        if dropped and field in spec:
+            log.warning("%s replaces experiments.%s.%s and leaves out %s; write {without: [...]} to narrow "
+                        "the experiment's list instead", where, name, field, dropped)  # fmt: skip
+        out[field] = value
     return out
 
 

@@ -21,11 +21,12 @@ scales:
     train_seeds: [0]            # seeds per configuration (paper: 2024-2029)
     eval_episodes: 2            # held-out rollouts per (model, condition) (paper: 50)
     model: {dim: 64, heads: 4, latents: 4, latent_depth: 2, head_hidden: [32, 8, 64, 32], actor_hidden: [64, 64]}
-    experiments:                # fewer models, every figure
-      train_sets: {train_sets: [none, visual, base], k: [1]}
+    experiments:                # fewer models, every figure ({without: [...]}: the experiment's list
+                                # less these, so what a user adds to an experiment runs here too)
+      train_sets: {train_sets: {without: [noise, visual_noise, base_visual_noise]}, k: [1]}
       augmentations: {k: [0, 1]}
-      modality_ablation: {train_sets: [none], k: [1], modalities: [full, no_touch]}
-      policy_heads: {train_sets: [none], k: [1]}  # every head of train.heads through the whole DAG
+      modality_ablation: {train_sets: {without: [base]}, k: [1], modalities: {without: [no_vision, no_prop, vision_only]}}
+      policy_heads: {train_sets: {without: [base]}, k: [1]}  # every head of train.heads through the whole DAG
   laptop:                       # every figure on 2 cores (docs/measurements/laptop_avx2.md: choices, time)
     demonstrator_episodes: 100
     n_train_demos: 50           # the paper's demo count (20 + 4 overfit: laptop_amx_2026-12.md); augment
@@ -45,9 +46,9 @@ scales:
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
     experiments:                # 18 trainings, 18 evaluation jobs (laptop_amx_2026-12.md: why this grid;
                                 # ~2 h 25 estimated on 2 AVX2 cores: measurements/demo_sources.md)
-      train_sets: {train_sets: [none, visual, noise, base]}
+      train_sets: {train_sets: {without: [visual_noise, base_visual_noise]}}
       augmentations: {k: [0, 3, 6]}
-      modality_ablation: {modalities: [full, no_vision, no_touch]}  # ... and of Fig. 6
+      modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
       policy_heads: {in_all: false, seeds: [0, 1]}  # its own target, `snakemake --cores 2 policy_heads`:
                                 # 8 head trainings, 2 h 59 min on 2 AVX2 cores after the default run
                                 # (policy_heads.md; one seed, [1], ~1 h 20)

@@ -56,6 +56,26 @@ def test_scale_overrides_and_errors_name_the_field():
         _resolve(overrides={"canonical": {"conditions": ["canonical", "gravity"]}})
 
 
+def test_a_scale_narrows_a_list_so_an_added_entry_survives(caplog):
+    section = {**CONFIG["experiments"]}
+    section["train_sets"] = {**section["train_sets"], "train_sets": [*section["train_sets"]["train_sets"], "noise"]}
+    laptop = CONFIG["scales"]["laptop"]["experiments"]
+    exps = _resolve(section, laptop, copies=6)
+    assert {m.train_set for m in exps["train_sets"].members} == {"none", "visual", "noise", "base"}
+    assert {m.modalities for m in exps["modality_ablation"].members} == {"full", "no_vision", "no_touch"}
+    narrowed = _resolve(overrides={"canonical": {"conditions": {"without": ["all_variations"]}}})
+    assert "all_variations" not in narrowed["canonical"].conditions  # the default (derived) list narrows too
+    assert not caplog.records
+    # a plain list still replaces; where it drops names the experiment lists, the warning names the key
+    replaced = _resolve(overrides={"train_sets": {"train_sets": ["none", "base"]}})
+    assert {m.train_set for m in replaced["train_sets"].members} == {"none", "base"}
+    assert "scales.*.experiments.train_sets.train_sets replaces" in caplog.text and "'visual'" in caplog.text
+    with pytest.raises(ValueError, match=r"train_sets.k: .* only \['train_sets'"):
+        _resolve(overrides={"train_sets": {"k": {"without": [6]}}})
+    with pytest.raises(ValueError, match=r"canonical.train_sets: without \['none'\] leaves none"):
+        _resolve(overrides={"canonical": {"train_sets": {"without": ["none"]}}})
+
+
 def test_an_experiment_may_have_its_own_seeds_at_a_scale():
     exps = _resolve(overrides={"modality_ablation": {"seeds": [0]}}, seeds=(0, 1))
     assert {m.seed for m in exps["modality_ablation"].members} == {0}

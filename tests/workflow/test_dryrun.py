@@ -143,3 +143,36 @@ def test_each_experiment_is_a_target_that_plans_only_its_runs():
     assert out.returncode == 0, out.stderr
     jobs = dict(line.split()[:2] for line in out.stdout.splitlines() if len(line.split()) == 2)
     assert jobs["evaluate_policy"] == "8"
+
+
+def _readme_variation_recipe() -> dict:
+    """The YAML block of the README's "Add a variation in YAML" recipe, as a user would paste it."""
+    text = (ROOT / "README.md").read_text().split("**Add a variation in YAML.**", 1)[1]
+    return yaml.safe_load(text.split("```yaml\n", 1)[1].split("```", 1)[0])
+
+
+def test_the_readme_variation_recipe_trains_the_new_set_at_the_default_scale(tmp_path):
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    recipe = _readme_variation_recipe()["variations"]
+    cfg["variations"]["factors"].update(recipe["factors"])
+    cfg["variations"]["train_sets"].update(recipe["train_sets"])
+    (new_set,) = recipe["train_sets"]
+    cfg["experiments"]["train_sets"]["train_sets"].append(new_set)  # "add `friction` to an experiment's train_sets"
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = _snakemake("--configfile", str(path), "--directory", str(tmp_path))
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert cfg["scale"] == "laptop" and "replaces experiments" not in out.stderr + out.stdout
+    for seed in cfg["scales"]["laptop"]["train_seeds"]:
+        assert f"results/train/{new_set}/k6/full/seed{seed}/checkpoint.pt" in out.stdout
+    assert f"results/evaluate/none/k0/full/seed0/{next(iter(recipe['factors']))}.csv" in out.stdout
+
+
+def test_a_scale_list_that_drops_listed_sets_is_named_in_the_dry_run(tmp_path):
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    cfg["scales"]["laptop"]["experiments"]["train_sets"]["train_sets"] = ["none", "base"]
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = _snakemake("--configfile", str(path), "--directory", str(tmp_path))
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert "scales.*.experiments.train_sets.train_sets replaces experiments.train_sets.train_sets" in out.stderr

@@ -132,8 +132,7 @@ def test_a_new_factor_and_training_set_from_config_alone(smoke, tmp_path):
         "eval": [{**entry, "range": [0.2, 0.4]}],
     }
     cfg["variations"]["train_sets"]["friction"] = ["object_friction"]
-    cfg["experiments"]["train_sets"]["train_sets"].append("friction")
-    cfg["scales"]["smoke"]["experiments"]["train_sets"]["train_sets"].append("friction")
+    cfg["experiments"]["train_sets"]["train_sets"].append("friction")  # the README's words, nothing at the scale
     path = tmp_path / "config.yaml"
     path.write_text(yaml.safe_dump(cfg))
     plan = _snakemake(smoke, "-n", "--quiet", "rules", config=path)

@@ -121,11 +121,11 @@ $defs:
           type: object
           additionalProperties: false
           properties:
-            train_sets: {$ref: "#/$defs/names"}
+            train_sets: {$ref: "#/$defs/narrowed_names"}
             k: {$ref: "#/$defs/ks"}
-            modalities: {$ref: "#/$defs/modalities"}
-            conditions: {$ref: "#/$defs/names"}
-            heads: {$ref: "#/$defs/names"}
+            modalities: {$ref: "#/$defs/narrowed_names"}
+            conditions: {$ref: "#/$defs/narrowed_names"}
+            heads: {$ref: "#/$defs/narrowed_names"}
             in_all: {type: boolean}
             seeds:
               description: this experiment's seeds at this scale (default train_seeds)
@@ -138,6 +138,15 @@ $defs:
       copies: {type: integer, minimum: 0}
       shards: {type: integer, minimum: 1}
   names: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
+  narrowed_names:
+    description: "a list replacing the experiment's, or {without: [names]}: the experiment's list less these"
+    oneOf:
+      - {$ref: "#/$defs/names"}
+      - type: object
+        additionalProperties: false
+        required: [without]
+        properties:
+          without: {$ref: "#/$defs/names"}
   ks: {type: array, items: {type: integer, minimum: 0}, minItems: 1, uniqueItems: true}
   modalities:  # the settings are those of auginsert.modalities, checked by experiments.resolve at snakemake -n
     type: array
