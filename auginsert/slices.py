@@ -164,6 +164,26 @@ class Slices:
                       "envs": e["envs"], "workers": e["workers"], "threads": e["threads"],
                       "precision": e["precision"], "videos": e["videos"]})  # fmt: skip
 
+    def resources(self, stage: str) -> dict:
+        """What one job of ``stage`` (``train``, ``evaluate``) asks a scheduler for: memory (MB), wall
+        time (minutes, the scale's ``runtime_min``), cores and, for training, a GPU unless
+        ``train.device`` is ``cpu``. Every rule of the stage (train_policy, train_policy_head, ...)
+        takes this one mapping, so a new rule of a stage cannot miss it; local runs count ``gpu``
+        only against ``--resources gpu=N`` and ignore the rest."""
+        if stage not in ("train", "evaluate"):
+            raise ValueError(f"resources: no job resources for stage {stage!r}; known: ['train', 'evaluate']")
+        runtime = self.sizes["runtime_min"][stage]
+        if stage == "train":
+            t = self.config["train"]
+            # torch threads (and the replay sampler) + one core for the rollout envs + their workers
+            return {"mem_mb": 6000, "runtime": runtime, "cpus_per_task": t["threads"] + 1 + t["rollout_workers"],
+                    "gpu": 0 if t["device"] == "cpu" else 1}  # fmt: skip
+        e = self.config["evaluate"]
+        # max RSS 5.4 GB for a job of every condition (laptop, 10 envs, 8 conditions: the envs keep
+        # every compiled structure); one condition: 3 GB
+        return {"mem_mb": 7000 if e["job"] == "model" else 3000, "runtime": runtime,
+                "cpus_per_task": e["threads"] + e["workers"]}  # fmt: skip
+
     def evaluate_variations(self, condition: str) -> dict:
         """The factors one evaluation needs: its condition's (all of them for ``all_variations``).
 

@@ -20,6 +20,7 @@ scales:
     rollout_episodes: 2         # rollouts per round (paper: 50)
     train_seeds: [0]            # seeds per configuration (paper: 2024-2029)
     eval_episodes: 2            # held-out rollouts per (model, condition) (paper: 50)
+    runtime_min: {train: 30, evaluate: 30}  # wall time a job may take on a cluster (Slurm: sbatch -t)
     model: {dim: 64, heads: 4, latents: 4, latent_depth: 2, head_hidden: [32, 8, 64, 32], actor_hidden: [64, 64]}
     experiments:                # fewer models, every figure ({without: [...]}: the experiment's list
                                 # less these, so what a user adds to an experiment runs here too)
@@ -41,6 +42,7 @@ scales:
     rollout_episodes: 20
     train_seeds: [0, 1]         # two seeds of the models behind every figure (error bars) ...
     eval_episodes: 20
+    runtime_min: {train: 180, evaluate: 60}  # a training ~22 min, a head's ~45, an evaluation ~3 on one core
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
@@ -65,6 +67,7 @@ scales:
     rollout_episodes: 50
     train_seeds: [2024, 2025, 2026, 2027, 2028, 2029]
     eval_episodes: 50
+    runtime_min: {train: 720, evaluate: 120}  # 25,000 steps + 20 rounds of 50 CPU rollouts: 12 h
     model: {}
     experiments: {}
 

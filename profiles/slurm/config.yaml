@@ -25,19 +25,18 @@ default-resources:
   mem_mb: 4000                     # memory per job (sbatch --mem); rules that set mem_mb keep theirs
   cpus_per_task: 1                 # cores per job (sbatch --cpus-per-task)
 
-# What each job uses (README, "Devices"): train_policy trains on the GPU (train.device: auto) and
-# runs its selection rollouts' envs on the CPU beside it; augment and evaluate jobs use CPUs only
-# (evaluate.device: auto resolves to the CPU on a node without a GPU; the policy forward of 10 envs
-# is small next to their physics and rendering).
-set-resources:
-  train_policy:
-    gpu: 1                         # one GPU: the plugin adds --gpus=1 (and --ntasks-per-gpu=1)
-    # slurm_partition: "gpu"       # if GPUs sit in their own partition
-    runtime: 720                   # paper scale, 25,000 steps + 20 rounds of 50 CPU rollouts: 12 h
-    cpus_per_task: 2               # train.threads (torch threads, the replay sampler) + one core for the
-                                   # rollout envs; add train.rollout_workers when they are > 0
-  augment_replay:
-    cpus_per_task: 1               # one env replay process per shard
-  evaluate_policy:
-    cpus_per_task: 1               # one env process per job (evaluate.workers: 0, evaluate.threads: 1)
-    runtime: 120                   # held-out rollouts of one model under one condition
+# What each job uses comes from the config, one mapping per stage for every rule of it
+# (auginsert.slices.Slices.resources; tests/workflow/test_dryrun.py checks every training and
+# evaluation job of a Slurm dry run has it):
+#   train_policy, train_policy_head: mem_mb 6000, runtime = scales.<scale>.runtime_min.train (paper
+#     720: 25,000 steps + 20 rounds of 50 CPU rollouts), cpus_per_task = train.threads + 1 (the
+#     rollout envs) + train.rollout_workers, gpu 1 (the plugin adds --gpus=1) unless train.device: cpu
+#     (a CPU-only cluster: --config "train={device: cpu}" or set it in config.yaml);
+#   evaluate_policy, evaluate_policy_head: mem_mb 7000 (evaluate.job: model; 3000 per condition),
+#     runtime = scales.<scale>.runtime_min.evaluate, cpus_per_task = evaluate.threads + evaluate.workers
+#     (evaluate.device: auto resolves to the CPU on a node without a GPU);
+#   augment_replay and the rest: the defaults above (one core each).
+# set-resources here still wins per rule, e.g. where GPUs sit in their own partition:
+# set-resources:
+#   train_policy: {slurm_partition: "gpu"}
+#   train_policy_head: {slurm_partition: "gpu"}

@@ -227,19 +227,14 @@ StorageLoc=slurm_acct_db
 
 
 def _overrides() -> list[str]:
-    """The profile's resources with this cluster's partition and no GPU (the node has none; a GPU-less
-    node must still run train_policy). Command-line --default-resources/--set-resources replace the
-    profile's entries as a whole, so every entry is repeated."""
+    """This cluster's partition and no GPU (the node has none; a GPU-less cluster must still run
+    every training rule: train.device cpu asks none). Command-line --default-resources replaces the
+    profile's mapping as a whole, so every entry is repeated; the per-stage resources come from the
+    config (auginsert.slices.Slices.resources)."""
     profile = yaml.safe_load((PROFILE / "config.yaml").read_text())
     default = {**profile["default-resources"], "slurm_partition": PARTITION}
-    per_rule = {rule: dict(res) for rule, res in profile["set-resources"].items()}
-    per_rule["train_policy"]["gpu"] = 0
-    return [
-        "--default-resources",
-        *(f"{k}={v}" for k, v in default.items()),
-        "--set-resources",
-        *(f"{rule}:{k}={v}" for rule, res in per_rule.items() for k, v in res.items()),
-    ]
+    return ["--default-resources", *(f"{k}={v}" for k, v in default.items()),
+            "--config", "scale=smoke", "train={device: cpu}"]  # fmt: skip
 
 
 def test_smoke_dag_runs_through_slurm(slurm, tmp_path):
@@ -251,7 +246,6 @@ def test_smoke_dag_runs_through_slurm(slurm, tmp_path):
         "--configfile", str(ROOT / "config/config.yaml"),
         "--directory", str(workdir),
         "--profile", str(PROFILE),
-        "--config", "scale=smoke",
         *_overrides(),
     ]  # fmt: skip
     since = time.strftime("%Y-%m-%dT%H:%M:%S")  # sacct's default window starts at midnight
@@ -274,13 +268,14 @@ def test_smoke_dag_runs_through_slurm(slurm, tmp_path):
     assert set(submitted) <= set(jobs)
     assert {jobs[i][0] for i in submitted} == {"COMPLETED"}
     rules = {re.sub(r"^rule_(.+?)(_wildcards_.*)?$", r"\1", jobs[i][1]) for i in submitted}
-    assert {"demos_collect", "augment_replay", "augment_merge", "train_policy", "evaluate_policy"} <= rules
+    assert {"demos_collect", "augment_replay", "augment_merge", "train_policy", "train_policy_head",
+            "evaluate_policy", "evaluate_policy_head"} <= rules  # fmt: skip
     assert not {r for r in rules if r.startswith(("aggregate_", "figures_"))}  # localrules stay local
     sacct = _out(["sacct", "-n", "-X", "-P", "-o", "JobIDRaw,State", "-S", since], slurm).split()
     assert {line.split("|")[0] for line in sacct} >= set(submitted)
 
     # The plugin's per-job logs (kept by slurm-keep-successful-logs in the profile).
     logs = workdir / ".snakemake/slurm_logs"
-    for rule in ("train_policy", "evaluate_policy"):
+    for rule in ("train_policy", "train_policy_head", "evaluate_policy", "evaluate_policy_head"):
         assert list((logs / f"rule_{rule}").rglob("*.log")), f"no Slurm job log for {rule}"
     print(f"\nslurm smoke DAG: {len(submitted)} sbatch jobs, {len(figures)} figures, {elapsed:.0f} s")

@@ -149,3 +149,21 @@ def test_every_registered_model_type_runs_in_the_smoke_dag():
     smoke = _slices("smoke")
     heads = {m.head for m in smoke.experiments["policy_heads"].members}
     assert heads == set(model_names()), "list every registered head in experiments.policy_heads.heads"
+
+
+@pytest.mark.parametrize("scale", ["smoke", "laptop", "paper"])
+def test_every_stage_with_jobs_on_a_cluster_has_its_resources(scale):
+    res = _slices(scale).resources("train")
+    assert res == {
+        "mem_mb": 6000,
+        "runtime": CONFIG["scales"][scale]["runtime_min"]["train"],
+        "cpus_per_task": CONFIG["train"]["threads"] + 1 + CONFIG["train"]["rollout_workers"],
+        "gpu": 1,
+    }
+    cpu = _slices(scale, lambda c: c["train"].update(device="cpu", rollout_workers=2)).resources("train")
+    assert cpu["gpu"] == 0 and cpu["cpus_per_task"] == CONFIG["train"]["threads"] + 3
+    ev = _slices(scale).resources("evaluate")
+    assert ev["runtime"] == CONFIG["scales"][scale]["runtime_min"]["evaluate"] and ev["mem_mb"] == 7000
+    assert _slices(scale, lambda c: c["evaluate"].update(job="condition")).resources("evaluate")["mem_mb"] == 3000
+    with pytest.raises(ValueError, match="no job resources for stage 'augmnt'"):
+        _slices(scale).resources("augmnt")

@@ -176,3 +176,36 @@ def test_a_scale_list_that_drops_listed_sets_is_named_in_the_dry_run(tmp_path):
     out = _snakemake("--configfile", str(path), "--directory", str(tmp_path))
     assert out.returncode == 0, out.stderr[-3000:]
     assert "scales.*.experiments.train_sets.train_sets replaces experiments.train_sets.train_sets" in out.stderr
+
+
+def _planned_jobs(stdout: str) -> list[dict]:
+    """Each job of a dry run's printout: rule, outputs and resources."""
+    jobs = []
+    for block in stdout.split("\nrule ")[1:]:
+        rule, _, body = block.partition(":\n")
+        fields = dict(line.strip().split(": ", 1) for line in body.splitlines() if ": " in line and line[:4] == "    ")
+        resources = dict(kv.split("=", 1) for kv in fields.get("resources", "").split(", ") if "=" in kv)
+        jobs.append({"rule": rule.strip(), "output": fields.get("output", ""), "resources": resources})
+    return jobs
+
+
+@pytest.mark.parametrize("device, gpu", [("auto", "1"), ("cpu", "0")])
+def test_every_training_and_evaluation_job_gets_its_slurm_resources(device, gpu):
+    """Under the Slurm profile (paper scale, every head) each job that writes a checkpoint or an
+    evaluation table asks for its stage's wall time, cores and memory, whatever its rule's name."""
+    cfg = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    out = _snakemake("--profile", str(ROOT / "profiles/slurm"), "--forceall", "--config", "scale=paper",
+                     f"train={{device: {device}}}")  # fmt: skip
+    assert out.returncode == 0, out.stderr[-3000:]
+    jobs = _planned_jobs(out.stdout)
+    runtime = cfg["scales"]["paper"]["runtime_min"]
+    train = [j for j in jobs if "checkpoint.pt" in j["output"]]
+    evaluate = [j for j in jobs if "results/evaluate/" in j["output"]]
+    assert {j["rule"] for j in train} == {"train_policy", "train_policy_head"}
+    assert {j["rule"] for j in evaluate} == {"evaluate_policy", "evaluate_policy_head"}
+    cpus = cfg["train"]["threads"] + 1 + cfg["train"]["rollout_workers"]
+    for j in train:
+        assert j["resources"] | {"runtime": str(runtime["train"]), "cpus_per_task": str(cpus), "gpu": gpu,
+                                 "mem_mb": "6000"} == j["resources"], j  # fmt: skip
+    for j in evaluate:
+        assert j["resources"]["runtime"] == str(runtime["evaluate"]) and j["resources"]["mem_mb"] == "7000", j

@@ -26,8 +26,7 @@ for _suffix, _dir, _log in MODEL_GRAINS:
                 "../envs/auginsert.yaml"
             threads: config["evaluate"]["threads"]
             resources:
-                # max RSS 5.4 GB (laptop, 10 envs, 8 conditions: the envs keep every compiled structure)
-                mem_mb=7000,
+                **SLICES.resources("evaluate"),  # memory, wall time, cores (auginsert.slices.Slices.resources)
             params:
                 conditions=SLICES.evaluate_model(),
                 model=model_id,
@@ -53,7 +52,7 @@ for _suffix, _dir, _log in MODEL_GRAINS:
                 "../envs/auginsert.yaml"
             threads: config["evaluate"]["threads"]
             resources:
-                mem_mb=3000,
+                **SLICES.resources("evaluate"),  # memory, wall time, cores (auginsert.slices.Slices.resources)
             params:
                 cfg=evaluate_params,
                 variations=evaluate_variations,

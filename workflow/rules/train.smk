@@ -21,10 +21,10 @@ for _suffix, _dir, _log in MODEL_GRAINS:
             "../envs/auginsert.yaml"
         threads: config["train"]["threads"]
         resources:
-            mem_mb=6000,
-            # the GPU it trains on where there is one (train.device: auto); Slurm: --gpus=1; a local run
-            # counts it only against --resources gpu=N
-            gpu=1,
+            # memory, wall time (scales.<scale>.runtime_min.train), cores and the GPU it trains on
+            # unless train.device is cpu (Slurm: --gpus=1; a local run counts it only against
+            # --resources gpu=N): one mapping for every training rule (auginsert.slices.Slices.resources)
+            **SLICES.resources("train"),
         params:
             cfg=train_params,
             entries=train_entries,

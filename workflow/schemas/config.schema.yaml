@@ -100,7 +100,7 @@ $defs:
     type: object
     additionalProperties: false
     required: [demonstrator_episodes, n_train_demos, n_valid_demos, copies, shards, train_steps, batch_size,
-               eval_every, rollout_episodes, train_seeds, eval_episodes, model, experiments, lr]
+               eval_every, rollout_episodes, train_seeds, eval_episodes, model, experiments, lr, runtime_min]
     properties:
       train_steps: {type: integer, minimum: 1}
       batch_size: {type: integer, minimum: 1}
@@ -114,6 +114,14 @@ $defs:
         type: object
         additionalProperties: {type: object}
       eval_episodes: {type: integer, minimum: 1}
+      runtime_min:
+        description: wall time in minutes one job of the stage may take on a cluster (Slurm sbatch -t)
+        type: object
+        additionalProperties: false
+        required: [train, evaluate]
+        properties:
+          train: {type: integer, minimum: 1}
+          evaluate: {type: integer, minimum: 1}
       experiments:
         description: per-experiment overrides of the experiments section's fields
         type: object
