@@ -54,3 +54,35 @@ def test_the_slug_rule():
     assert slug(" Run on a GPU") == "run-on-a-gpu"
     assert slug(" 7. A clean cold default run (cfc5a7d)") == "7-a-clean-cold-default-run-cfc5a7d"
     assert slug(" `demos`") == "demos"
+
+
+def _block(text: str, begin: str, end: str) -> str:
+    return text.split(begin, 1)[1].split(end, 1)[0].strip("\n")
+
+
+def test_the_readmes_generated_blocks_are_the_files_they_cite():
+    """The findings and heads tables in the README are what scripts/readme_results.py writes from
+    docs/results/, and those tables are what auginsert.aggregate computes from docs/results' success
+    tables: no number in them is typed by hand."""
+    import importlib.util
+
+    import pandas as pd
+
+    from auginsert.aggregate import findings as findings_module
+    from auginsert.aggregate import heads
+    from auginsert.figures import LABELS
+
+    spec = importlib.util.spec_from_file_location("readme_results", ROOT / "scripts/readme_results.py")
+    readme_results = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(readme_results)
+    readme, results = (ROOT / "README.md").read_text(), ROOT / "docs/results"
+
+    findings = pd.read_csv(results / "findings.csv")
+    assert _block(readme, readme_results.BEGIN, readme_results.END) == readme_results.findings_markdown(findings)
+    success = pd.read_csv(results / "success.csv", keep_default_na=False, na_values=[""])
+    recomputed = findings_module.findings_table(success)
+    assert list(recomputed.ours) == list(findings.ours) and list(recomputed.holds) == list(findings.holds)
+
+    heads_success = pd.read_csv(results / "policy_heads_success.csv", keep_default_na=False, na_values=[""])
+    wide = heads.to_markdown_wide(heads.compare(heads_success), LABELS)
+    assert _block(readme, readme_results.HEADS_BEGIN, readme_results.HEADS_END) == wide

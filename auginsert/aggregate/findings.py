@@ -73,6 +73,8 @@ from dataclasses import dataclass
 
 import pandas as pd
 
+from auginsert.utils.numbers import fmt
+
 COLUMNS = ("finding", "paper", "ours", "holds", "effect", "margin")
 NEEDED = ("experiment", "train_set", "k", "modalities", "seed", "condition", "n_episodes", "successes")
 CANONICAL = "canonical"
@@ -162,7 +164,7 @@ def _judge(holds: bool, gap: float, margin: float) -> str:
     """``yes`` when the pattern holds by more than ``margin``, else ``no`` or ``within noise``."""
     if not holds:
         return "no"
-    return "yes" if gap > margin else f"within noise (by {gap:.2f}, 2 SE {margin:.2f})"
+    return "yes" if gap > margin else f"within noise (by {fmt(gap)}, 2 SE {fmt(margin)})"
 
 
 def _row(finding: str, paper: str, ours: str, holds: str, effect: float = math.nan, margin: float = math.nan) -> dict:
@@ -182,7 +184,7 @@ def _single_factors(rows: pd.DataFrame) -> list[str]:
 
 
 def _percent(est: Estimate) -> str:
-    return "n/a" if math.isnan(est.value) else f"{est.value:+.0f}%"
+    return "n/a" if math.isnan(est.value) else f"{fmt(est.value, 0, sign=True)}%"
 
 
 def _undefined(estimates: dict[str, Estimate]) -> str:
@@ -200,7 +202,7 @@ def canonical_high(success: pd.DataFrame) -> dict:
         return _row(finding, paper, "", NOT_RUN)
     est = estimate_success(models[0], [CANONICAL])
     effect, margin = est.value - 0.8, 2.0 * est.se
-    ours = f"{est.value:.2f} ({est.n_seeds} seeds, {est.n_episodes} episodes)"
+    ours = f"{fmt(est.value)} ({est.n_seeds} seeds, {est.n_episodes} episodes)"
     return _row(finding, paper, ours, _judge(est.value >= 0.8, effect, margin), effect, margin)
 
 
@@ -215,7 +217,7 @@ def grasp_largest_drop(success: pd.DataFrame) -> dict:
         return _row(finding, paper, "", NOT_RUN)
     est = {f: estimate_success(models[0], [f]) for f in factors}
     ranked = sorted(est, key=lambda f: (est[f].value, f))
-    ours = ", ".join(f"{f} {est[f].value:.2f}" for f in ranked)
+    ours = ", ".join(f"{f} {fmt(est[f].value)}" for f in ranked)
     if len(factors) < 2:
         return _row(finding, paper, ours + " (no other single factor evaluated)", NOT_RUN)
     runner_up = min((f for f in factors if f != "grasp_pose"), key=lambda f: (est[f].value, f))
@@ -243,8 +245,9 @@ def base_shrinks_grasp_gap(success: pd.DataFrame) -> dict:
     if any(est.collapsed for est in pct.values()):
         return _row(finding, paper, ", ".join(f"{s} {_percent(e)}" for s, e in pct.items()), _undefined(pct))
     gains = {s: _gap(pct[s], pct["none"]) for s in ("base", *unisensory)}
-    ours = f"none {pct['none'].value:+.0f}%; " + "; ".join(
-        f"{s} {pct[s].value:+.0f}% ({gain:+.0f} on none, 2 SE {m:.0f})" for s, (gain, m) in gains.items()
+    ours = f"none {fmt(pct['none'].value, 0, sign=True)}%; " + "; ".join(
+        f"{s} {fmt(pct[s].value, 0, sign=True)}% ({fmt(gain, 0, sign=True)} on none, 2 SE {fmt(m, 0)})"
+        for s, (gain, m) in gains.items()
     )
     effect, margin = gains["base"]
     helped = [s for s in unisensory if gains[s][0] > gains[s][1]]
@@ -274,7 +277,7 @@ def grasp_rises_with_k(success: pd.DataFrame) -> dict:
         return _row(finding, paper, "", NOT_RUN)
     factors = [f for f in _single_factors(models[ks[0]]) if all(f in set(models[k]["condition"]) for k in ks)]
     est = {(k, f): estimate_success(models[k], [f]) for k in ks for f in factors}
-    ours = ", ".join(f"k={k}: {est[(k, 'grasp_pose')].value:.2f}" for k in ks)
+    ours = ", ".join(f"k={k}: {fmt(est[(k, 'grasp_pose')].value)}" for k in ks)
     others = [f for f in factors if f != "grasp_pose"]
     if not others:
         return _row(finding, paper, ours + " (no other single factor evaluated)", NOT_RUN)
@@ -287,8 +290,9 @@ def grasp_rises_with_k(success: pd.DataFrame) -> dict:
     runner_up = max(others, key=lambda f: (rises[f].value, f))
     rise, rise_margin = rises["grasp_pose"].value, 2.0 * rises["grasp_pose"].se
     lead, lead_margin = _gap(rises["grasp_pose"], rises[runner_up])
-    ours += (f"; rise {rise:+.2f} (2 SE {rise_margin:.2f}), next {runner_up} {rises[runner_up].value:+.2f}: "
-             f"lead {lead:+.2f} (2 SE {lead_margin:.2f})")  # fmt: skip
+    ours += (f"; rise {fmt(rise, sign=True)} (2 SE {fmt(rise_margin)}), next {runner_up} "
+             f"{fmt(rises[runner_up].value, sign=True)}: lead {fmt(lead, sign=True)} "
+             f"(2 SE {fmt(lead_margin)})")  # fmt: skip
     if rise <= 0 or lead <= 0:
         return _row(finding, paper, ours, "no", *((rise, rise_margin) if rise <= 0 else (lead, lead_margin)))
     if rise - rise_margin < lead - lead_margin:  # the weaker of the two halves decides
@@ -319,7 +323,7 @@ def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
         runner_up = min((m for m in removals if m != "no_touch"), key=lambda m: (pct[m][cond].value, m))
         gap, margin = _gap(pct[runner_up][cond], pct["no_touch"][cond])
         if gap > 0:
-            lowest.append(f"{cond} by {gap:.0f} (2 SE {margin:.0f})")
+            lowest.append(f"{cond} by {fmt(gap, 0)} (2 SE {fmt(margin, 0)})")
             separated += gap > margin
     total = len(conditions)
     ours = f"lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} ({', '.join(lowest) or '-'})"
@@ -369,8 +373,9 @@ def no_vision_close(success: pd.DataFrame) -> dict:
         gap, margin = _gap(pct["no_vision"], pct["full"])
         verdicts.append("no" if gap < -margin else "yes")
         gaps.append((gap + margin, gap, margin))
-        parts.append(f"{panel}: full {pct['full'].value:+.0f}%, no_vision {pct['no_vision'].value:+.0f}% "
-                     f"({gap:+.0f}, 2 SE {margin:.0f})")  # fmt: skip
+        parts.append(f"{panel}: full {fmt(pct['full'].value, 0, sign=True)}%, "
+                     f"no_vision {fmt(pct['no_vision'].value, 0, sign=True)}% "
+                     f"({fmt(gap, 0, sign=True)}, 2 SE {fmt(margin, 0)})")  # fmt: skip
     ours = "; ".join(parts + [f"{p}: not run" for p in partial])
     _, effect, margin = min(gaps) if gaps else (0.0, math.nan, math.nan)  # the panel nearest a deficit
     return _row(finding, paper, ours, _worst_verdict(verdicts), effect, margin)

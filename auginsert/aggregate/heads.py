@@ -20,6 +20,7 @@ import pathlib
 import pandas as pd
 
 from auginsert.aggregate.findings import _gap, estimate_success
+from auginsert.utils.numbers import fmt
 
 BASELINE = "perceiver_bc"
 COLUMNS = ("train_set", "head", "condition", "success", "baseline_success", "gap", "margin", "verdict",
@@ -72,9 +73,9 @@ def to_markdown(table: pd.DataFrame) -> str:
     lines = ["| training set | head | condition | success (BC-MLP) | gap, 2 SE | verdict | F/T-limit failures "
              "(BC-MLP) | gap, 2 SE | verdict |", "|---" * 9 + "|"]  # fmt: skip
     for r in table.itertuples():
-        lines.append(f"| {r.train_set} | {r.head} | {r.condition} | {r.success:.2f} ({r.baseline_success:.2f}) | "
-                     f"{r.gap:+.2f}, {r.margin:.2f} | {r.verdict} | {r.limit_failures:.2f} "
-                     f"({r.baseline_limit_failures:.2f}) | {r.limit_gap:+.2f}, {r.limit_margin:.2f} | "
+        lines.append(f"| {r.train_set} | {r.head} | {r.condition} | {fmt(r.success)} ({fmt(r.baseline_success)}) | "
+                     f"{fmt(r.gap, sign=True)}, {fmt(r.margin)} | {r.verdict} | {fmt(r.limit_failures)} "
+                     f"({fmt(r.baseline_limit_failures)}) | {fmt(r.limit_gap, sign=True)}, {fmt(r.limit_margin)} | "
                      f"{r.limit_verdict} |")  # fmt: skip
     return "\n".join(lines)
 
@@ -95,8 +96,8 @@ def to_markdown_wide(table: pd.DataFrame, labels: dict | None = None) -> str:
             cells = []
             for c in conditions:
                 r = rows.loc[c]
-                delta = f"{r[gap]:+.2f}"
-                cells.append(f"{r[value]:.2f} ({f'**{delta}**' if abs(r[gap]) > r[margin] else delta})")
+                delta = f"{fmt(r[gap], sign=True)}"
+                cells.append(f"{fmt(r[value])} ({f'**{delta}**' if abs(r[gap]) > r[margin] else delta})")
             lines.append(f"| {labels.get(train_set, train_set)} | {labels.get(head, head)} | {what} | "
                          + " | ".join(cells) + " |")  # fmt: skip
     return "\n".join(lines)
