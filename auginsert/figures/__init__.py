@@ -98,6 +98,10 @@ def _ordered(values: Sequence, order: Sequence) -> list:
     return sorted(values, key=lambda v: (rank.get(v, len(rank)), str(v)))
 
 
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">")
+DASHES = ("-", "--", ":", "-.")
+
+
 def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str] = ()) -> plt.Figure:
     """The figure of one experiment's summary (not saved): a row of panels per metric (``y``, ``more_y``)."""
     used = [c for c in (spec.x, spec.hue, spec.col) if c]
@@ -138,11 +142,19 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                                    error_kw={"lw": 0.6, "capsize": 1})  # fmt: skip
                     for i in np.flatnonzero(present & np.isnan(mean)):  # evaluated, but undefined (canonical 0)
                         ax.text(at[i], 0, "n/a", rotation=90, fontsize=4.5, ha="center", va="bottom", color=colour)
+                    zero = present & (np.abs(np.nan_to_num(mean, nan=1.0)) < 5e-3)
+                    if zero.any():  # a zero-height bar is invisible: a thick stroke of its colour on the axis
+                        ax.hlines(np.zeros(zero.sum()), at[zero] - step * 0.45, at[zero] + step * 0.45,
+                                  colors=[colour], lw=2.2, clip_on=False, zorder=3)  # fmt: skip
                     if len(hues) <= 2:  # few bars: print the values, so a zero is not mistaken for a gap
                         fmt = "%.2f" if y in ("success", "limit_failure") else "%.0f"
                         ax.bar_label(drawn, fmt=fmt, fontsize=5, padding=1)
                 else:
-                    ax.errorbar(pos, mean, yerr=std, color=colour, label=name, marker="o", ms=3, lw=1, capsize=2)
+                    # lines that share values (0.85-1.0) stay apart: their own marker and dash, and a small
+                    # sideways offset per hue
+                    dodge = (h - (len(hues) - 1) / 2) * min(0.06, 0.4 / max(len(hues), 1))
+                    ax.errorbar(pos + dodge, mean, yerr=std, color=colour, label=name, lw=1, capsize=2,
+                                marker=MARKERS[h % len(MARKERS)], ms=3.5, ls=DASHES[h % len(DASHES)])  # fmt: skip
             if last_row:
                 ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "k" else 0,
                               ha="right" if spec.x != "k" else "center")  # fmt: skip

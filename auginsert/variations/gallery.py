@@ -62,8 +62,15 @@ def render_variation_gallery(catalog: Catalog, path: pathlib.Path, instances: in
             axes[r, 0].set_ylabel(f"{factor}\n{split}", fontsize=6)
     env.clear_variations()
     env.close()
-    fig.suptitle("Task variations: training and evaluation instances per factor", fontsize=8)
-    fig.tight_layout(pad=0.3, rect=(0, 0, 1, 0.985))
+    # the title, then a "sample i" header over each instance's three views, then the view names:
+    # each in its own band above the grid, so none overprints another
+    fig.tight_layout(pad=0.3, rect=(0, 0, 1, 1 - 0.5 / len(rows)))
+    top = axes[0, 0].get_position().y1
+    for i in range(instances):
+        left, right = axes[0, 3 * i].get_position().x0, axes[0, 3 * i + 2].get_position().x1
+        fig.text((left + right) / 2, top + 0.16 / len(rows), f"sample {i + 1} (its own seed)", ha="center",
+                 va="bottom", fontsize=6.5, weight="bold")  # fmt: skip
+    fig.suptitle("Task variations: training and evaluation instances per factor", fontsize=8, y=0.999, va="top")
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path)
     plt.close(fig)

@@ -83,3 +83,22 @@ def test_more_y_draws_a_row_of_panels_per_metric(tmp_path):
     plt.close(fig)
     with pytest.raises(ValueError, match="plot.y and plot.more_y must be among"):
         figures.PlotSpec.from_dict({"more_y": ["force"]})
+
+
+def test_a_zero_bar_is_drawn_as_a_stroke_on_the_axis():
+    data = _summary()
+    data = data[data.modalities == "full"].copy()
+    data.loc[(data.train_set == "base") & (data.condition == "grasp_pose"), "success_mean"] = 0.0
+    fig = figures.draw(data, figures.PlotSpec(y="success", hue="train_set"), "t", CONDITIONS)
+    strokes = [c for c in fig.axes[0].collections if type(c).__name__ == "LineCollection" and c.get_linewidth()[0] > 2]
+    assert len(strokes) == 1 and [seg[:, 1].tolist() for seg in strokes[0].get_segments()] == [[0.0, 0.0]]
+    plt.close(fig)
+
+
+def test_lines_of_a_line_plot_differ_in_marker_and_dash():
+    data = _summary()
+    data = data[(data.modalities == "full")]
+    fig = figures.draw(data, figures.PlotSpec(x="k", y="success", hue="condition", kind="line"), "t", CONDITIONS)
+    lines = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() != "None"]  # not the error-bar caps
+    assert len({(ln.get_marker(), ln.get_linestyle()) for ln in lines}) == len(CONDITIONS)
+    plt.close(fig)
