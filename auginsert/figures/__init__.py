@@ -133,6 +133,8 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                 present = np.isin(xs, rows[spec.x].to_numpy())
                 rows = rows.set_index(spec.x).reindex(xs)
                 mean, std = rows[mean_col].to_numpy(float), np.nan_to_num(rows[std_col].to_numpy(float))
+                if "n_seeds" in rows:  # one seed has no spread to show: no bar, rather than a zero-width one
+                    std = np.where(rows["n_seeds"].to_numpy(float) >= 2, std, np.nan)
                 pos = np.arange(len(xs), dtype=float)
                 name = None if hue is None else label(hue)
                 if spec.kind == "bar":

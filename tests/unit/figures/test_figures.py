@@ -3,6 +3,7 @@
 import pathlib
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -101,4 +102,16 @@ def test_lines_of_a_line_plot_differ_in_marker_and_dash():
     fig = figures.draw(data, figures.PlotSpec(x="k", y="success", hue="condition", kind="line"), "t", CONDITIONS)
     lines = [ln for ln in fig.axes[0].get_lines() if ln.get_linestyle() != "None"]  # not the error-bar caps
     assert len({(ln.get_marker(), ln.get_linestyle()) for ln in lines}) == len(CONDITIONS)
+    plt.close(fig)
+
+
+def test_a_single_seed_draws_no_error_bar():
+    data = _summary()
+    data = data[(data.modalities == "full")].copy()
+    data.loc[data.train_set == "base", ["n_seeds", "success_std"]] = [1, 0.0]
+    fig = figures.draw(data, figures.PlotSpec(y="success", hue="train_set"), "t", CONDITIONS)
+    bars = [c for c in fig.axes[0].containers if hasattr(c, "errorbar")]
+    drawn = [sum(np.size(seg) > 0 and np.isfinite(seg).all() for seg in c.errorbar.lines[2][0].get_segments())
+             for c in bars]  # fmt: skip
+    assert sorted(drawn) == [0, len(CONDITIONS)]  # base (one seed): none; none (two seeds): every bar
     plt.close(fig)
