@@ -163,14 +163,25 @@ def _write(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, 
            results: list[dict], state: Mapping, device_record: Mapping, out_csv: pathlib.Path) -> dict:  # fmt: skip
     """One condition's table and sidecar, written only after its training-instance check passed."""
     rows = episode_rows(model_id, cfg, plan, results)
-    success = float(np.mean([r["success"] for r in rows]))
-    strict = float(np.mean([r["strict_success"] for r in rows]))
+    success, strict = rates(rows)
     meta = {
         "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
         "selected": state.get("selected"), "success_rate": success, "strict_success_rate": strict,
         "episodes": len(rows),
         "checkpoint_provenance": state["provenance"], "provenance": {**provenance(seed=cfg.seed), **device_record},
     }  # fmt: skip
+    write_table(condition, rows, out_csv, meta)
+    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
+
+
+def rates(rows: Sequence[Mapping]) -> tuple[float, float]:
+    """(success rate, strict success rate) of a table's rows."""
+    return float(np.mean([r["success"] for r in rows])), float(np.mean([r["strict_success"] for r in rows]))
+
+
+def write_table(condition: Condition, rows: Sequence[Mapping], out_csv: pathlib.Path, meta: Mapping) -> None:
+    """A condition's table and its ``.json`` sidecar (``meta``), both only after the stored rows
+    passed the training-instance check (nothing partial is left behind)."""
     out_csv = pathlib.Path(out_csv)
     with atomic_path(out_csv) as tmp:
         with open(tmp, "w", newline="") as f:
@@ -180,7 +191,6 @@ def _write(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, 
         check_rows(condition, read_rows(tmp))  # from the stored values, as they will be aggregated
         with atomic_path(out_csv.with_suffix(".json")) as meta_tmp:
             meta_tmp.write_text(json.dumps(meta, indent=1, default=json_default) + "\n")
-    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
 
 
-__all__ = ["COLUMNS", "check_rows", "episode_rows", "read_rows", "run", "run_conditions"]
+__all__ = ["COLUMNS", "check_rows", "episode_rows", "rates", "read_rows", "run", "run_conditions", "write_table"]

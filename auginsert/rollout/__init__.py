@@ -37,6 +37,12 @@ Policy = Callable[[dict[str, np.ndarray]], np.ndarray]
 # The env's info at an episode's last step that a rollout result carries (auginsert.env.insertion):
 # the verdict under the authors' rule and the strict reading (peaks, whether a limit was crossed).
 EPISODE_INFO = ("success", "failure", "strict_success", "limit_crossed", "peak_force_n", "peak_torque_nm")
+# A policy's action row that is not finite ends its episode, failed for this reason (the batch goes on).
+INVALID_ACTION = "invalid_action"
+# The simulator's truth, added to the observations only for a policy declared privileged (a
+# reference that may see the state, e.g. auginsert.benchmark.examples.privileged_scripted): the peg
+# centre in the hole's frame (3,) m, the hole's world rotation (3, 3) and the noise-free wrench (12,).
+PRIVILEGED_KEYS = ("state_peg_in_hole", "state_hole_rot", "state_ft")
 
 
 def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) -> list[tuple[dict, InitialCondition]]:
@@ -50,13 +56,20 @@ def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) ->
     return plan
 
 
+# what an episode ended before its first env step reports (an invalid first action)
+_NO_INFO = {"success": False, "failure": None, "strict_success": False, "limit_crossed": False,
+            "peak_force_n": 0.0, "peak_torque_nm": 0.0}  # fmt: skip
+
+
 class _EnvGroup:
     """Envs of one process: start episodes and step them."""
 
-    def __init__(self, n: int, entries: Sequence[Mapping], use_images: bool, seed: int) -> None:
+    def __init__(self, n: int, entries: Sequence[Mapping], use_images: bool, seed: int,
+                 privileged: bool = False) -> None:  # fmt: skip
         from auginsert.env import make_env
 
         self.envs = [make_env(seed=seed, use_images=use_images) for _ in range(n)]
+        self.privileged = privileged
         self.use(entries)
 
     def use(self, entries: Sequence[Mapping]) -> None:
@@ -68,11 +81,21 @@ class _EnvGroup:
 
     def start(self, slot: int, values: dict, initial: InitialCondition) -> dict:
         self.varset.apply(self.envs[slot], values)
-        return self.envs[slot].reset(initial)
+        obs = self.envs[slot].reset(initial)
+        return self._with_state(slot, obs, None)
 
     def step(self, slot: int, action: np.ndarray) -> tuple[dict, bool, dict]:
         obs, _, done, info = self.envs[slot].step(action)
-        return obs, done, {key: info[key] for key in EPISODE_INFO}
+        return self._with_state(slot, obs, info), done, {key: info[key] for key in EPISODE_INFO}
+
+    def _with_state(self, slot: int, obs: dict, info: dict | None) -> dict:
+        if not self.privileged:
+            return obs
+        env = self.envs[slot]
+        ft = env.wrench() if info is None else info["ft"]
+        return {**obs, "state_peg_in_hole": np.asarray(env.peg_in_hole(), np.float64),
+                "state_hole_rot": np.asarray(env.object_rotation("hole"), np.float64),
+                "state_ft": np.asarray(ft, np.float64)}  # fmt: skip
 
     def renderer(self, slot: int) -> str:
         """Which OpenGL implementation renders this process's cameras (``MUJOCO_GL``, vendor, renderer)."""
@@ -83,8 +106,8 @@ class _EnvGroup:
             env.close()
 
 
-def _serve(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
-    group = _EnvGroup(n, entries, use_images, seed)
+def _serve(conn, n: int, entries: list, use_images: bool, seed: int, privileged: bool = False) -> None:
+    group = _EnvGroup(n, entries, use_images, seed, privileged)
     while True:
         cmd, args = conn.recv()
         if cmd == "close":
@@ -98,7 +121,7 @@ def _serve(conn, n: int, entries: list, use_images: bool, seed: int) -> None:
         conn.send([getattr(group, cmd)(*a) for a in args])
 
 
-def _start_worker(n: int, entries: list, use_images: bool, seed: int):
+def _start_worker(n: int, entries: list, use_images: bool, seed: int, privileged: bool = False):
     """A worker as a fresh interpreter (``python -m auginsert.rollout.worker``) connected over a
     local socket: unlike multiprocessing's spawn it never re-runs the parent's main script (a
     Snakemake script), and unlike fork it does not inherit torch's thread pools."""
@@ -106,7 +129,7 @@ def _start_worker(n: int, entries: list, use_images: bool, seed: int):
     with Listener(family="AF_UNIX", authkey=authkey) as listener:
         proc = subprocess.Popen([sys.executable, "-m", "auginsert.rollout.worker", listener.address, authkey.hex()])
         conn = listener.accept()
-    conn.send((n, entries, use_images, seed))
+    conn.send((n, entries, use_images, seed, privileged))
     return proc, conn
 
 
@@ -118,19 +141,22 @@ class RolloutRunner:
         n_envs: envs stepped in lockstep (the policy's batch size).
         workers: processes holding the envs; 0 keeps them in this process.
         use_images: render the wrist cameras (False when the policy uses no image).
+        privileged: add the simulator's truth to every observation (:data:`PRIVILEGED_KEYS`), for a
+            reference policy declared privileged; never for a policy that is being measured.
     """
 
-    def __init__(self, entries: Sequence[Mapping], n_envs: int, workers: int, use_images: bool, seed: int = 0) -> None:
+    def __init__(self, entries: Sequence[Mapping], n_envs: int, workers: int, use_images: bool, seed: int = 0,
+                 privileged: bool = False) -> None:  # fmt: skip
         self.n_envs, self.workers = n_envs, min(workers, n_envs)  # no idle worker processes
         workers = self.workers
         if workers == 0:
-            self._local = _EnvGroup(n_envs, entries, use_images, seed)
+            self._local = _EnvGroup(n_envs, entries, use_images, seed, privileged)
             self._slots = [(None, i) for i in range(n_envs)]
             return
         sizes = [n_envs // workers + (w < n_envs % workers) for w in range(workers)]
         self._pipes, self._procs, self._slots = [], [], []
         for w, size in enumerate(sizes):
-            proc, conn = _start_worker(size, list(entries), use_images, seed)
+            proc, conn = _start_worker(size, list(entries), use_images, seed, privileged)
             self._pipes.append(conn)
             self._procs.append(proc)
             self._slots += [(w, i) for i in range(size)]
@@ -194,7 +220,13 @@ class RolloutRunner:
             else:
                 actions = policy(batch)
             actions = np.asarray(actions, dtype=np.float64)
-            stepped = self._call("step", {s: (actions[n],) for n, s in enumerate(slots)})
+            valid = np.isfinite(actions).reshape(len(slots), -1).all(axis=1)
+            stepped = self._call("step", {s: (actions[n],) for n, s in enumerate(slots) if valid[n]})
+            for n in np.flatnonzero(~valid):  # a NaN / inf action ends its episode, failed with the reason
+                s = slots[n]
+                stepped[s] = (None, True, {**active[s].get("info", _NO_INFO), "success": False,
+                                           "strict_success": False, "failure": INVALID_ACTION})  # fmt: skip
+                active[s]["steps"] -= 1  # the invalid action is not a step of the env
             policy_steps += len(slots)
             if (now := time.perf_counter()) - last_log >= PROGRESS_EVERY_S:
                 last_log = now
@@ -205,7 +237,7 @@ class RolloutRunner:
             for s, (obs, done, info) in stepped.items():
                 slot = active[s]
                 slot["steps"] += 1
-                slot["obs"] = obs
+                slot["obs"], slot["info"] = obs, info
                 if done:
                     del active[s]
                     i = slot["episode"]

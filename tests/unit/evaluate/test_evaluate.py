@@ -195,3 +195,16 @@ def test_a_chunking_head_evaluates_the_same_alone_or_beside_other_conditions(che
     cfg_video = _cfg("camera_pose", episodes=1, videos=1, video_every=20)
     evaluate.run(cfg_video, chunked, CATALOG.condition("camera_pose"), MODEL, tmp_path / "cp.csv", tmp_path / "v")
     assert len(list((tmp_path / "v").glob("*.gif"))) == 1
+
+
+def test_the_benchmark_of_a_workflow_checkpoint_is_its_evaluation(checkpoint, tmp_path):
+    """The same episodes and the same actions through the policy protocol: the same rows."""
+    from auginsert import benchmark
+
+    evaluate.run(_cfg("grasp_pose"), checkpoint, CATALOG.condition("grasp_pose"), MODEL, tmp_path / "e.csv")
+    cfg = benchmark.BenchmarkConfig(policy="auginsert.benchmark.examples:workflow_checkpoint",
+                                    kwargs={"path": str(checkpoint)}, name="none", conditions=("grasp_pose",),
+                                    episodes=3, seed=7, envs=2)  # fmt: skip
+    benchmark.run(cfg, VARIATIONS, tmp_path / "b")
+    ours, theirs = evaluate.read_rows(tmp_path / "e.csv"), evaluate.read_rows(tmp_path / "b/grasp_pose.csv")
+    assert ours == theirs

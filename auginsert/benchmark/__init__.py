@@ -1,0 +1,324 @@
+"""benchmark: any policy on the held-out conditions, in the evaluation's tables, figure and margins.
+
+The question a researcher brings is "which variations break *my* policy?". This module rolls a
+policy that this workflow did not train over the same held-out episodes as every model of
+``evaluate`` (the evaluation seed, the same plan per condition) and writes the same tables.
+
+The policy protocol
+-------------------
+A policy comes from a **factory**, named ``package.module:factory`` (importable: on
+``sys.path`` or ``PYTHONPATH``) and called with keyword arguments: ``factory(**kwargs) -> policy``.
+The policy has
+
+* ``act(observations, episodes) -> actions``: one call per control step for a batch of B envs
+  stepped in lockstep. ``observations`` maps each key of the policy's ``modalities`` to a (B, ...)
+  array; ``episodes`` is the list of B episode indices, so a policy with memory can keep it per
+  episode (a finished env starts the next pending episode in the same row). It returns a (B, 3)
+  array of floats in [-1, 1]: the world-frame delta of the peg arm's target, 3 mm per unit
+  (in the canonical pose world +y pushes the peg into the hole, x and z move it across the
+  mouth), one action per 50 ms of simulation (20 Hz).
+* ``reset(episode)`` (optional): called before an episode's first action.
+* ``modalities`` / ``privileged`` (optional attributes): defaults for what it is given, the
+  command line's ``--modalities`` / ``--privileged`` win.
+
+Observations (:mod:`auginsert.env.insertion`, the same arrays our models see; which keys:
+:func:`auginsert.modalities.input_keys` of the modality setting, e.g. ``full``: all four):
+
+* ``left_wrist_rgb``, ``right_wrist_rgb``: (B, 84, 84, 3) uint8, upright;
+* ``ft_history``: (B, 32, 12) float32, the last 32 wrenches, oldest first: [left F xyz (N), left T
+  xyz (N m), right F, right T], each in its sensor's frame, gravity removed; under Sensor Noise
+  with the noise in it;
+* ``proprio``: (B, 14) float32, [left eef position (world, m), left quaternion (xyzw), right
+  position, right quaternion].
+
+What a policy may not see, the simulator's state, it does not get, unless it is declared
+**privileged** (a reference, marked ``privileged`` in every table, summary and figure): then also
+``state_peg_in_hole`` (B, 3) m, the peg centre in the hole's frame, ``state_hole_rot`` (B, 3, 3)
+and ``state_ft`` (B, 12), the noise-free wrench (:data:`auginsert.rollout.PRIVILEGED_KEYS`).
+
+An episode starts in contact (the paper's start, under the condition's sampled variation) and ends
+at success (the peg in, the authors' rule), a force or torque limit (100 N / 6 N m, from step 10
+on) or 200 steps; the policy is not told which. Bad input is named: a factory that does not
+import or fails, an action of the wrong shape, dtype or range (:class:`PolicyError`, the run
+stops); a row of NaN or inf ends that episode as failed with ``failure`` = ``invalid_action`` and
+the others go on; a policy that raises is named with its traceback in the log.
+
+Outputs (``out``): ``{condition}.csv`` and ``.json`` per condition (the evaluation tables of
+:mod:`auginsert.evaluate`, the policy's name in their ``train_set`` column), ``success.csv`` and
+``summary.csv`` (:mod:`auginsert.aggregate`'s columns, experiment ``benchmark``, the policy's name
+as ``head``), ``gaps.csv`` (each condition's success gap to canonical and 2 SE, as
+:mod:`auginsert.aggregate.findings` estimates them, episodes the units), ``summary.md`` (the
+one-page table) and ``benchmark.png`` (success and F/T-limit endings per condition).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+import json
+import logging
+import math
+import pathlib
+import time
+import traceback
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+ACTION_DIM = 3
+RANGE_TOLERANCE = 1e-6  # |action| up to 1 + this is accepted (float round-off); the env clips to [-1, 1]
+EXPERIMENT = "benchmark"
+
+
+class PolicyError(RuntimeError):
+    """A policy that cannot be built, or returned something the protocol does not allow."""
+
+
+def load_factory(spec: str) -> Callable:
+    """The callable ``package.module:factory`` names; errors say which part failed."""
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise PolicyError(f"policy {spec!r}: expected 'package.module:factory'")
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as err:  # an import error, or whatever the module raises at import
+        raise PolicyError(
+            f"policy {spec!r}: module {module_name!r} does not import: {type(err).__name__}: {err}"
+        ) from err
+    target = module
+    for part in attr.split("."):
+        if not hasattr(target, part):
+            raise PolicyError(f"policy {spec!r}: module {module_name!r} has no {attr!r}")
+        target = getattr(target, part)
+    if not callable(target):
+        raise PolicyError(f"policy {spec!r}: {attr!r} is not callable")
+    return target
+
+
+def build(spec: str, kwargs: Mapping | None = None):
+    """``factory(**kwargs)``; a factory that raises is named, its traceback logged."""
+    factory = load_factory(spec)
+    try:
+        policy = factory(**dict(kwargs or {}))
+    except Exception as err:
+        log.error("policy %s: the factory raised\n%s", spec, traceback.format_exc())
+        raise PolicyError(f"policy {spec!r}: the factory raised {type(err).__name__}: {err}") from err
+    if not callable(getattr(policy, "act", None)):
+        raise PolicyError(f"policy {spec!r}: the factory returned {type(policy).__name__}, which has no act()")
+    return policy
+
+
+class ProtocolPolicy:
+    """A protocol policy as the rollout engine calls it (``act(batch, episodes, steps)``): only its
+    keys, ``reset`` before each episode, every returned batch checked.
+
+    Args:
+        policy: the object the factory built.
+        name: its name in errors and tables.
+        keys: the observation keys it is given.
+        privileged: also give it :data:`auginsert.rollout.PRIVILEGED_KEYS`.
+    """
+
+    def __init__(self, policy, name: str, keys: Sequence[str], privileged: bool = False) -> None:
+        from auginsert.rollout import PRIVILEGED_KEYS
+
+        self.policy, self.name = policy, name
+        self.keys = tuple(keys) + (PRIVILEGED_KEYS if privileged else ())
+        self.invalid_rows = 0
+
+    def act(self, batch: Mapping[str, np.ndarray], episodes: Sequence[int], steps: Sequence[int]) -> np.ndarray:
+        reset = getattr(self.policy, "reset", None)
+        for episode, step in zip(episodes, steps, strict=True):
+            if step == 0 and reset is not None:
+                self._call(reset, int(episode))
+        obs = {k: batch[k] for k in self.keys}
+        actions = self._call(self.policy.act, obs, [int(e) for e in episodes])
+        return self.check(actions, len(episodes))
+
+    def _call(self, fn: Callable, *args):
+        try:
+            return fn(*args)
+        except Exception as err:
+            log.error("policy %s raised in %s\n%s", self.name, fn.__name__, traceback.format_exc())
+            raise PolicyError(f"policy {self.name!r} raised in {fn.__name__}(): {type(err).__name__}: {err}") from err
+
+    def check(self, actions, batch: int) -> np.ndarray:
+        """``actions`` as a (batch, 3) float64 array, or a :class:`PolicyError` naming what is wrong;
+        non-finite rows are kept (the engine ends their episodes as ``invalid_action``)."""
+        array = np.asarray(actions)
+        if array.dtype.kind not in "fiu":
+            raise PolicyError(f"policy {self.name!r}: actions of dtype {array.dtype}, expected floats")
+        if array.shape != (batch, ACTION_DIM):
+            raise PolicyError(f"policy {self.name!r}: actions of shape {array.shape}, expected ({batch}, {ACTION_DIM})"
+                              " (one row per env of the batch)")  # fmt: skip
+        array = array.astype(np.float64)
+        finite = np.isfinite(array).all(axis=1)
+        if (~finite).any():
+            self.invalid_rows += int((~finite).sum())
+            log.warning("policy %s: %d action row(s) not finite; their episodes end as invalid_action",
+                        self.name, int((~finite).sum()))  # fmt: skip
+        worst = float(np.abs(array[finite]).max()) if finite.any() else 0.0
+        if worst > 1.0 + RANGE_TOLERANCE:
+            raise PolicyError(f"policy {self.name!r}: an action of magnitude {worst:.4g}; actions are in [-1, 1] "
+                              "(3 mm per unit)")  # fmt: skip
+        return array
+
+
+@dataclasses.dataclass(frozen=True)
+class BenchmarkConfig:
+    """One benchmark run: the policy and the episodes it meets."""
+
+    policy: str  # package.module:factory
+    kwargs: Mapping = dataclasses.field(default_factory=dict)
+    name: str = ""  # default: the factory's name
+    modalities: str = ""  # default: the policy's attribute, else full
+    privileged: bool | None = None  # default: the policy's attribute, else False
+    conditions: tuple[str, ...] = ()  # default: every evaluation condition of the catalog
+    episodes: int = 50
+    seed: int = 20262027  # the evaluation seed of every model of the workflow
+    envs: int = 10
+    workers: int = 0
+
+
+def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite: bool = False) -> dict:
+    """Roll ``cfg.policy`` over every condition of ``variations`` (the config's section); write the
+    outputs of the module docstring under ``out``. Returns the summary rows by condition."""
+    from auginsert import aggregate, modalities
+    from auginsert.config import EvaluateConfig
+    from auginsert.evaluate import STAGE, episode_rows, rates, write_table
+    from auginsert.rollout import RolloutRunner, plan_episodes
+    from auginsert.utils.provenance import provenance
+    from auginsert.variations.catalog import load_catalog
+
+    out = pathlib.Path(out)
+    if out.exists() and any(out.glob("*.csv")) and not overwrite:
+        raise FileExistsError(f"benchmark: {out} already holds tables; pass another --out, or --overwrite")
+    catalog = load_catalog(variations)
+    names = list(cfg.conditions) or list(catalog.eval_conditions)
+    unknown = [c for c in names if c not in catalog.eval_conditions]
+    if unknown:
+        raise ValueError(f"benchmark: unknown condition(s) {unknown}; configured: {catalog.eval_conditions}")
+    if "canonical" not in names:
+        names = ["canonical", *names]  # every gap is to canonical
+    if cfg.episodes < 1:
+        raise ValueError(f"benchmark: episodes must be >= 1, not {cfg.episodes}")
+    policy = build(cfg.policy, cfg.kwargs)
+    name = cfg.name or cfg.policy.rpartition(":")[2]
+    setting = cfg.modalities or getattr(policy, "modalities", "full")
+    if setting not in modalities.NAMES:
+        raise ValueError(f"benchmark: modalities {setting!r} unknown; known: {list(modalities.NAMES)}")
+    privileged = bool(getattr(policy, "privileged", False) if cfg.privileged is None else cfg.privileged)
+    keys = modalities.input_keys(setting)
+    wrapped = ProtocolPolicy(policy, name, keys, privileged)
+    use_images = any(k.endswith("_rgb") for k in keys)
+    conditions = [catalog.condition(c) for c in names]
+    plans = []
+    for c in conditions:  # before any rollout: no held-out episode may hold a training instance
+        plan = plan_episodes(c.variation_set(), cfg.seed, STAGE, cfg.episodes)
+        for values, _ in plan:
+            c.check(values)
+        plans.append(plan)
+    label = f"{name} (privileged)" if privileged else name
+    model_id = {"train_set": name, "k": 0, "modalities": setting, "seed": 0}
+    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(names),
+             cfg.episodes, list(wrapped.keys))  # fmt: skip
+    runner = RolloutRunner(list(conditions[0].entries), min(cfg.envs, cfg.episodes), cfg.workers, use_images,
+                           privileged=privileged)  # fmt: skip
+    out.mkdir(parents=True, exist_ok=True)
+    tables, start = [], time.perf_counter()
+    try:
+        for i, (c, plan) in enumerate(zip(conditions, plans, strict=True)):
+            ecfg = EvaluateConfig(condition=c.name, episodes=cfg.episodes, seed=cfg.seed, envs=cfg.envs,
+                                  workers=cfg.workers, threads=1, precision="fp32")  # fmt: skip
+            runner.use(list(c.entries))
+            results = runner.run(wrapped, plan)
+            rows = episode_rows(model_id, ecfg, plan, results)
+            success_rate, strict_rate = rates(rows)
+            meta = {"config": dataclasses.asdict(ecfg), "model": model_id,
+                    "benchmark": {**dataclasses.asdict(cfg), "name": name, "modalities": setting,
+                                  "privileged": privileged, "kwargs": dict(cfg.kwargs)},
+                    "success_rate": success_rate, "strict_success_rate": strict_rate, "episodes": len(rows),
+                    "invalid_action_rows": wrapped.invalid_rows, "provenance": provenance(seed=cfg.seed)}  # fmt: skip
+            table = out / f"{c.name}.csv"
+            write_table(c, rows, table, meta)
+            tables.append(table)
+            rate = np.mean([bool(r["success"]) for r in results])
+            log.info("benchmark %s: %d / %d conditions, %s success %.2f (%.0f s)", label, i + 1, len(conditions),
+                     c.name, rate, time.perf_counter() - start)  # fmt: skip
+    finally:
+        runner.close()
+    run_map = {"experiment": EXPERIMENT, "train_set": name, "k": 0, "modalities": setting, "head": label,
+               "seed": 0, "tables": tables, "model": f"policy:{name}"}  # fmt: skip
+    success = aggregate.success_table([run_map])
+    summary = aggregate.summary_table(success)
+    gaps = gap_table(success)
+    success.to_csv(out / "success.csv", index=False, float_format="%.6g")
+    summary.to_csv(out / "summary.csv", index=False, float_format="%.6g")
+    gaps.to_csv(out / "gaps.csv", index=False, float_format="%.6g")
+    (out / "summary.md").write_text(summary_markdown(cfg, label, gaps, time.perf_counter() - start))
+    _figure(summary, label, out / "benchmark.png")
+    return {row.condition: row._asdict() for row in gaps.itertuples(index=False)}
+
+
+def gap_table(success):
+    """Per condition: success, F/T-limit endings, peak force, and the success gap to canonical with
+    its 2 SE (:func:`auginsert.aggregate.findings.estimate_success`: binomial, episodes the units)."""
+    import pandas as pd
+
+    from auginsert.aggregate.findings import CANONICAL, _gap, estimate_success
+
+    canonical = estimate_success(success, [CANONICAL])
+    rows = []
+    for row in success.itertuples(index=False):
+        est = estimate_success(success, [row.condition])
+        gap, margin = _gap(est, canonical)
+        beyond = row.condition != CANONICAL and abs(gap) > margin
+        rows.append({"condition": row.condition, "n_episodes": row.n_episodes, "success": row.success_rate,
+                     "strict_success": row.strict_success_rate, "limit_failure": row.limit_failure_rate,
+                     "peak_force_n": row.peak_force_n, "gap": 0.0 if row.condition == CANONICAL else gap,
+                     "margin": math.nan if row.condition == CANONICAL else margin,
+                     "verdict": _verdict(row.condition, beyond, gap)})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
+def _verdict(condition: str, beyond: bool, gap: float) -> str:
+    if condition == "canonical":
+        return ""
+    return ("drop" if gap < 0 else "rise") if beyond else "within noise"
+
+
+def summary_markdown(cfg: BenchmarkConfig, label: str, gaps, seconds: float) -> str:
+    """The one-page summary: what ran and the table."""
+    from auginsert.utils.numbers import fmt
+
+    lines = [f"# Benchmark: {label}", "",
+             f"`{cfg.policy}` with {json.dumps(dict(cfg.kwargs), sort_keys=True)}, {cfg.episodes} episodes per "
+             f"condition (evaluation seed {cfg.seed}: the episodes every model of the workflow meets), "
+             f"{seconds:.0f} s.", "",
+             "| condition | success | gap to canonical (2 SE) | verdict | strict success | F/T-limit endings | "
+             "peak force (N) |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+    for r in gaps.itertuples(index=False):
+        gap = "-" if r.condition == "canonical" else f"{fmt(r.gap, sign=True)} ({fmt(r.margin)})"
+        lines.append(f"| {r.condition} | {fmt(r.success)} | {gap} | {r.verdict or '-'} | {fmt(r.strict_success)} | "
+                     f"{fmt(r.limit_failure)} | {fmt(r.peak_force_n, 1)} |")  # fmt: skip
+    return "\n".join(lines) + "\n"
+
+
+def _figure(summary, label: str, png: pathlib.Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from auginsert import figures
+    from auginsert.utils.atomic import atomic_path
+
+    spec = figures.PlotSpec(x="condition", y="success", more_y=("limit_failure",))
+    fig = figures.draw(summary, spec, f"Benchmark: {label}")
+    with atomic_path(png) as tmp:
+        fig.savefig(tmp, dpi=200, format="png")
+    plt.close(fig)
+
+
+__all__ = ["BenchmarkConfig", "PolicyError", "ProtocolPolicy", "build", "gap_table", "load_factory", "run"]
