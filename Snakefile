@@ -9,6 +9,8 @@
 #   results/train/{train_set}/k{k}/{modalities}/seed{seed}/checkpoint.pt, metrics.jsonl
 #   results/train/heads/{head}/{train_set}/k{k}/...   the same for a head of train.heads (as below)
 #   results/evaluate/{train_set}/k{k}/{modalities}/seed{seed}/{condition}.csv, .json   one row per episode
+#   results/evaluate/benchmark/{policy}/{condition}.csv, .json   a policy of benchmark.policies (not trained here)
+#   results/aggregate/benchmark/{success,summary,gaps}.csv, results/figures/benchmark.png   the benchmark
 #   results/aggregate/{experiment}/success.csv, summary.csv; results/aggregate/success.csv, summary.csv
 #   results/figures/{experiment}.png, .pdf
 #   results/figures/learning_curves/{train_set}/k{k}/{modalities}/seed{seed}.png   per training run
@@ -49,6 +51,13 @@ for _name in EXPERIMENTS:
         input:
             SLICES.experiment_target(_name),
         localrule: True
+
+
+# the benchmark's target: the policies of benchmark.policies beside this workflow's models
+rule benchmark:
+    input:
+        TARGETS["benchmark"],
+    localrule: True
 
 
 # the stage targets (auginsert.slices.STAGES): demos, augment, train, evaluate, aggregate, figures

@@ -23,6 +23,7 @@ DEMOS = "results/demos/demos.hdf5"
 AGGREGATE = ("results/aggregate/success.csv", "results/aggregate/summary.csv")
 ENV_CHECKS = ("results/env/demonstrator.json", "results/env/gallery.png", "results/env/variations.png")
 FIGURE_EXTS = ("png", "pdf")
+BENCHMARK = "benchmark"  # the benchmark's folder below results/evaluate, aggregate and figures, and its target
 
 
 class Slices:
@@ -62,6 +63,9 @@ class Slices:
         clash = sorted(set(self.experiments) & {"all", *STAGES})
         if clash:
             raise ValueError(f"experiments: {clash} is the name of a stage target; rename the experiment")
+        if BENCHMARK in self.experiments:
+            raise ValueError(f"experiments: {BENCHMARK!r} is the benchmark's name (benchmark:); rename the experiment")
+        self.policies = self._benchmark_policies()
         self.in_all = [name for name, exp in self.experiments.items() if exp.in_all]
         self.runs = experiments.all_runs(self.experiments)
         self.train_sets = experiments.datasets(self.experiments)
@@ -74,6 +78,7 @@ class Slices:
             "train_set": "|".join(self.catalog.train_sets), "shard": r"\d+", "k": r"\d+", "seed": r"\d+",
             "modalities": modality_table.wildcard(), "condition": "|".join(self.conditions),
             "experiment": "|".join(self.experiments), "head": "|".join(self.heads) or "(?!)",
+            "policy": "|".join(self.policies) or "(?!)",
         }  # fmt: skip
 
     def shards(self) -> list[int]:
@@ -104,15 +109,86 @@ class Slices:
     def targets(self) -> dict[str, list[str]]:
         """The files of each stage target (``snakemake demos``, ...) and of ``all``."""
         included = self._named(None)
+        bench = self.benchmark_target() if self.config["benchmark"]["in_all"] and self.policies else []
+        bench_tables = [t for p in self.policies for t in self.benchmark_tables(p)] if bench else []
         stage = {
             "demos": [DEMOS],
             "augment": [f"results/augment/{s}/dataset.hdf5" for s in experiments.datasets(included)],
             "train": [f"results/train/{r.path}/checkpoint.pt" for r in experiments.all_runs(included)],
-            "evaluate": sorted({t for name in self.in_all for t in self.tables(name)}),
-            "aggregate": list(AGGREGATE),
-            "figures": [*self.figures(), *self.learning_curves()],
+            "evaluate": sorted({t for name in self.in_all for t in self.tables(name)} | set(bench_tables)),
+            "aggregate": [*AGGREGATE, *[b for b in bench if b.startswith("results/aggregate/")]],
+            "figures": [*self.figures(), *self.learning_curves(), *[b for b in bench if b.startswith("results/fig")]],
         }
-        return {**stage, "all": [*ENV_CHECKS, *AGGREGATE, *self.figures(), *self.learning_curves()]}
+        return {**stage, "all": [*ENV_CHECKS, *AGGREGATE, *self.figures(), *self.learning_curves(), *bench],
+                BENCHMARK: self.benchmark_target() if self.policies else []}  # fmt: skip
+
+    # ------------------------------------------------------------------ the benchmark (auginsert.benchmark)
+    def _benchmark_policies(self) -> dict[str, dict]:
+        """``benchmark.policies`` with defaults, checked: modality settings and the ``beside`` experiment."""
+        section = self.config["benchmark"]
+        out = {}
+        for name, entry in section["policies"].items():
+            policy = {
+                "name": name,
+                "factory": entry["factory"],
+                "kwargs": dict(entry.get("kwargs") or {}),
+                "modalities": entry.get("modalities", "full"),
+                "privileged": bool(entry.get("privileged")),
+            }
+            if policy["modalities"] not in modality_table.NAMES:
+                raise ValueError(f"benchmark.policies.{name}.modalities: unknown setting {policy['modalities']!r}; "
+                                 f"known: {list(modality_table.NAMES)}")  # fmt: skip
+            out[name] = policy
+        beside = section["beside"]
+        if beside["experiment"] not in self.experiments:
+            raise ValueError(f"benchmark.beside.experiment: {beside['experiment']!r} is not an experiment; "
+                             f"known: {sorted(self.experiments)}")  # fmt: skip
+        return out
+
+    def benchmark_tables(self, policy: str) -> list[str]:
+        """The evaluation tables of one benchmark policy, one per condition."""
+        return [f"results/evaluate/{BENCHMARK}/{policy}/{c}.csv" for c in self.conditions]
+
+    def benchmark_target(self) -> list[str]:
+        """What ``snakemake benchmark`` makes: its tables and figure."""
+        tables = [f"results/aggregate/{BENCHMARK}/{name}.csv" for name in ("success", "summary", "gaps")]
+        return [*tables, *[f"results/figures/{BENCHMARK}.{ext}" for ext in FIGURE_EXTS]]
+
+    def benchmark_policy(self, policy: str) -> dict:
+        """The slice of one policy's evaluation job: the policy and every condition's evaluation slice."""
+        return _params({"policy": self.policies[policy], "conditions": self.evaluate_model()})
+
+    def benchmark_members(self) -> list[dict]:
+        """The aggregate slice of the benchmark: the ``beside`` models (labelled by head, training set
+        and k) and each policy (its name as training set; ``(privileged)`` in its label)."""
+        beside = self.config["benchmark"]["beside"]
+        exp = self.experiments[beside["experiment"]]
+        members = []
+        for m in exp.members:
+            if m.train_set not in beside.get("train_sets", [m.train_set]) or m.modalities not in beside.get(
+                "modalities", [m.modalities]
+            ):
+                continue
+            label = f"{m.head} {m.train_set} k{m.k}" + ("" if m.modalities == "full" else f" {m.modalities}")
+            members.append({"experiment": BENCHMARK, "train_set": m.train_set, "k": m.k, "modalities": m.modalities,
+                            "head": label, "seed": m.seed, "model": m.run.path,
+                            "tables": [evaluation_table(m.run, c) for c in self.conditions]})  # fmt: skip
+        for name, p in self.policies.items():
+            members.append({"experiment": BENCHMARK, "train_set": name, "k": 0, "modalities": p["modalities"],
+                            "head": f"{name} (privileged)" if p["privileged"] else name, "seed": 0,
+                            "model": f"policy:{name}", "tables": self.benchmark_tables(name)})  # fmt: skip
+        return _params(members)
+
+    def benchmark_figure(self) -> dict:
+        """The benchmark figure: success and F/T-limit endings per condition, a bar per model or policy."""
+        heads = [m["head"] for m in self.benchmark_members()]
+        return _params({"plot": {"x": "condition", "y": "success", "hue": "head", "more_y": ["limit_failure"]},
+                        "title": "Policies beside this workflow's models (benchmark)",
+                        "caption": "Success rate (top) and the fraction of episodes ended by the force/torque limit "
+                                   "(bottom) per evaluation condition for the benchmark's policies and this "
+                                   "workflow's models beside them, on the same episodes; +-1 std over seeds (a "
+                                   "policy has one). A privileged policy sees the simulator's state.",
+                        "order": [*self.conditions, *dict.fromkeys(heads)]})  # fmt: skip
 
     # ------------------------------------------------------------------ params of each rule
     def env(self) -> dict:

@@ -190,6 +190,22 @@ experiments:
     heads: [perceiver_bc, perceiver_diffusion, perceiver_act]
     plot: {x: condition, y: success, hue: head, col: train_set, more_y: [limit_failure]}
 
+# Policies this workflow did not train, evaluated by its evaluation jobs on every condition with
+# the episodes its models meet, beside some of its models (docs/benchmark.md: the protocol; the
+# same as `python -m auginsert.benchmark`): `snakemake --cores 2 benchmark` makes
+# results/aggregate/benchmark/{success,summary,gaps}.csv and results/figures/benchmark.png.
+benchmark:
+  in_all: true          # part of the all target (the reference below costs seconds: it renders nothing)
+  policies:             # name -> factory package.module:factory, its kwargs, the modality setting of
+                        # the observation keys it gets, privileged (it also sees the simulator's state)
+    scripted_reference:
+      factory: auginsert.benchmark.examples:privileged_scripted
+      kwargs: {}
+      modalities: no_vision
+      privileged: true  # an upper reference, marked "(privileged)" in every table and figure
+  beside: {experiment: modality_ablation, modalities: [full]}  # this workflow's models beside them:
+                        # the members of an experiment with these modalities (every seed)
+
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented
   # datasets and to select checkpoints) and its *evaluation* instances (held out). An instance set

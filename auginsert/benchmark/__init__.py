@@ -183,12 +183,8 @@ class BenchmarkConfig:
 
 def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite: bool = False) -> dict:
     """Roll ``cfg.policy`` over every condition of ``variations`` (the config's section); write the
-    outputs of the module docstring under ``out``. Returns the summary rows by condition."""
-    from auginsert import aggregate, modalities
-    from auginsert.config import EvaluateConfig
-    from auginsert.evaluate import STAGE, episode_rows, rates, write_table
-    from auginsert.rollout import RolloutRunner, plan_episodes
-    from auginsert.utils.provenance import provenance
+    outputs of the module docstring under ``out``. Returns the gap rows by condition."""
+    from auginsert import aggregate
     from auginsert.variations.catalog import load_catalog
 
     out = pathlib.Path(out)
@@ -201,8 +197,36 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
         raise ValueError(f"benchmark: unknown condition(s) {unknown}; configured: {catalog.eval_conditions}")
     if "canonical" not in names:
         names = ["canonical", *names]  # every gap is to canonical
+    tables = [out / f"{c}.csv" for c in names]
+    start = time.perf_counter()
+    who = evaluate_tables(cfg, [catalog.condition(c) for c in names], tables)
+    success = aggregate.success_table([{"experiment": EXPERIMENT, "train_set": who["name"], "k": 0,
+                                        "modalities": who["modalities"], "head": who["label"], "seed": 0,
+                                        "tables": tables, "model": f"policy:{who['name']}"}])  # fmt: skip
+    summary = aggregate.summary_table(success)
+    gaps = gap_table(success)
+    for frame, name in ((success, "success"), (summary, "summary"), (gaps, "gaps")):
+        aggregate.write_csv(frame, out / f"{name}.csv")
+    (out / "summary.md").write_text(summary_markdown(cfg, who["label"], gaps, time.perf_counter() - start))
+    _figure(summary, who["label"], out / "benchmark.png")
+    return {row.condition: row._asdict() for row in gaps.itertuples(index=False)}
+
+
+def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence[pathlib.Path]) -> dict:
+    """Build the policy, roll it over each condition's planned episodes (those of every model of
+    the workflow: :func:`auginsert.rollout.plan_episodes` with ``cfg.seed``) and write each
+    condition's evaluation table and sidecar to ``tables`` (same order). Returns who it was:
+    ``name``, ``label`` (with ``(privileged)``), ``modalities``, ``privileged``."""
+    from auginsert import modalities
+    from auginsert.config import EvaluateConfig
+    from auginsert.evaluate import STAGE, episode_rows, rates, write_table
+    from auginsert.rollout import RolloutRunner, plan_episodes
+    from auginsert.utils.provenance import provenance
+
     if cfg.episodes < 1:
         raise ValueError(f"benchmark: episodes must be >= 1, not {cfg.episodes}")
+    if len(conditions) != len(tables):
+        raise ValueError(f"benchmark: {len(conditions)} conditions for {len(tables)} tables")
     policy = build(cfg.policy, cfg.kwargs)
     name = cfg.name or cfg.policy.rpartition(":")[2]
     setting = cfg.modalities or getattr(policy, "modalities", "full")
@@ -211,8 +235,6 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
     privileged = bool(getattr(policy, "privileged", False) if cfg.privileged is None else cfg.privileged)
     keys = modalities.input_keys(setting)
     wrapped = ProtocolPolicy(policy, name, keys, privileged)
-    use_images = any(k.endswith("_rgb") for k in keys)
-    conditions = [catalog.condition(c) for c in names]
     plans = []
     for c in conditions:  # before any rollout: no held-out episode may hold a training instance
         plan = plan_episodes(c.variation_set(), cfg.seed, STAGE, cfg.episodes)
@@ -221,17 +243,18 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
         plans.append(plan)
     label = f"{name} (privileged)" if privileged else name
     model_id = {"train_set": name, "k": 0, "modalities": setting, "seed": 0}
-    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(names),
+    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(conditions),
              cfg.episodes, list(wrapped.keys))  # fmt: skip
+    use_images = any(k.endswith("_rgb") for k in keys)
     runner = RolloutRunner(list(conditions[0].entries), min(cfg.envs, cfg.episodes), cfg.workers, use_images,
                            privileged=privileged)  # fmt: skip
-    out.mkdir(parents=True, exist_ok=True)
-    tables, start = [], time.perf_counter()
+    start = time.perf_counter()
     try:
-        for i, (c, plan) in enumerate(zip(conditions, plans, strict=True)):
+        for i, (c, plan, table) in enumerate(zip(conditions, plans, tables, strict=True)):
             ecfg = EvaluateConfig(condition=c.name, episodes=cfg.episodes, seed=cfg.seed, envs=cfg.envs,
                                   workers=cfg.workers, threads=1, precision="fp32")  # fmt: skip
             runner.use(list(c.entries))
+            invalid_before = wrapped.invalid_rows
             results = runner.run(wrapped, plan)
             rows = episode_rows(model_id, ecfg, plan, results)
             success_rate, strict_rate = rates(rows)
@@ -239,46 +262,53 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
                     "benchmark": {**dataclasses.asdict(cfg), "name": name, "modalities": setting,
                                   "privileged": privileged, "kwargs": dict(cfg.kwargs)},
                     "success_rate": success_rate, "strict_success_rate": strict_rate, "episodes": len(rows),
-                    "invalid_action_rows": wrapped.invalid_rows, "provenance": provenance(seed=cfg.seed)}  # fmt: skip
-            table = out / f"{c.name}.csv"
-            write_table(c, rows, table, meta)
-            tables.append(table)
-            rate = np.mean([bool(r["success"]) for r in results])
+                    "invalid_action_rows": wrapped.invalid_rows - invalid_before,
+                    "provenance": provenance(seed=cfg.seed)}  # fmt: skip
+            pathlib.Path(table).parent.mkdir(parents=True, exist_ok=True)
+            write_table(c, rows, pathlib.Path(table), meta)
             log.info("benchmark %s: %d / %d conditions, %s success %.2f (%.0f s)", label, i + 1, len(conditions),
-                     c.name, rate, time.perf_counter() - start)  # fmt: skip
+                     c.name, success_rate, time.perf_counter() - start)  # fmt: skip
     finally:
         runner.close()
-    run_map = {"experiment": EXPERIMENT, "train_set": name, "k": 0, "modalities": setting, "head": label,
-               "seed": 0, "tables": tables, "model": f"policy:{name}"}  # fmt: skip
-    success = aggregate.success_table([run_map])
-    summary = aggregate.summary_table(success)
-    gaps = gap_table(success)
-    success.to_csv(out / "success.csv", index=False, float_format="%.6g")
-    summary.to_csv(out / "summary.csv", index=False, float_format="%.6g")
-    gaps.to_csv(out / "gaps.csv", index=False, float_format="%.6g")
-    (out / "summary.md").write_text(summary_markdown(cfg, label, gaps, time.perf_counter() - start))
-    _figure(summary, label, out / "benchmark.png")
-    return {row.condition: row._asdict() for row in gaps.itertuples(index=False)}
+    return {"name": name, "label": label, "modalities": setting, "privileged": privileged}
+
+
+def summarize(members: Sequence[Mapping], success_csv: pathlib.Path, summary_csv: pathlib.Path,
+              gaps_csv: pathlib.Path) -> None:  # fmt: skip
+    """The workflow's benchmark tables (rule aggregate_benchmark): :mod:`auginsert.aggregate`'s
+    success and summary of ``members`` (the beside models and the policies) and their gaps."""
+    from auginsert import aggregate
+
+    aggregate.run(members, success_csv, summary_csv)
+    import pandas as pd
+
+    success = pd.read_csv(success_csv, keep_default_na=False, na_values=[""])
+    aggregate.write_csv(gap_table(success), gaps_csv)
 
 
 def gap_table(success):
-    """Per condition: success, F/T-limit endings, peak force, and the success gap to canonical with
-    its 2 SE (:func:`auginsert.aggregate.findings.estimate_success`: binomial, episodes the units)."""
+    """Per model or policy (``head``) and condition: success, F/T-limit endings, peak force, and the
+    success gap to its canonical with 2 SE (:func:`auginsert.aggregate.findings.estimate_success`:
+    seeds the units where there are several, the episodes' binomial noise otherwise)."""
     import pandas as pd
 
     from auginsert.aggregate.findings import CANONICAL, _gap, estimate_success
 
-    canonical = estimate_success(success, [CANONICAL])
     rows = []
-    for row in success.itertuples(index=False):
-        est = estimate_success(success, [row.condition])
-        gap, margin = _gap(est, canonical)
-        beyond = row.condition != CANONICAL and abs(gap) > margin
-        rows.append({"condition": row.condition, "n_episodes": row.n_episodes, "success": row.success_rate,
-                     "strict_success": row.strict_success_rate, "limit_failure": row.limit_failure_rate,
-                     "peak_force_n": row.peak_force_n, "gap": 0.0 if row.condition == CANONICAL else gap,
-                     "margin": math.nan if row.condition == CANONICAL else margin,
-                     "verdict": _verdict(row.condition, beyond, gap)})  # fmt: skip
+    for head, model in success.groupby("head", sort=False):
+        canonical = estimate_success(model, [CANONICAL])
+        for condition, per_seed in model.groupby("condition", sort=False):
+            est = estimate_success(per_seed, [condition])
+            gap, margin = _gap(est, canonical)
+            beyond = condition != CANONICAL and abs(gap) > margin
+            rows.append({"head": head, "condition": condition, "n_seeds": est.n_seeds,
+                         "n_episodes": int(per_seed["n_episodes"].sum()), "success": est.value,
+                         "strict_success": float(per_seed["strict_success_rate"].mean()),
+                         "limit_failure": float(per_seed["limit_failure_rate"].mean()),
+                         "peak_force_n": float(per_seed["peak_force_n"].mean()),
+                         "gap": 0.0 if condition == CANONICAL else gap,
+                         "margin": math.nan if condition == CANONICAL else margin,
+                         "verdict": _verdict(condition, beyond, gap)})  # fmt: skip
     return pd.DataFrame(rows)
 
 
@@ -321,4 +351,14 @@ def _figure(summary, label: str, png: pathlib.Path) -> None:
     plt.close(fig)
 
 
-__all__ = ["BenchmarkConfig", "PolicyError", "ProtocolPolicy", "build", "gap_table", "load_factory", "run"]
+__all__ = [
+    "BenchmarkConfig",
+    "PolicyError",
+    "ProtocolPolicy",
+    "build",
+    "evaluate_tables",
+    "gap_table",
+    "load_factory",
+    "run",
+    "summarize",
+]

@@ -16,10 +16,11 @@ average of every chunk's prediction for the current step, weighted ``exp(-ensemb
 chunk, then the next (:class:`auginsert.models.policy.ChunkPolicy`).
 
 Departures from the reference settings, for a 2-core CPU and this task: ``horizon`` 40 (ACT's
-100 steps are 2 s at 50 Hz; 40 steps are 2 s at our 20 Hz), CVAE encoder layers 2 (ACT: 4), the memory is the encoder's latents (ACT: ResNet feature maps), width
-the encoder's ``dim``. Decoder layers 1 is the reference's in effect: its config declares 7 but
-its code returns only the first decoder layer's output (tonyzhaozh/act issue 25; LeRobot's ACT
-sets ``n_decoder_layers: 1`` to match).
+100 steps are 2 s at 50 Hz; 40 steps are 2 s at our 20 Hz), CVAE encoder layers 2 (ACT: 4), the
+memory is the encoder's latents (ACT: ResNet feature maps), width the encoder's ``dim``.
+Decoder layers 1 is the reference's in effect: its config declares 7 but its code returns only
+the first decoder layer's output (tonyzhaozh/act issue 25; LeRobot's ACT sets
+``n_decoder_layers: 1`` to match).
 """
 
 from __future__ import annotations

@@ -269,7 +269,7 @@ def test_smoke_dag_runs_through_slurm(slurm, tmp_path):
     assert {jobs[i][0] for i in submitted} == {"COMPLETED"}
     rules = {re.sub(r"^rule_(.+?)(_wildcards_.*)?$", r"\1", jobs[i][1]) for i in submitted}
     assert {"demos_collect", "augment_replay", "augment_merge", "train_policy", "train_policy_head",
-            "evaluate_policy", "evaluate_policy_head"} <= rules  # fmt: skip
+            "evaluate_policy", "evaluate_policy_head", "evaluate_benchmark"} <= rules  # fmt: skip
     assert not {r for r in rules if r.startswith(("aggregate_", "figures_"))}  # localrules stay local
     sacct = _out(["sacct", "-n", "-X", "-P", "-o", "JobIDRaw,State", "-S", since], slurm).split()
     assert {line.split("|")[0] for line in sacct} >= set(submitted)

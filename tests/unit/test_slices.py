@@ -66,7 +66,7 @@ def test_the_evaluation_slice_resolves_to_the_catalog_condition():
 def test_targets_cover_every_stage_and_derive_the_wildcards():
     s = _slices()
     targets = s.targets()
-    assert set(targets) == {*STAGES, "all"} and all(targets[stage] for stage in STAGES)
+    assert set(targets) == {*STAGES, "all", "benchmark"} and all(targets[stage] for stage in STAGES)
     assert len(targets["train"]) == len(s.runs) and len(targets["evaluate"]) == len(set(targets["evaluate"]))
     assert s.wildcard_constraints()["modalities"].split("|") == list(modalities.NAMES)
     order = s.figure("modality_ablation")["order"]
@@ -167,3 +167,32 @@ def test_every_stage_with_jobs_on_a_cluster_has_its_resources(scale):
     assert _slices(scale, lambda c: c["evaluate"].update(job="condition")).resources("evaluate")["mem_mb"] == 3000
     with pytest.raises(ValueError, match="no job resources for stage 'augmnt'"):
         _slices(scale).resources("augmnt")
+
+
+def test_the_benchmark_puts_each_policy_beside_the_named_models():
+    laptop = _slices("laptop")
+    members = laptop.benchmark_members()
+    heads = {m["head"]: m for m in members}
+    assert set(heads) == {"perceiver_bc none k0", "perceiver_bc base k6", "scripted_reference (privileged)"}
+    assert sum(m["head"] == "perceiver_bc base k6" for m in members) == len(CONFIG["scales"]["laptop"]["train_seeds"])
+    ref = heads["scripted_reference (privileged)"]
+    assert ref["tables"] == laptop.benchmark_tables("scripted_reference") and ref["modalities"] == "no_vision"
+    assert ref["tables"][0] == "results/evaluate/benchmark/scripted_reference/canonical.csv"
+    targets = laptop.targets()
+    assert "results/figures/benchmark.png" in targets["all"] and targets["benchmark"] == laptop.benchmark_target()
+    assert set(laptop.benchmark_tables("scripted_reference")) <= set(targets["evaluate"])
+    off = _slices("laptop", lambda c: c["benchmark"].update(in_all=False)).targets()
+    assert "results/figures/benchmark.png" not in off["all"] and off["benchmark"]
+    params = laptop.benchmark_policy("scripted_reference")
+    assert params["policy"]["privileged"] is True and set(params["conditions"]) == set(laptop.conditions)
+
+
+@pytest.mark.parametrize("edit, message", [
+    (lambda c: c["benchmark"]["policies"]["scripted_reference"].update(modalities="touch"),
+     "benchmark.policies.scripted_reference.modalities: unknown setting 'touch'"),
+    (lambda c: c["benchmark"]["beside"].update(experiment="fig9"), "benchmark.beside.experiment: 'fig9' is not"),
+    (lambda c: c["experiments"].update(benchmark=c["experiments"]["canonical"]), "'benchmark' is the benchmark's name"),
+])  # fmt: skip
+def test_benchmark_errors_name_the_key(edit, message):
+    with pytest.raises(ValueError, match=message):
+        _slices("laptop", edit)

@@ -202,7 +202,7 @@ def test_every_training_and_evaluation_job_gets_its_slurm_resources(device, gpu)
     train = [j for j in jobs if "checkpoint.pt" in j["output"]]
     evaluate = [j for j in jobs if "results/evaluate/" in j["output"]]
     assert {j["rule"] for j in train} == {"train_policy", "train_policy_head"}
-    assert {j["rule"] for j in evaluate} == {"evaluate_policy", "evaluate_policy_head"}
+    assert {j["rule"] for j in evaluate} == {"evaluate_policy", "evaluate_policy_head", "evaluate_benchmark"}
     cpus = cfg["train"]["threads"] + 1 + cfg["train"]["rollout_workers"]
     for j in train:
         assert j["resources"] | {"runtime": str(runtime["train"]), "cpus_per_task": str(cpus), "gpu": gpu,

@@ -87,6 +87,13 @@ def test_whole_dag_tables_and_figures(smoke):
         assert (smoke / f"results/figures/learning_curves/heads/{head}/none/k0/full/seed0.png").is_file()
     assert set(success.loc[success["head"] != "perceiver_bc", "experiment"]) == {"policy_heads"}
     assert not (smoke / "results/evaluate/none/k0/full/seed0/canonical.json").read_text().count('"head"')
+    # the benchmark: the privileged reference on every condition beside the canonical-data model
+    gaps = pd.read_csv(smoke / "results/aggregate/benchmark/gaps.csv")
+    assert set(gaps["head"]) == {"scripted_reference (privileged)", "perceiver_bc none k0"}
+    assert set(gaps.condition) == set(conditions) and gaps.loc[gaps.condition != "canonical", "margin"].notna().all()
+    reference = pd.read_csv(smoke / "results/evaluate/benchmark/scripted_reference/grasp_pose.csv")
+    assert reference[["variations", "initial"]].equals(table[["variations", "initial"]])  # the models' episodes
+    assert (smoke / "results/figures/benchmark.png").stat().st_size > 5000
     report = _snakemake(smoke, "--report", str(smoke / "report.html"))
     assert report.returncode == 0, report.stderr[-3000:]
     html = (smoke / "report.html").read_text()

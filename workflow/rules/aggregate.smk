@@ -35,3 +35,21 @@ rule aggregate_all:
         "../envs/auginsert.yaml"
     script:
         "../scripts/aggregate_all.py"
+
+
+rule aggregate_benchmark:
+    input:
+        [t for m in SLICES.benchmark_members() for t in m["tables"]],
+    output:
+        success="results/aggregate/benchmark/success.csv",
+        summary="results/aggregate/benchmark/summary.csv",
+        gaps=report("results/aggregate/benchmark/gaps.csv", caption="../report/gaps.rst", category="Tables"),
+    log:
+        "logs/aggregate/aggregate_benchmark.log",
+    localrule: True
+    conda:
+        "../envs/auginsert.yaml"
+    params:
+        members=SLICES.benchmark_members(),
+    script:
+        "../scripts/aggregate_benchmark.py"

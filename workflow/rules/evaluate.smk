@@ -59,3 +59,24 @@ for _suffix, _dir, _log in MODEL_GRAINS:
                 model=model_id,
             script:
                 "../scripts/evaluate_policy.py"
+
+
+# evaluate_benchmark: one policy of benchmark.policies (not trained here) on every condition, the
+# episodes every model meets (auginsert.benchmark; its tables as evaluate_policy writes them)
+rule evaluate_benchmark:
+    output:
+        tables=[f"results/evaluate/benchmark/{{policy}}/{c}.csv" for c in SLICES.conditions],
+        meta=[f"results/evaluate/benchmark/{{policy}}/{c}.json" for c in SLICES.conditions],
+    log:
+        "logs/evaluate/evaluate_benchmark/{policy}.log",
+    benchmark:
+        "logs/evaluate/evaluate_benchmark/{policy}.benchmark.tsv"
+    conda:
+        "../envs/auginsert.yaml"
+    threads: config["evaluate"]["threads"]
+    resources:
+        **SLICES.resources("evaluate"),
+    params:
+        slice=lambda w: SLICES.benchmark_policy(w.policy),
+    script:
+        "../scripts/evaluate_benchmark.py"

@@ -46,3 +46,25 @@ for _suffix, _dir, _log in MODEL_GRAINS:
             "../envs/auginsert.yaml"
         script:
             "../scripts/figures_learning_curve.py"
+
+
+rule figures_benchmark:
+    input:
+        "results/aggregate/benchmark/summary.csv",
+    output:
+        png=report(
+            "results/figures/benchmark.png",
+            caption="../report/figure.rst",
+            category="Figures",
+            labels={"experiment": "benchmark"},
+        ),
+        pdf="results/figures/benchmark.pdf",
+    log:
+        "logs/figures/figures_benchmark.log",
+    localrule: True
+    conda:
+        "../envs/auginsert.yaml"
+    params:
+        fig=SLICES.benchmark_figure(),
+    script:
+        "../scripts/figures_experiment.py"

@@ -2,7 +2,7 @@ $schema: "https://json-schema.org/draft/2020-12/schema"
 description: auginsert workflow configuration (config/config.yaml)
 type: object
 additionalProperties: false
-required: [scale, scales, env, demos, augment, train, evaluate, experiments, variations]
+required: [scale, scales, env, demos, augment, train, evaluate, experiments, variations, benchmark]
 properties:
   scale:
     description: size preset of every stage
@@ -75,6 +75,32 @@ properties:
     minProperties: 1
     propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
     additionalProperties: {$ref: "#/$defs/experiment"}
+  benchmark:
+    type: object
+    additionalProperties: false
+    required: [in_all, policies, beside]
+    properties:
+      in_all: {type: boolean}
+      policies:
+        type: object
+        propertyNames: {pattern: "^[a-z][a-z0-9_]*$"}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [factory]
+          properties:
+            factory: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_.]*:[A-Za-z_][A-Za-z0-9_.]*$"}
+            kwargs: {type: object}
+            modalities: {type: string}
+            privileged: {type: boolean}
+      beside:
+        type: object
+        additionalProperties: false
+        required: [experiment]
+        properties:
+          experiment: {type: string}
+          train_sets: {$ref: "#/$defs/names"}
+          modalities: {$ref: "#/$defs/names"}
   variations:
     type: object
     additionalProperties: false
