@@ -57,8 +57,12 @@ LABELS = {
 
 
 def label(value) -> str:
-    """Display name of a condition, training set, modality setting or column."""
-    return LABELS.get(str(value), str(value).replace("_", " ").title())
+    """Display name of a condition, training set, modality setting or column; a phrase (words
+    with spaces, e.g. a benchmark label ``perceiver_bc base k6``) has each word's name, the rest kept."""
+    text = str(value)
+    if " " in text:
+        return " ".join(LABELS.get(word, word.replace("_", " ")) for word in text.split(" "))
+    return LABELS.get(text, text.replace("_", " ").title())
 
 
 @dataclasses.dataclass(frozen=True)
@@ -118,7 +122,7 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
     hues = _ordered(data[spec.hue], order) if spec.hue else [None]
     xs_of = {y: _ordered(rows[spec.x], order) for y, rows in rows_of.items()}
     bars = len(xs_of[spec.y]) * len(hues) * len(panels)
-    width = COLUMN_IN if bars <= 24 else TEXT_IN
+    width = COLUMN_IN if bars <= 16 else TEXT_IN  # a column leaves room for ~16 bars beside a legend
     sns.set_theme(context="paper", style="whitegrid", font_scale=0.8)
     palette = sns.color_palette("colorblind", len(hues))
     fig, axes = plt.subplots(len(metrics), len(panels), figsize=(width, 2.4 + 1.6 * len(spec.more_y)), sharey="row",
