@@ -47,7 +47,7 @@ scales:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
     experiments:                # 18 trainings, 18 evaluation jobs (laptop_amx_2026-12.md: why this grid;
-                                # ~2 h 25 estimated on 2 AVX2 cores: measurements/demo_sources.md)
+                                # ~2 h 15 cold on 2 AVX2 cores, fp32: measurements/demo_sources.md)
       train_sets: {train_sets: {without: [visual_noise, base_visual_noise]}}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
