@@ -158,9 +158,11 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                 else:
                     # lines that share values (0.85-1.0) stay apart: their own marker and dash, and a small
                     # sideways offset per hue
-                    dodge = (h - (len(hues) - 1) / 2) * min(0.06, 0.4 / max(len(hues), 1))
+                    dodge = (h - (len(hues) - 1) / 2) * min(0.04, 0.24 / max(len(hues) - 1, 1))
+                    # clip_on False: a point at 0 or 1 stays whole
                     ax.errorbar(pos + dodge, mean, yerr=std, color=colour, label=name, lw=1, capsize=2,
-                                marker=MARKERS[h % len(MARKERS)], ms=3.5, ls=DASHES[h % len(DASHES)])  # fmt: skip
+                                marker=MARKERS[h % len(MARKERS)], ms=3.5, ls=DASHES[h % len(DASHES)],
+                                clip_on=False)  # fmt: skip
             if last_row:
                 ax.set_xticks(np.arange(len(xs)), [label(x) for x in xs], rotation=35 if spec.x != "k" else 0,
                               ha="right" if spec.x != "k" else "center")  # fmt: skip
