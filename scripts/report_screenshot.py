@@ -4,9 +4,11 @@
 
 Needs Playwright's Python package (``pip install playwright``, in any environment: it is not a
 project dependency) and a Chromium (Debian's ``chromium``: ``--chromium /usr/bin/chromium``, the
-default). Opens the report, clicks each section of its menu by name and writes
-``<out>_<section>.png`` of the full page, so a person can check that the figures, the learning
-curves and the findings table are there and legible without opening a browser.
+default). Opens the report, clicks each section of its menu by name and, in it, the eye icon of
+each ``--show`` entry the section lists, writing ``<out>_<section>_<entry>.png`` of the full page
+(``<out>_<section>.png``, the section's menu, where it lists none of them), so a person can check
+that the figures, the learning curves and the tables are there and legible without opening a
+browser. A section alone shows only its menu beside the landing page: the entry is what shows.
 """
 
 from __future__ import annotations
@@ -23,7 +25,10 @@ def main() -> None:
     parser.add_argument("report", type=pathlib.Path)
     parser.add_argument("out", help="path prefix of the PNGs")
     parser.add_argument("--sections", nargs="+", default=["Figures", "Learning curves", "Tables"])
-    parser.add_argument("--show", nargs="*", default=["train_sets"], help="an entry to open in a section")
+    parser.add_argument("--show", nargs="*", help="entries to open where a section lists them (default: two figures, "
+                        "a learning curve, the findings table)",
+                        default=["train_sets", "benchmark", "base/k6/full/seed0",
+                                 "results/aggregate/findings.html"])  # fmt: skip
     parser.add_argument("--chromium", default="/usr/bin/chromium")
     parser.add_argument("--width", type=int, default=1400)
     parser.add_argument("--height", type=int, default=1000)
@@ -41,20 +46,24 @@ def main() -> None:
             page.wait_for_selector("#loading-screen", state="hidden", timeout=60_000)
             page.get_by_text(section, exact=True).first.click()
             page.wait_for_timeout(1500)  # the report renders the section's menu
-            path = f"{args.out}_{section.lower().replace(' ', '_')}.png"
-            page.screenshot(path=path, full_page=True)
-            print(f"{section}: {path}")
-            for item in args.show:  # an entry of the section shown, e.g. one figure
+            slug = section.lower().replace(" ", "_")
+            shown = 0
+            for item in args.show:  # an entry of the section shown, e.g. one figure or table
                 entry = page.get_by_text(item, exact=True)
-                if entry.count():  # its row's first button, the eye icon, shows it
-                    row = entry.first.locator("xpath=ancestor::*[.//button or .//a][1]")
-                    row.locator("button, a").first.click()
-                    page.wait_for_timeout(2500)
-                    name = item.rsplit("/", 1)[-1].replace(".", "_")
-                    path = f"{args.out}_{section.lower().replace(' ', '_')}_{name}.png"
-                    page.screenshot(path=path, full_page=True)
-                    print(f"{section} / {item}: {path}")
-                    break
+                if not entry.count():
+                    continue
+                row = entry.first.locator("xpath=ancestor::*[.//button or .//a][1]")  # its row's eye icon
+                row.locator("button, a").first.click()
+                page.wait_for_timeout(2500)
+                name = item.rsplit("/", 1)[-1].rsplit(".", 1)[0]
+                path = f"{args.out}_{slug}_{name}.png"
+                page.screenshot(path=path, full_page=True)
+                print(f"{section} / {item}: {path}")
+                shown += 1
+            if not shown:
+                path = f"{args.out}_{slug}.png"
+                page.screenshot(path=path, full_page=True)
+                print(f"{section} (menu; none of --show listed): {path}")
         browser.close()
 
 

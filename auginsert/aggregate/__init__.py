@@ -150,6 +150,7 @@ def combine(
     success_csv: pathlib.Path,
     summary_csv: pathlib.Path,
     findings_csv: pathlib.Path | None = None,
+    findings_html: pathlib.Path | None = None,
 ) -> None:
     """Concatenate per-experiment success tables into the workflow-wide pair (and the findings check)."""
     frames = [pd.read_csv(p, keep_default_na=False, na_values=[""]) for p in success_csvs]
@@ -159,3 +160,20 @@ def combine(
     write_csv(summary, summary_csv)
     if findings_csv is not None:
         write_csv(findings_table(success), findings_csv)
+    if findings_html is not None:  # the report shows HTML inline; a CSV only as a download
+        write_html(findings_table(success), findings_html, "The paper's findings on this run")
+
+
+def write_html(frame: pd.DataFrame, path: pathlib.Path, title: str) -> None:
+    """``frame`` as a self-contained HTML table (for the report), written atomically."""
+    from auginsert.utils.numbers import fmt
+
+    shown = frame.copy()
+    for column in shown.select_dtypes("number"):
+        shown[column] = [("" if pd.isna(v) else fmt(v, 3)) for v in shown[column]]
+    style = ("body{font-family:sans-serif;font-size:13px;margin:12px}table{border-collapse:collapse}"
+             "td,th{border:1px solid #ccc;padding:4px 6px;vertical-align:top;text-align:left}")  # fmt: skip
+    body = shown.to_html(index=False, escape=True, border=0)
+    with atomic_path(pathlib.Path(path)) as tmp:
+        tmp.write_text(f"<!doctype html><meta charset='utf-8'><title>{title}</title><style>{style}</style>"
+                       f"<h3>{title}</h3>{body}\n")  # fmt: skip

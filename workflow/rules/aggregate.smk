@@ -28,6 +28,8 @@ rule aggregate_all:
         success=report("results/aggregate/success.csv", caption="../report/success.rst", category="Tables"),
         summary=report("results/aggregate/summary.csv", caption="../report/summary.rst", category="Tables"),
         findings=report("results/aggregate/findings.csv", caption="../report/findings.rst", category="Tables"),
+        # the same table as HTML: the report shows it inline (a CSV only as a download)
+        findings_html=report("results/aggregate/findings.html", caption="../report/findings.rst", category="Tables"),
     log:
         "logs/aggregate/aggregate_all.log",
     localrule: True

@@ -7,5 +7,5 @@ from auginsert.utils.provenance import record_snakemake_job
 job_logging(snakemake.log[0], robosuite=False)  # noqa: F821
 
 out = snakemake.output  # noqa: F821
-aggregate.combine(list(snakemake.input), out.success, out.summary, out.findings)  # noqa: F821
+aggregate.combine(list(snakemake.input), out.success, out.summary, out.findings, out.findings_html)  # noqa: F821
 record_snakemake_job(snakemake)  # noqa: F821
