@@ -15,12 +15,15 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import os
 import pathlib
 import sys
 
 import yaml
 
 from auginsert.benchmark import BenchmarkConfig, PolicyError, run
+
+SINGLE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")  # read at import: set them before starting Python
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -46,6 +49,12 @@ def main(argv: list[str] | None = None) -> int:
 
     quiet_robosuite()
     logging.getLogger("robosuite_logs").setLevel(logging.WARNING)  # its controller-loading lines, per env
+    threads = {k: os.environ.get(k) for k in SINGLE_THREAD}
+    if any(v != "1" for v in threads.values()):  # the reset's IK solve and a torch forward sum in another order
+        logging.getLogger("auginsert.benchmark").warning(
+            "%s: the rows equal the workflow's evaluation tables byte for byte only single-threaded, as its jobs "
+            "run (%s); otherwise the same episodes with float-level differences",
+            threads, " ".join(f"{k}=1" for k in SINGLE_THREAD))  # fmt: skip
     try:
         kwargs = json.loads(args.kwargs)
         if not isinstance(kwargs, dict):
