@@ -26,4 +26,4 @@ PYTHON=${PYTHON:-$(command -v python3.11 || command -v python3)}
 # robomimic (tests read our datasets with its SequenceDataset): --no-deps, since its dependency list
 # pulls torchvision and a multi-GB torch; its dataset module needs only torch, h5py, numpy, tqdm.
 .venv/bin/python -m pip install -q --no-deps robomimic==0.3.0
-.venv/bin/python -c "import auginsert, mujoco, robosuite, torch; print('auginsert', auginsert.__version__, '| mujoco', mujoco.__version__, '| robosuite', robosuite.__version__, '| torch', torch.__version__)"
+.venv/bin/python -c "import auginsert.env, mujoco, robosuite, torch; import auginsert; print('auginsert', auginsert.__version__, '| mujoco', mujoco.__version__, '| robosuite', robosuite.__version__, '| torch', torch.__version__)"
