@@ -48,7 +48,7 @@ Outputs (``out``): ``{condition}.csv`` and ``.json`` per condition (the evaluati
 ``summary.csv`` (:mod:`auginsert.aggregate`'s columns, experiment ``benchmark``, the policy's name
 as ``head``), ``gaps.csv`` (each condition's success gap to canonical and 2 SE, as
 :mod:`auginsert.aggregate.findings` estimates them, episodes the units), ``summary.md`` (the
-one-page table) and ``benchmark.png`` (success and F/T-limit endings per condition).
+one-page table) and ``benchmark.png`` / ``.pdf`` (success and F/T-limit endings per condition).
 """
 
 from __future__ import annotations
@@ -184,7 +184,7 @@ class BenchmarkConfig:
 def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite: bool = False) -> dict:
     """Roll ``cfg.policy`` over every condition of ``variations`` (the config's section); write the
     outputs of the module docstring under ``out``. Returns the gap rows by condition."""
-    from auginsert import aggregate
+    from auginsert import figures
     from auginsert.variations.catalog import load_catalog
 
     out = pathlib.Path(out)
@@ -200,15 +200,20 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
     tables = [out / f"{c}.csv" for c in names]
     start = time.perf_counter()
     who = evaluate_tables(cfg, [catalog.condition(c) for c in names], tables)
-    success = aggregate.success_table([{"experiment": EXPERIMENT, "train_set": who["name"], "k": 0,
-                                        "modalities": who["modalities"], "head": who["label"], "seed": 0,
-                                        "tables": tables, "model": f"policy:{who['name']}"}])  # fmt: skip
-    summary = aggregate.summary_table(success)
-    gaps = gap_table(success)
-    for frame, name in ((success, "success"), (summary, "summary"), (gaps, "gaps")):
-        aggregate.write_csv(frame, out / f"{name}.csv")
+    member = {
+        "experiment": EXPERIMENT,
+        "train_set": who["name"],
+        "k": 0,
+        "modalities": who["modalities"],
+        "head": who["label"],
+        "seed": 0,
+        "tables": tables,
+        "model": f"policy:{who['name']}",
+    }
+    gaps = summarize([member], out / "success.csv", out / "summary.csv", out / "gaps.csv")
     (out / "summary.md").write_text(summary_markdown(cfg, who["label"], gaps, time.perf_counter() - start))
-    _figure(summary, who["label"], out / "benchmark.png")
+    figures.run(out / "summary.csv", {"x": "condition", "y": "success", "more_y": ["limit_failure"]},
+                f"Benchmark: {who['label']}", out / "benchmark.png", out / "benchmark.pdf")  # fmt: skip
     return {row.condition: row._asdict() for row in gaps.itertuples(index=False)}
 
 
@@ -219,8 +224,8 @@ def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence
     ``name``, ``label`` (with ``(privileged)``), ``modalities``, ``privileged``."""
     from auginsert import modalities
     from auginsert.config import EvaluateConfig
-    from auginsert.evaluate import STAGE, episode_rows, rates, write_table
-    from auginsert.rollout import RolloutRunner, plan_episodes
+    from auginsert.evaluate import episode_rows, plan_checked, rates, write_table
+    from auginsert.rollout import RolloutRunner
     from auginsert.utils.provenance import provenance
 
     if cfg.episodes < 1:
@@ -235,12 +240,7 @@ def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence
     privileged = bool(getattr(policy, "privileged", False) if cfg.privileged is None else cfg.privileged)
     keys = modalities.input_keys(setting)
     wrapped = ProtocolPolicy(policy, name, keys, privileged)
-    plans = []
-    for c in conditions:  # before any rollout: no held-out episode may hold a training instance
-        plan = plan_episodes(c.variation_set(), cfg.seed, STAGE, cfg.episodes)
-        for values, _ in plan:
-            c.check(values)
-        plans.append(plan)
+    plans = [plan_checked(c, cfg.seed, cfg.episodes) for c in conditions]  # before any rollout
     label = f"{name} (privileged)" if privileged else name
     model_id = {"train_set": name, "k": 0, "modalities": setting, "seed": 0}
     log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(conditions),
@@ -274,16 +274,17 @@ def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence
 
 
 def summarize(members: Sequence[Mapping], success_csv: pathlib.Path, summary_csv: pathlib.Path,
-              gaps_csv: pathlib.Path) -> None:  # fmt: skip
-    """The workflow's benchmark tables (rule aggregate_benchmark): :mod:`auginsert.aggregate`'s
-    success and summary of ``members`` (the beside models and the policies) and their gaps."""
+              gaps_csv: pathlib.Path):  # fmt: skip
+    """The benchmark's tables (rule aggregate_benchmark, and the command): :mod:`auginsert.aggregate`'s
+    success and summary of ``members`` (the policies and any beside models) and their gaps, which it
+    returns."""
     from auginsert import aggregate
 
-    aggregate.run(members, success_csv, summary_csv)
-    import pandas as pd
-
-    success = pd.read_csv(success_csv, keep_default_na=False, na_values=[""])
-    aggregate.write_csv(gap_table(success), gaps_csv)
+    success = aggregate.success_table(members)
+    gaps = gap_table(success)
+    for frame, path in ((success, success_csv), (aggregate.summary_table(success), summary_csv), (gaps, gaps_csv)):
+        aggregate.write_csv(frame, path)
+    return gaps
 
 
 def gap_table(success):
@@ -333,22 +334,6 @@ def summary_markdown(cfg: BenchmarkConfig, label: str, gaps, seconds: float) -> 
         lines.append(f"| {r.condition} | {fmt(r.success)} | {gap} | {r.verdict or '-'} | {fmt(r.strict_success)} | "
                      f"{fmt(r.limit_failure)} | {fmt(r.peak_force_n, 1)} |")  # fmt: skip
     return "\n".join(lines) + "\n"
-
-
-def _figure(summary, label: str, png: pathlib.Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    from auginsert import figures
-    from auginsert.utils.atomic import atomic_path
-
-    spec = figures.PlotSpec(x="condition", y="success", more_y=("limit_failure",))
-    fig = figures.draw(summary, spec, f"Benchmark: {label}")
-    with atomic_path(png) as tmp:
-        fig.savefig(tmp, dpi=200, format="png")
-    plt.close(fig)
 
 
 __all__ = [

@@ -117,7 +117,7 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     import torch
 
     from auginsert.models import load_policy
-    from auginsert.rollout import RolloutRunner, plan_episodes
+    from auginsert.rollout import RolloutRunner
     from auginsert.utils.device import configure_determinism, describe, record, resolve_device
 
     missing = [k for k in MODEL_ID if k not in model_id]
@@ -128,13 +128,8 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
         n_c, n_t, n_v = len(conditions), len(out_csvs), len(video_dirs)
         raise ValueError(f"evaluate: {n_c} conditions for {n_t} tables, {n_v} video folders")
     cfgs = [dataclasses.replace(cfg, condition=c.name) for c in conditions]
-    plans = []
     # fail before any rollout if a condition could draw a training instance
-    for c, cfg_c in zip(conditions, cfgs, strict=True):
-        plan = plan_episodes(c.variation_set(), cfg_c.seed, STAGE, cfg_c.episodes)
-        for values, _ in plan:
-            c.check(values)
-        plans.append(plan)
+    plans = [plan_checked(c, cfg_c.seed, cfg_c.episodes) for c, cfg_c in zip(conditions, cfgs, strict=True)]
     torch.set_num_threads(cfg.threads)
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
@@ -157,6 +152,17 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     finally:
         runner.close()
     return out
+
+
+def plan_checked(condition: Condition, seed: int, episodes: int) -> list:
+    """The condition's planned episodes (:func:`auginsert.rollout.plan_episodes`, the same for
+    every policy), each checked to hold no training instance: call before any rollout."""
+    from auginsert.rollout import plan_episodes
+
+    plan = plan_episodes(condition.variation_set(), seed, STAGE, episodes)
+    for values, _ in plan:
+        condition.check(values)
+    return plan
 
 
 def _write(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, model_id: Mapping, plan: list,
@@ -193,4 +199,14 @@ def write_table(condition: Condition, rows: Sequence[Mapping], out_csv: pathlib.
             meta_tmp.write_text(json.dumps(meta, indent=1, default=json_default) + "\n")
 
 
-__all__ = ["COLUMNS", "check_rows", "episode_rows", "rates", "read_rows", "run", "run_conditions", "write_table"]
+__all__ = [
+    "COLUMNS",
+    "check_rows",
+    "episode_rows",
+    "plan_checked",
+    "rates",
+    "read_rows",
+    "run",
+    "run_conditions",
+    "write_table",
+]

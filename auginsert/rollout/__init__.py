@@ -222,11 +222,10 @@ class RolloutRunner:
             actions = np.asarray(actions, dtype=np.float64)
             valid = np.isfinite(actions).reshape(len(slots), -1).all(axis=1)
             stepped = self._call("step", {s: (actions[n],) for n, s in enumerate(slots) if valid[n]})
-            for n in np.flatnonzero(~valid):  # a NaN / inf action ends its episode, failed with the reason
-                s = slots[n]
+            invalid = {slots[n] for n in np.flatnonzero(~valid)}  # a NaN / inf action ends its episode, failed
+            for s in invalid:
                 stepped[s] = (None, True, {**active[s].get("info", _NO_INFO), "success": False,
                                            "strict_success": False, "failure": INVALID_ACTION})  # fmt: skip
-                active[s]["steps"] -= 1  # the invalid action is not a step of the env
             policy_steps += len(slots)
             if (now := time.perf_counter()) - last_log >= PROGRESS_EVERY_S:
                 last_log = now
@@ -236,7 +235,7 @@ class RolloutRunner:
             free = []
             for s, (obs, done, info) in stepped.items():
                 slot = active[s]
-                slot["steps"] += 1
+                slot["steps"] += s not in invalid  # an invalid action is not a step of the env
                 slot["obs"], slot["info"] = obs, info
                 if done:
                     del active[s]
