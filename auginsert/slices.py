@@ -163,11 +163,10 @@ class Slices:
         and k) and each policy (its name as training set; ``(privileged)`` in its label)."""
         beside = self.config["benchmark"]["beside"]
         exp = self.experiments[beside["experiment"]]
+        sets, settings = beside.get("train_sets"), beside.get("modalities")  # None: every one
         members = []
         for m in exp.members:
-            if m.train_set not in beside.get("train_sets", [m.train_set]) or m.modalities not in beside.get(
-                "modalities", [m.modalities]
-            ):
+            if (sets and m.train_set not in sets) or (settings and m.modalities not in settings):
                 continue
             label = f"{m.head} {m.train_set} k{m.k}" + ("" if m.modalities == "full" else f" {m.modalities}")
             members.append({"experiment": BENCHMARK, "train_set": m.train_set, "k": m.k, "modalities": m.modalities,
