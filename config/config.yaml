@@ -34,7 +34,8 @@ scales:
     n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
     copies: 6
     shards: 2
-    train_steps: 3000
+    train_steps: 2000           # 3000 took the default run to ~2 h 15 on 2 AVX2 cores (over its 2 h);
+                                # measured against it: docs/measurements/demo_sources.md, section 7
     batch_size: 64
     lr: 1.0e-4
     eval_every: 1000            # 3 selection rounds (20 rollouts: 20-40 s of one core; rounds every
