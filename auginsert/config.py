@@ -112,6 +112,42 @@ class AugmentConfig:
         return params_from_dict(cls, values, where="augment")
 
 
+SCHEDULES = ("constant", "cosine")  # the learning rate after warm-up: held, or cosine decay to zero
+
+
+@dataclasses.dataclass(frozen=True)
+class OptimizerConfig:
+    """AdamW and its learning-rate schedule for one training run (a head's ``optimizer`` entry).
+
+    The defaults are the authors' BC-MLP setting (constant lr, betas (0.9, 0.999), no weight
+    decay). Diffusion Policy's reference: betas (0.95, 0.999), weight_decay 1e-6, ``cosine`` after
+    500 warm-up steps; ACT's: lr 1e-5 at batch 8, weight_decay 1e-4, constant.
+
+    Attributes:
+        lr: the peak learning rate; None: the run's ``lr`` (the scale's).
+        betas: AdamW's (beta1, beta2).
+        eps: AdamW's epsilon.
+        weight_decay: AdamW's decoupled weight decay.
+        schedule: ``constant`` or ``cosine`` (decay to zero at the run's last step, as
+            ``diffusers.optimization.get_cosine_schedule_with_warmup``).
+        warmup_steps: linear warm-up from zero over these first steps.
+    """
+
+    lr: float | None = None
+    betas: tuple[float, float] = (0.9, 0.999)
+    eps: float = 1e-8
+    weight_decay: float = 0.0
+    schedule: str = "constant"
+    warmup_steps: int = 0
+
+    def __post_init__(self) -> None:
+        check_choice(self.schedule, SCHEDULES, "optimizer.schedule")
+        if len(self.betas) != 2 or not all(0 <= b < 1 for b in self.betas):
+            raise ValueError(f"optimizer.betas must be two numbers in [0, 1), got {list(self.betas)}")
+        if (self.lr is not None and self.lr <= 0) or self.eps <= 0 or self.weight_decay < 0 or self.warmup_steps < 0:
+            raise ValueError("optimizer: lr and eps must be > 0, weight_decay and warmup_steps >= 0")
+
+
 @dataclasses.dataclass(frozen=True)
 class TrainConfig:
     """One training run (the resolved slice of a train rule).
@@ -140,6 +176,8 @@ class TrainConfig:
         stop_when_perfect: end the run after the first selection round in which every rollout
             succeeds. Only a strictly better round replaces the selected checkpoint, so no later
             round could change it: the selected weights are those of the full-length run.
+        optimizer: AdamW's settings and the lr schedule (:class:`OptimizerConfig`; default the
+            authors': constant ``lr``, no weight decay).
     """
 
     modalities: str
@@ -160,6 +198,7 @@ class TrainConfig:
     ft_std: str = "channel"
     device: str = "auto"
     stop_when_perfect: bool = False
+    optimizer: OptimizerConfig = OptimizerConfig()
 
     def __post_init__(self) -> None:
         modality_table.check(self.modalities, "train.modalities")

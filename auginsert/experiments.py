@@ -179,12 +179,16 @@ def datasets(experiments: Mapping[str, Experiment]) -> list[str]:
     return sorted({r.train_set for r in all_runs(experiments)})
 
 
-def check_model(entry: Mapping, scale: str, where: str = "") -> None:
+def check_model(entry: Mapping, scale: str, where: str = "", optimizer: Mapping | None = None) -> None:
     """Raise, naming the field, unless ``entry`` (``train.model`` or a head of ``train.heads``, with
-    the scale's fields) is a valid model config (imports torch: the model configs live beside their modules)."""
+    the scale's fields) is a valid model config and ``optimizer`` (its ``optimizer`` fields) a valid
+    :class:`auginsert.config.OptimizerConfig` (imports torch: the model configs live beside their modules)."""
+    from auginsert.config import OptimizerConfig
     from auginsert.models import model_config
+    from auginsert.params import params_from_dict
 
     try:
         model_config(entry)
+        params_from_dict(OptimizerConfig, optimizer or {}, where="optimizer")
     except (KeyError, TypeError, ValueError) as err:
         raise ValueError(f"{where or f'train.model (with scales.{scale}.model)'}: {err}") from err

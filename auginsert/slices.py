@@ -50,12 +50,13 @@ class Slices:
         if unknown:
             raise ValueError(f"scales.{self.scale}.heads: {unknown} are not entries of train.heads {list(self.heads)}")
         # a model field typo (train.model, a head, or the scale's fields) fails here, not in the first training job
-        experiments.check_model(self.model(), self.scale)
+        experiments.check_model(self.model(), self.scale, optimizer=self.optimizer())
         for head in self.heads:
             experiments.check_model(
                 self.head_model(head),
                 self.scale,
                 f"train.heads.{head} (with scales.{self.scale}.model's encoder fields and .heads)",
+                self.optimizer(head),
             )
         self.experiments = experiments.resolve(config["experiments"], self.sizes["experiments"], self.catalog,
                                                self.sizes["copies"], self.sizes["train_seeds"],
@@ -219,14 +220,17 @@ class Slices:
         """The slice of one training run (a TrainConfig; ``device`` is read by the job, not a param);
         ``head``: an entry of ``train.heads``, or ``""`` for ``train.model``."""
         t, s = self.config["train"], self.sizes
+        model, optimizer = self.head_model(head), self.optimizer(head)
         return _params({"modalities": modalities, "k": int(k), "seed": int(seed),
                       "steps": s["train_steps"], "batch_size": s["batch_size"], "lr": s["lr"],
                       "eval_every": s["eval_every"], "rollout_episodes": s["rollout_episodes"],
                       "rollout_seed": t["rollout_seed"], "rollout_envs": t["rollout_envs"],
-                      "rollout_workers": t["rollout_workers"], "model": self.head_model(head),
+                      "rollout_workers": t["rollout_workers"], "model": model,
                       "precision": t["precision"],
                       "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"],
-                      "stop_when_perfect": t["stop_when_perfect"]})  # fmt: skip
+                      "stop_when_perfect": t["stop_when_perfect"],
+                      # only where set: the params (and so the outputs) of every other run stay as they were
+                      **({"optimizer": optimizer} if optimizer else {})})  # fmt: skip
 
     def train_entries(self, train_set: str) -> list[dict]:
         """The training set's variation entries (the rollout condition of checkpoint selection)."""
@@ -298,8 +302,22 @@ class Slices:
         return _params({"plot": exp.plot, "title": exp.title, "caption": exp.caption, "order": order})
 
     def model(self) -> dict:
-        """``train.model`` with the scale's ``model`` fields over it."""
-        return {**self.config["train"]["model"], **self.sizes["model"]}
+        """``train.model`` with the scale's ``model`` fields over it (less ``optimizer``: :meth:`optimizer`)."""
+        return self._settings("")[0]
+
+    def optimizer(self, head: str = "") -> dict:
+        """The ``optimizer`` fields of ``train.model`` (``head`` ``""``) or of a head's entry, the
+        scale's over them (a :class:`auginsert.config.OptimizerConfig`; ``{}``: the authors')."""
+        return self._settings(head)[1]
+
+    def _settings(self, head: str) -> tuple[dict, dict]:
+        """(model fields, optimizer fields) of ``train.model`` or a head, the scale's over its own."""
+        own = self.config["train"]["model"] if not head else self.config["train"]["heads"][head]
+        scale = self.sizes["model"] if not head else self.sizes.get("heads", {}).get(head, {})
+        merged = {**own, **scale}
+        optimizer = {**own.get("optimizer", {}), **scale.get("optimizer", {})}
+        merged.pop("optimizer", None)
+        return merged, optimizer
 
     def head_model(self, head: str = "") -> dict:
         """The model of a head: ``""`` is :meth:`model`; an entry of ``train.heads`` is its type with
@@ -311,8 +329,7 @@ class Slices:
             raise ValueError(f"head {head!r} is not an entry of train.heads {list(self.heads)}")
         from auginsert.models.perceiver import encoder_fields  # torch: only where heads are configured
 
-        own = {**self.config["train"]["heads"][head], **self.sizes.get("heads", {}).get(head, {})}
-        return {"type": head, **encoder_fields(self.model()), **own}
+        return {"type": head, **encoder_fields(self.model()), **self._settings(head)[0]}
 
 
 def _params(value):

@@ -96,7 +96,7 @@ def throughput(args) -> dict:
 
 def _actions(checkpoint: pathlib.Path, dataset: pathlib.Path, device: torch.device) -> dict[str, np.ndarray]:
     """The checkpoint's actions on the first 256 validation steps, in fp32 and in the run's precision."""
-    obs, _ = next(ReplayData(dataset, "valid", 0, ("left_wrist_rgb", "right_wrist_rgb", "ft_history", "proprio"))
+    obs, _, _ = next(ReplayData(dataset, "valid", 0, ("left_wrist_rgb", "right_wrist_rgb", "ft_history", "proprio"))
                   .ordered(256))  # fmt: skip
     precision = torch.load(checkpoint, map_location="cpu", weights_only=False)["config"]["precision"]
     tf32 = torch.backends.cudnn.allow_tf32

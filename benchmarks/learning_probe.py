@@ -46,7 +46,7 @@ def baselines(dataset: str) -> dict[str, float]:
     scaling = InputScaling().fitted({k: train.samples(k) for k in keys})
 
     def table(data):
-        obs, actions = zip(*data.ordered(10**9), strict=True)
+        obs, actions, _ = zip(*data.ordered(10**9), strict=True)
         x = scaling(obs[0], keys)
         return x["proprio"].double().numpy(), x["ft_history"][:, -1].double().numpy(), actions[0].astype(float)
 

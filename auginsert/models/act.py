@@ -5,7 +5,8 @@ encoder's latents (:meth:`~auginsert.models.perceiver.PerceiverEncoder.latent_to
 policy's encoder: same inputs, normalisation and modality ablations), a proprio token (when the
 setting uses proprio) and, with ``cvae``, a style token; a linear layer reads each query out as
 an action, so one forward gives a chunk (B, horizon, 3). Loss: L1 to the recorded chunk (the steps
-past a replay's end repeat its last action), plus ``kl_weight`` x the KL of the CVAE. The CVAE's
+past a replay's end repeat its last action; with ``mask_pad`` they are left out, as ACT's
+``is_pad``), plus ``kl_weight`` x the KL of the CVAE. The CVAE's
 encoder (training only) is a transformer encoder over [CLS, proprio, the chunk's actions] whose CLS
 output gives the mean and log-variance of a ``latent``-d style variable; at inference the style is
 its prior mean, zero, so sampling is deterministic.
@@ -50,6 +51,9 @@ class PerceiverACTConfig(EncoderConfig):
         cvae_layers: the CVAE encoder's transformer layers.
         temporal_ensemble: query every step and average the overlapping chunks (ACT: yes).
         ensemble_m: the ensembling weights' decay, ``exp(-m * i)``, ``i = 0`` the oldest (ACT: 0.01).
+        mask_pad: leave a chunk's steps past its replay's end (``is_pad``) out of the L1 and out of
+            the CVAE encoder's attention (its key-padding mask), as ACT does; False trains them as
+            repeats of the last action.
     """
 
     horizon: int = 40
@@ -62,6 +66,7 @@ class PerceiverACTConfig(EncoderConfig):
     cvae_layers: int = 2
     temporal_ensemble: bool = True
     ensemble_m: float = 0.01
+    mask_pad: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -119,29 +124,45 @@ class PerceiverACT(nn.Module):
         queries = self.queries.expand(memory.shape[0], -1, -1)
         return self.readout(self.decoder(queries, memory))
 
-    def style_posterior(self, obs: dict[str, torch.Tensor], actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """(mean, log-variance) of the style variable given the recorded chunk (training only)."""
+    def style_posterior(
+        self, obs: dict[str, torch.Tensor], actions: torch.Tensor, is_pad: torch.Tensor | None = None
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """(mean, log-variance) of the style variable given the recorded chunk (training only);
+        ``is_pad`` (B, horizon): action tokens the encoder does not attend to."""
         b = actions.shape[0]
         tokens = [self.cls.expand(b, -1, -1)]
         if self.cvae_prop is not None:
             tokens.append(self.cvae_prop(obs["proprio"])[:, None])
         tokens.append(self.action_embed(actions))
         x = torch.cat(tokens, dim=1)
-        x = self.cvae_encoder(x + self.cvae_pos[: x.shape[1]])
+        mask = None
+        if is_pad is not None:  # CLS and proprio are never padding
+            mask = torch.cat([is_pad.new_zeros(b, x.shape[1] - is_pad.shape[1]), is_pad], dim=1)
+        x = self.cvae_encoder(x + self.cvae_pos[: x.shape[1]], src_key_padding_mask=mask)
         return self.to_style(x[:, 0]).chunk(2, dim=-1)
 
     def training_loss(
-        self, obs: dict[str, torch.Tensor], actions: torch.Tensor, generator: torch.Generator | None = None
-    ) -> torch.Tensor:
-        """L1 of the predicted chunk (B, horizon, 3), plus ``kl_weight`` x KL(style posterior || N(0, I))."""
+        self, obs: dict[str, torch.Tensor], actions: torch.Tensor, generator: torch.Generator | None = None,
+        *, is_pad: torch.Tensor | None = None,
+    ) -> torch.Tensor:  # fmt: skip
+        """L1 of the predicted chunk (B, horizon, 3), plus ``kl_weight`` x KL(style posterior || N(0, I)).
+
+        With ``mask_pad`` and ``is_pad`` (B, horizon), the padded steps' L1 terms are zero (the mean
+        still over every element, as ACT's ``(all_l1 * ~is_pad).mean()``) and the CVAE encoder
+        does not attend to them."""
+        mask = is_pad.bool() if self.cfg.mask_pad and is_pad is not None else None
         style, kl = None, actions.new_zeros(())
         if self.cfg.cvae:
-            mean, log_var = self.style_posterior(obs, actions)
+            mean, log_var = self.style_posterior(obs, actions, mask)
             eps = torch.randn(mean.shape, generator=generator, device=mean.device)
             style = mean + (0.5 * log_var).exp() * eps
             kl = (-0.5 * (1 + log_var - mean.pow(2) - log_var.exp()).sum(-1)).mean()
         pred = self.decode(self.memory(obs, style))
-        return F.l1_loss(pred.float(), actions) + self.cfg.kl_weight * kl.float()
+        if mask is None:
+            l1 = F.l1_loss(pred.float(), actions)
+        else:
+            l1 = (F.l1_loss(pred.float(), actions, reduction="none") * ~mask[..., None]).mean()
+        return l1 + self.cfg.kl_weight * kl.float()
 
     def sample(self, obs: dict[str, torch.Tensor], noise: torch.Tensor | None = None) -> torch.Tensor:
         """(B, horizon, 3) chunks in [-1, 1]; the style at its prior mean (``noise`` is not used)."""

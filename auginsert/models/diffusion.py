@@ -15,8 +15,10 @@ Interface of a chunking head (what the trainer and the rollout policy call):
 
 * ``horizon``: actions per training target (the trainer samples (B, horizon, 3) chunks, the
   steps past an episode's end repeating its last action);
-* ``training_loss(obs, actions, generator=None)``: a 0-d loss (noise and steps drawn from the
-  global torch RNG, or from ``generator`` for a reproducible validation loss);
+* ``training_loss(obs, actions, generator=None, *, is_pad=None)``: a 0-d loss (noise and steps
+  drawn from the global torch RNG, or from ``generator`` for a reproducible validation loss;
+  ``is_pad`` (B, horizon) marks the chunk's steps past the replay's end);
+* ``max_pad`` (optional): the trainer's sampler pads a chunk at most this many steps;
 * ``sample(obs, noise)``: (B, horizon, 3) action chunks from initial noise (B, horizon, 3);
 * ``action_steps``: how many of a chunk's actions a rollout executes before sampling again.
 
@@ -53,6 +55,10 @@ class PerceiverDiffusionConfig(EncoderConfig):
         inference_steps: DDIM steps per sampled chunk (reference: 8 at 100 training steps).
         ema_power: EMA warm-up exponent, decay = 1 - (1 + step) ** -power (reference: 0.75).
         ema_max_decay: the EMA decay's cap (reference: 0.9999).
+        max_pad: at most this many steps of a training chunk past its replay's end (the trainer's
+            sampler leaves out the last ``horizon - 1 - max_pad`` steps of each demo); the reference
+            pads at most ``n_action_steps - 1`` (here ``action_steps - 1``); None: every step is
+            sampled, a chunk from the last step is all padding.
     """
 
     horizon: int = 16
@@ -65,6 +71,7 @@ class PerceiverDiffusionConfig(EncoderConfig):
     inference_steps: int = 8
     ema_power: float = 0.75
     ema_max_decay: float = 0.9999
+    max_pad: int | None = None
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -76,6 +83,8 @@ class PerceiverDiffusionConfig(EncoderConfig):
             raise ValueError(f"down_dims {self.down_dims} must be divisible by groups ({self.groups})")
         if not 1 <= self.inference_steps <= self.train_timesteps:
             raise ValueError(f"inference_steps must be in [1, train_timesteps = {self.train_timesteps}]")
+        if self.max_pad is not None and not 0 <= self.max_pad <= self.horizon - 1:
+            raise ValueError(f"max_pad ({self.max_pad}) must be in [0, horizon - 1 = {self.horizon - 1}] or null")
 
 
 def step_embedding(steps: torch.Tensor, dim: int) -> torch.Tensor:
@@ -171,9 +180,11 @@ class PerceiverDiffusion(nn.Module):
         self.sampler.set_timesteps(cfg.inference_steps)
 
     def training_loss(
-        self, obs: dict[str, torch.Tensor], actions: torch.Tensor, generator: torch.Generator | None = None
-    ) -> torch.Tensor:
-        """Epsilon-prediction MSE of (B, horizon, 3) chunks noised at random steps."""
+        self, obs: dict[str, torch.Tensor], actions: torch.Tensor, generator: torch.Generator | None = None,
+        *, is_pad: torch.Tensor | None = None,
+    ) -> torch.Tensor:  # fmt: skip
+        """Epsilon-prediction MSE of (B, horizon, 3) chunks noised at random steps (every step,
+        padding too, as the reference: ``is_pad`` is not used; ``max_pad`` bounds it instead)."""
         b = actions.shape[0]
         noise = torch.randn(actions.shape, generator=generator, device=actions.device)
         steps = torch.randint(0, self.cfg.train_timesteps, (b,), generator=generator, device=actions.device)

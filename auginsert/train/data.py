@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import pathlib
+from typing import NamedTuple
 
 import h5py
 import numpy as np
@@ -32,6 +33,16 @@ class Trajectory:
     actions: np.ndarray
 
 
+class Batch(NamedTuple):
+    """A sampled batch: observations (B, ...) per key, actions (B, 3) or chunks (B, H, 3), and
+    ``is_pad`` (B, H) bool, True where a chunk's step lies past its replay's end (a repeat of the
+    last action; (B, 1) all False for single actions)."""
+
+    obs: dict[str, np.ndarray]
+    actions: np.ndarray
+    is_pad: np.ndarray
+
+
 class ReplayData:
     """Copies 0..k of every demo in ``split`` (``train`` or ``valid``), loaded into memory.
 
@@ -42,7 +53,12 @@ class ReplayData:
         keys: observation keys to load (a removed modality is never read).
         horizon: actions per target: 1 gives (B, 3) targets (BC), H > 1 gives (B, H, 3) chunks of
             the actions from the sampled step on, the steps past the copy's end repeating its last
-            action (a chunking head's targets; the batches draw the same rows and copies).
+            action and marked in ``is_pad`` (a chunking head's targets; the batches draw the same
+            rows and copies).
+        max_pad: at most this many padded steps per chunk: the index then leaves out the last
+            ``horizon - 1 - max_pad`` steps of each demo (Diffusion Policy's sampler pads at most
+            ``n_action_steps - 1``); None: every step (ACT samples every step and masks the pad).
+            A replayed copy shorter than its demo may still pad more at those rows.
 
     Raises:
         ValueError: ``k`` exceeds the copies stored for some demo, naming it.
@@ -51,16 +67,23 @@ class ReplayData:
             the rule to rerun.
     """
 
-    def __init__(self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...], horizon: int = 1) -> None:
+    def __init__(
+        self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...], horizon: int = 1,
+        max_pad: int | None = None,
+    ) -> None:  # fmt: skip
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")
+        if max_pad is not None and not 0 <= max_pad <= horizon - 1:
+            raise ValueError(f"max_pad must be in [0, horizon - 1 = {horizon - 1}], got {max_pad}")
         self.keys, self.k, self.horizon = keys, k, horizon
         self.demos: list[list[Trajectory]] = []
         try:
             self._read(path, split)
         except (OSError, KeyError) as err:  # h5py: truncated file, missing group or dataset
             raise dataset.DemoFileError(f"{path}: {_reason(err)} ({REBUILD})") from err
-        self.index = np.array([(d, t) for d, copies in enumerate(self.demos) for t in range(len(copies[0].actions))])
+        cut = 0 if max_pad is None else horizon - 1 - max_pad  # steps left out at each demo's end
+        self.index = np.array([(d, t) for d, copies in enumerate(self.demos)
+                               for t in range(max(1, len(copies[0].actions) - cut))]).reshape(-1, 2)  # fmt: skip
 
     def _read(self, path: pathlib.Path, split: str) -> None:
         k = self.k
@@ -100,8 +123,8 @@ class ReplayData:
     def __len__(self) -> int:
         return len(self.index)
 
-    def batch(self, rng: np.random.Generator, size: int) -> tuple[dict[str, np.ndarray], np.ndarray]:
-        """A random batch: observations (B, ...) per key and actions (B, 3), or (B, horizon, 3)."""
+    def batch(self, rng: np.random.Generator, size: int) -> Batch:
+        """A random batch: observations (B, ...) per key, actions (B, 3) or (B, horizon, 3), the pad mask."""
         rows = self.index[rng.integers(len(self.index), size=size)]
         copies = rng.integers(self.k + 1, size=size)
         return self._gather(rows, copies)
@@ -112,13 +135,14 @@ class ReplayData:
             rows = self.index[start : start + size]
             yield self._gather(rows, np.zeros(len(rows), dtype=int))
 
-    def _gather(self, rows: np.ndarray, copies: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    def _gather(self, rows: np.ndarray, copies: np.ndarray) -> Batch:
         trajs = [self.demos[d][j] for (d, _), j in zip(rows, copies, strict=True)]
         steps = [min(t, len(tr.actions) - 1) for (_, t), tr in zip(rows, trajs, strict=True)]
         obs = {key: np.stack([tr.obs[key][t] for tr, t in zip(trajs, steps, strict=True)]) for key in self.keys}
         if self.horizon == 1:
             actions = np.stack([tr.actions[t] for tr, t in zip(trajs, steps, strict=True)]).astype(np.float32)
-            return obs, actions
-        chunks = [tr.actions[np.minimum(np.arange(t, t + self.horizon), len(tr.actions) - 1)]
-                  for tr, t in zip(trajs, steps, strict=True)]  # fmt: skip
-        return obs, np.stack(chunks).astype(np.float32)
+            return Batch(obs, actions, np.zeros((len(rows), 1), dtype=bool))
+        ahead = np.arange(self.horizon)
+        is_pad = np.stack([t + ahead > len(tr.actions) - 1 for tr, t in zip(trajs, steps, strict=True)])
+        chunks = [tr.actions[np.minimum(t + ahead, len(tr.actions) - 1)] for tr, t in zip(trajs, steps, strict=True)]
+        return Batch(obs, np.stack(chunks).astype(np.float32), is_pad)

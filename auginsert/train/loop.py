@@ -1,6 +1,7 @@
 """Behaviour cloning with rollout-based checkpoint selection (paper §V-A, facts §6.2).
 
-L2 loss between the tanh output and the recorded action, AdamW (constant lr, fused), bf16
+L2 loss between the tanh output and the recorded action, AdamW (fused; constant lr unless the
+run's ``optimizer`` sets a schedule: :class:`auginsert.config.OptimizerConfig`), bf16
 autocast where the device runs it natively (CUDA GPUs from Ampere on, CPUs with AMX/AVX512-bf16).
 The model, its optimizer state and every batch live on ``device`` (:mod:`auginsert.utils.device`;
 images travel as uint8 and are scaled there); the envs of the rollouts stay on the CPU and every
@@ -59,12 +60,13 @@ class Trainer:
         torch.manual_seed(cfg.seed)
         self.keys = input_keys(cfg.modalities)
         entry = {**cfg.model, "modalities": cfg.modalities}
-        horizon = getattr(model_config(entry), "horizon", 1)  # a chunking head trains on (B, horizon, 3) targets
-        self.data = ReplayData(dataset, "train", cfg.k, self.keys, horizon)
-        self.valid = ReplayData(dataset, "valid", 0, self.keys, horizon)
+        head = model_config(entry)  # a chunking head trains on (B, horizon, 3) targets, padded at most max_pad
+        horizon, max_pad = getattr(head, "horizon", 1), getattr(head, "max_pad", None)
+        self.data = ReplayData(dataset, "train", cfg.k, self.keys, horizon, max_pad)
+        self.valid = ReplayData(dataset, "valid", 0, self.keys, horizon, max_pad)
         # built on the CPU from the seed and then moved: the initial weights do not depend on the device
         self.model = build_model(entry).to(self.device)
-        self.opt = torch.optim.AdamW(self.model.parameters(), lr=cfg.lr, weight_decay=0.0, fused=True)
+        self.opt, self.schedule = _optimizer(self.model, cfg)
         self.ema = None  # a head with ema_power keeps an EMA of its weights: rounds use and save it
         if hasattr(self.model.cfg, "ema_power"):
             from diffusers.training_utils import EMAModel
@@ -87,9 +89,13 @@ class Trainer:
     def _autocast(self):
         return devices.autocast(self.device, self.bf16)
 
-    def inputs(self, obs: dict[str, np.ndarray], actions: np.ndarray) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
-        """A sampled batch as scaled model inputs and (B, 3) float32 targets on the device."""
-        return self.scaling(obs, self.keys, self.device), devices.to_device(actions, self.device)
+    def inputs(
+        self, obs: dict[str, np.ndarray], actions: np.ndarray, is_pad: np.ndarray
+    ) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor]:
+        """A sampled batch (:class:`~auginsert.train.data.Batch`) as scaled model inputs, (B, 3) or
+        (B, H, 3) float32 targets and the (B, H) pad mask, on the device."""
+        return (self.scaling(obs, self.keys, self.device), devices.to_device(actions, self.device),
+                devices.to_device(is_pad, self.device))  # fmt: skip
 
     def train_step(self) -> torch.Tensor:
         """One AdamW step on a fresh batch; returns the L2 loss, a 0-d tensor on the device.
@@ -101,14 +107,14 @@ class Trainer:
         self.step += 1
         return loss
 
-    def optimize(self, obs: dict[str, torch.Tensor], targets: torch.Tensor) -> torch.Tensor:
-        """One AdamW step on scaled inputs and (B, 3) targets already on the device (the step
-        counter is :meth:`train_step`'s); returns the detached L2 loss (a head's own
-        ``training_loss`` where it has one, on (B, horizon, 3) targets)."""
+    def optimize(self, obs: dict[str, torch.Tensor], targets: torch.Tensor, is_pad: torch.Tensor) -> torch.Tensor:
+        """One AdamW step (and lr-schedule step) on scaled inputs, (B, 3) targets and the pad mask
+        already on the device (the step counter is :meth:`train_step`'s); returns the detached L2
+        loss (a head's own ``training_loss`` where it has one, on (B, horizon, 3) targets)."""
         self.model.train()
         if hasattr(self.model, "training_loss"):
             with self._autocast():
-                loss = self.model.training_loss(obs, targets).float()
+                loss = self.model.training_loss(obs, targets, is_pad=is_pad).float()
         else:
             with self._autocast():
                 pred = self.model(obs)
@@ -116,6 +122,8 @@ class Trainer:
         self.opt.zero_grad(set_to_none=True)
         loss.backward()
         self.opt.step()
+        if self.schedule is not None:
+            self.schedule.step()
         if self.ema is not None:
             self.ema.step(self.model.parameters())
         return loss.detach()
@@ -142,12 +150,12 @@ class Trainer:
             return None
         self.model.eval()
         total, n = 0.0, 0
-        for i, (obs, actions) in enumerate(self.valid.ordered(256)):
-            inputs, targets = self.inputs(obs, actions)
+        for i, (obs, actions, is_pad) in enumerate(self.valid.ordered(256)):
+            inputs, targets, pad = self.inputs(obs, actions, is_pad)
             if hasattr(self.model, "training_loss"):  # its loss under noise fixed per batch
                 generator = torch.Generator(self.device).manual_seed(i)
                 with self._autocast():
-                    total += float(self.model.training_loss(inputs, targets, generator)) * len(actions)
+                    total += float(self.model.training_loss(inputs, targets, generator, is_pad=pad)) * len(actions)
             else:
                 with self._autocast():
                     pred = self.model(inputs).float()
@@ -182,6 +190,7 @@ class Trainer:
             "rng": {"numpy": self.rng.bit_generator.state, "torch": torch.get_rng_state()},
             "metrics": self.metrics, "best": cpu(self.best), "config": plain(dataclasses.asdict(self.cfg)),
             **({"ema": cpu(self.ema.state_dict())} if self.ema is not None else {}),
+            **({"schedule": self.schedule.state_dict()} if self.schedule is not None else {}),
             "scaling": self.scaling.as_dict(), "model_config": plain(dataclasses.asdict(self.model.cfg)),
             "provenance": {**provenance(seed=self.cfg.seed, rollout_seed=self.cfg.rollout_seed),
                            **devices.record(self.device)},
@@ -193,6 +202,8 @@ class Trainer:
         self.opt.load_state_dict(state["optimizer"])
         if self.ema is not None:
             self.ema.load_state_dict(state["ema"])
+        if self.schedule is not None:
+            self.schedule.load_state_dict(state["schedule"])
         self.step, self.metrics, self.best = state["step"], state["metrics"], state["best"]
         self.rng.bit_generator.state = state["rng"]["numpy"]
         torch.set_rng_state(state["rng"]["torch"])
@@ -252,6 +263,7 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
     final["model"] = devices.to_cpu(trainer.best["model"])
     final["selected"] = {"step": trainer.best["step"], "success": trainer.best["success"]}
     final.pop("optimizer")
+    final.pop("schedule", None)
     final.pop("ema", None)  # the selected weights are already the EMA's
     final["best"] = {k: v for k, v in trainer.best.items() if k != "model"}
     final["dataset_sha256"] = fingerprint["dataset_sha256"]
@@ -260,6 +272,21 @@ def run(cfg: TrainConfig, dataset: pathlib.Path, train_entries: Sequence[Mapping
         tmp.write_text("".join(json.dumps(m) + "\n" for m in trainer.metrics))
     resume.unlink(missing_ok=True)  # finished: a later rerun trains afresh
     return final["selected"]
+
+
+def _optimizer(model: torch.nn.Module, cfg: TrainConfig) -> tuple[torch.optim.AdamW, object | None]:
+    """AdamW (fused) of ``cfg.optimizer`` and its lr schedule: None for a constant lr without
+    warm-up (the authors'), else diffusers' ``get_scheduler`` (the one Diffusion Policy's
+    training uses) stepped once per gradient step over ``cfg.steps``."""
+    o = cfg.optimizer
+    opt = torch.optim.AdamW(model.parameters(), lr=o.lr if o.lr is not None else cfg.lr, betas=o.betas, eps=o.eps,
+                            weight_decay=o.weight_decay, fused=True)  # fmt: skip
+    if o.schedule == "constant" and o.warmup_steps == 0:
+        return opt, None
+    from diffusers.optimization import get_scheduler
+
+    name = "cosine" if o.schedule == "cosine" else "constant_with_warmup"
+    return opt, get_scheduler(name, opt, num_warmup_steps=o.warmup_steps, num_training_steps=cfg.steps)
 
 
 def _stopped(trainer: Trainer) -> bool:

@@ -97,6 +97,25 @@ def test_errors_name_the_config_key():
         _slices(edit=bad_model)
 
 
+def test_a_heads_optimizer_reaches_only_its_own_trainings_and_is_checked_by_name():
+    def act_optimizer(config):
+        config["train"]["heads"]["perceiver_act"]["optimizer"] = {"lr": 1e-5, "weight_decay": 1e-4}
+        config["scales"]["laptop"].setdefault("heads", {})["perceiver_act"] = {"optimizer": {"lr": 8e-5}}
+
+    plain, edited = _slices("laptop"), _slices("laptop", edit=act_optimizer)
+    assert edited.train("full", "0", "0", "perceiver_act")["optimizer"] == {"lr": 8e-5, "weight_decay": 1e-4}
+    assert edited.head_model("perceiver_act") == plain.head_model("perceiver_act")  # not a model field
+    for head in ("", "perceiver_diffusion"):  # the others' params as before: no key, no rerun
+        assert edited.train("full", "0", "0", head) == plain.train("full", "0", "0", head)
+        assert "optimizer" not in plain.train("full", "0", "0", head)
+
+    def bad_optimizer(config):
+        config["train"]["heads"]["perceiver_act"]["optimizer"] = {"lr": 1e-5, "decay": 1e-4}
+
+    with pytest.raises(ValueError, match=r"train.heads.perceiver_act .*unknown key\(s\) \['decay'\]"):
+        _slices(edit=bad_optimizer)
+
+
 def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
     laptop, smoke = _slices("laptop"), _slices("smoke")
     assert laptop.head_model("perceiver_diffusion") == {"type": "perceiver_diffusion", "dim": 192, "latent_depth": 2}

@@ -50,7 +50,7 @@ def test_a_loss_per_chunk_and_chunks_in_the_action_range():
 @pytest.mark.parametrize(
     ("over", "message"),
     [({"action_steps": 9}, "action_steps"), ({"horizon": 7}, "divisible by 2"), ({"down_dims": [16, 30]}, "groups"),
-     ({"inference_steps": 101}, "inference_steps")],
+     ({"inference_steps": 101}, "inference_steps"), ({"max_pad": 8}, "max_pad")],
 )  # fmt: skip
 def test_bad_head_settings_are_refused_by_name(over, message):
     with pytest.raises(ValueError, match=message):
@@ -111,6 +111,33 @@ def test_act_trains_on_l1_and_kl_and_acts_deterministically(cvae):
         torch.testing.assert_close(model.sample(obs), chunks, rtol=0, atol=0)  # style at its prior mean
     g1, g2 = torch.Generator().manual_seed(1), torch.Generator().manual_seed(1)
     assert model.training_loss(obs, actions, g1).item() == model.training_loss(obs, actions, g2).item()
+
+
+def test_act_with_mask_pad_ignores_the_padded_targets_in_the_l1_and_the_cvae():
+    torch.manual_seed(0)
+    obs = InputScaling()(_obs(4), input_keys("no_vision"))
+    actions = torch.rand(4, 6, 3) * 2 - 1
+    is_pad = torch.zeros(4, 6, dtype=torch.bool)
+    is_pad[0, 3:], is_pad[2, 5:] = True, True
+    other = actions.clone()
+    other[is_pad] = -actions[is_pad]  # other targets where the chunks are padding
+
+    def loss(model, targets):
+        return model.training_loss(obs, targets, torch.Generator().manual_seed(2), is_pad=is_pad).item()
+
+    masked = build_model({**TINY_ACT, "mask_pad": True}).eval()  # eval: no dropout
+    assert loss(masked, actions) == loss(masked, other)
+    plain = build_model({**TINY_ACT, "mask_pad": False}).eval()
+    plain.load_state_dict(masked.state_dict())
+    assert loss(plain, actions) != loss(plain, other)
+    unmasked = plain.training_loss(obs, actions, torch.Generator().manual_seed(2)).item()
+    assert loss(plain, actions) == unmasked  # without mask_pad is_pad changes nothing
+    # masked steps count as zeros in the mean, as ACT's (all_l1 * ~is_pad).mean()
+    with torch.no_grad():
+        nocvae = build_model({**TINY_ACT, "cvae": False, "mask_pad": True}).eval()
+        pred = nocvae.decode(nocvae.memory(obs, None))
+        expected = ((pred - actions).abs() * ~is_pad[..., None]).sum() / actions.numel()
+        torch.testing.assert_close(nocvae.training_loss(obs, actions, is_pad=is_pad), expected)
 
 
 def test_act_settings_are_checked_by_name():

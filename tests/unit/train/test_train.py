@@ -72,8 +72,9 @@ def test_sampler_draws_the_first_k_copies(dataset):
     assert len(data.demos) == 2 and all(len(copies) == 2 for copies in data.demos)
     with pytest.raises(ValueError, match="has 2 augmented copies, k = 3 requested"):
         ReplayData(dataset, "train", 3, ("proprio",))
-    obs, actions = data.batch(np.random.default_rng(0), 16)
+    obs, actions, is_pad = data.batch(np.random.default_rng(0), 16)
     assert obs["proprio"].shape == (16, 14) and actions.shape == (16, 3) and set(obs) == {"proprio"}
+    assert is_pad.shape == (16, 1) and not is_pad.any()
 
 
 def _weights(path):
@@ -226,7 +227,7 @@ def test_normalisation_statistics_come_from_the_training_split_and_travel_with_t
     expected = InputScaling().fitted({"proprio": train.samples("proprio")}).stats["proprio"]
     assert ckpt["scaling"]["stats"]["proprio"] == {k: list(v) for k, v in expected.items()}
     policy, _ = load_policy(tmp_path / "checkpoint.pt", precision="fp32")
-    obs, _ = train.batch(np.random.default_rng(0), 4)
+    obs, _, _ = train.batch(np.random.default_rng(0), 4)
     assert policy.scaling.stats["proprio"] == expected
     assert np.abs(policy.scaling(obs, ("proprio",))["proprio"].numpy().mean(0)).max() < 5.0
 
@@ -319,7 +320,7 @@ def test_without_rollouts_the_last_round_is_kept_and_the_checkpoint_round_trips(
     while trainer.step < cfg.steps:
         trainer.train_step()
     policy, _ = load_policy(tmp_path / "checkpoint.pt", precision="fp32", device="cpu")
-    obs, _ = next(ReplayData(dataset, "valid", 0, policy.keys).ordered(16))
+    obs, _, _ = next(ReplayData(dataset, "valid", 0, policy.keys).ordered(16))
     torch.testing.assert_close(policy(obs), trainer.policy(obs), rtol=0, atol=0)
 
 
@@ -353,7 +354,7 @@ def test_a_checkpoint_trained_on_the_gpu_loads_and_acts_on_the_cpu(dataset, tmp_
     assert {t.device.type for t in _all_tensors(a)} == {"cpu"} and a["provenance"]["device"].startswith("cuda")
     for name, value in a["model"].items():  # same seed, same device type: same weights
         torch.testing.assert_close(b["model"][name], value, rtol=0, atol=0)
-    obs, _ = next(ReplayData(dataset, "valid", 0, input_keys("full")).ordered(16))
+    obs, _, _ = next(ReplayData(dataset, "valid", 0, input_keys("full")).ordered(16))
     on_cpu = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cpu")[0](obs)
     monkeypatch.setattr(torch.backends.cudnn, "allow_tf32", False)  # fp32 convolutions (torch's default: TF32)
     on_gpu = load_policy(tmp_path / "a/checkpoint.pt", precision="fp32", device="cuda")[0](obs)
@@ -371,18 +372,56 @@ TINY_DIFFUSION = {"type": "perceiver_diffusion", "dim": 32, "heads": 4, "latents
 def test_a_chunking_head_trains_on_chunks_of_the_same_rows(dataset):
     single = ReplayData(dataset, "train", 1, ("proprio",))
     chunked = ReplayData(dataset, "train", 1, ("proprio",), horizon=4)
-    obs1, actions1 = single.batch(np.random.default_rng(0), 16)
-    obs4, actions4 = chunked.batch(np.random.default_rng(0), 16)
+    obs1, actions1, _ = single.batch(np.random.default_rng(0), 16)
+    obs4, actions4, _ = chunked.batch(np.random.default_rng(0), 16)
     assert actions4.shape == (16, 4, 3) and actions4.dtype == np.float32
     np.testing.assert_array_equal(obs1["proprio"], obs4["proprio"])
     np.testing.assert_array_equal(actions1, actions4[:, 0])  # the chunk starts at the sampled step
     last = single.demos[0][0]
     t = len(last.actions) - 1
-    chunk = chunked._gather(np.array([[0, t]]), np.array([0]))[1][0]  # at the replay's last step
+    _, chunks, is_pad = chunked._gather(np.array([[0, t], [0, t - 2]]), np.array([0, 0]))
     padded = np.repeat(last.actions[-1:], 4, axis=0).astype(np.float32)  # the last action, repeated
-    np.testing.assert_array_equal(chunk, padded)
+    np.testing.assert_array_equal(chunks[0], padded)  # at the replay's last step
+    assert is_pad.tolist() == [[False, True, True, True], [False, False, False, True]]
     with pytest.raises(ValueError, match="horizon"):
         ReplayData(dataset, "train", 1, ("proprio",), horizon=0)
+
+
+def test_max_pad_leaves_out_the_last_steps_of_each_demo_as_diffusion_policys_sampler(dataset):
+    every = ReplayData(dataset, "train", 0, ("proprio",), horizon=4)
+    bounded = ReplayData(dataset, "train", 0, ("proprio",), horizon=4, max_pad=1)
+    lengths = [len(copies[0].actions) for copies in every.demos]
+    assert len(every) == sum(lengths) and len(bounded) == sum(n - 2 for n in lengths)
+    _, _, is_pad = bounded._gather(bounded.index, np.zeros(len(bounded), dtype=int))
+    assert is_pad.sum(axis=1).max() == 1  # the canonical copy: at most max_pad padded steps
+    with pytest.raises(ValueError, match="max_pad"):
+        ReplayData(dataset, "train", 0, ("proprio",), horizon=4, max_pad=4)
+
+
+def test_an_optimizer_schedule_warms_up_decays_and_resumes_to_the_same_weights(dataset, tmp_path, monkeypatch):
+    optimizer = {"betas": [0.95, 0.999], "weight_decay": 1e-6, "schedule": "cosine", "warmup_steps": 2}
+    cfg = _cfg(steps=6, optimizer=optimizer)
+    trainer = loop.Trainer(cfg, dataset, ENTRIES)
+    group = trainer.opt.param_groups[0]
+    assert group["betas"] == (0.95, 0.999) and group["weight_decay"] == 1e-6
+    rates = []
+    for _ in range(6):
+        rates.append(group["lr"])
+        trainer.train_step()
+    np.testing.assert_allclose(rates, [0, 5e-4, 1e-3, 0.5e-3 * (1 + np.cos(np.pi / 4)), 5e-4,
+                                       0.5e-3 * (1 + np.cos(3 * np.pi / 4))], atol=1e-12)  # fmt: skip
+    assert group["lr"] == 0.0  # cosine to zero at the last step
+    first = loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
+    _kill_at_step_4(monkeypatch, cfg, dataset, tmp_path / "c")
+    assert "schedule" in torch.load(tmp_path / "c/resume.pt", weights_only=False)
+    assert loop.run(cfg, dataset, ENTRIES, tmp_path / "c") == first
+    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
+    assert "schedule" not in torch.load(tmp_path / "a/checkpoint.pt", weights_only=False)
+    with pytest.raises(ValueError, match="optimizer.schedule"):
+        _cfg(optimizer={"schedule": "linear"})
+    with pytest.raises(ValueError, match="betas"):
+        _cfg(optimizer={"betas": [0.9, 1.0]})
 
 
 def test_a_diffusion_run_is_deterministic_resumes_with_its_ema_and_selects_the_ema_weights(dataset, tmp_path,
