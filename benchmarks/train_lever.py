@@ -1,12 +1,15 @@
 """Benchmark: one laptop-scale training with config overrides (one lever at a time), beside the workflow.
 
     .venv/bin/python benchmarks/train_lever.py OUT_DIR TRAIN_SET K MODALITIES [field=value ...]
-        [--evaluate CONDITION ...] [--results DIR] [--no-train]
+        [--head TYPE] [--evaluate CONDITION ...] [--results DIR] [--no-train]
     e.g. benchmarks/train_lever.py results/levers/base_k6_full_lr3e-4 base 6 full lr=3.0e-4
+         benchmarks/train_lever.py results/levers/act_mask base 6 full --head perceiver_act model.mask_pad=true
 
 Builds the run's ``TrainConfig`` from the workflow's own slices (``auginsert.slices``: what the
 ``train_policy`` rule gets at the laptop scale of ``config/config.yaml``), applies the
-``field=value`` overrides (YAML values, any ``TrainConfig`` field), trains on
+``field=value`` overrides (YAML values, any ``TrainConfig`` field; ``model.FIELD=value`` one field
+of the model, ``optimizer.FIELD=value`` one of the optimizer; ``--head TYPE``: the run of that
+entry of ``train.heads``, as the ``train_policy_head`` rule gets it), trains on
 ``results/augment/<TRAIN_SET>/dataset.hdf5`` (build it first with ``snakemake --cores 2
 results/augment/<TRAIN_SET>/dataset.hdf5``; ``--results DIR`` reads ``DIR/augment/...`` instead,
 e.g. a workflow run made with ``--directory``; ``--no-train`` only evaluates the checkpoint already
@@ -41,20 +44,38 @@ def laptop_slices():
     return Slices({**config, "scale": "laptop"})
 
 
-def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str]) -> tuple[dict, list]:
-    """(TrainConfig dict, training entries) of one laptop run, with ``field=value`` overrides."""
+def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str], head: str = "") -> tuple[dict, list]:
+    """(TrainConfig dict, training entries) of one laptop run (of ``head``, an entry of
+    ``train.heads``, or ``""``: ``train.model``), with ``field=value`` overrides."""
     from auginsert.config import TrainConfig
 
     slices = laptop_slices()
-    # as the train_policy rule: its params, and the device the job reads from the config
-    cfg = {**slices.train(modalities, k, 0), "device": slices.config["train"]["device"]}
+    # as the train_policy(_head) rule: its params, and the device the job reads from the config
+    cfg = {**slices.train(modalities, k, 0, head), "device": slices.config["train"]["device"]}
     known = {f.name for f in dataclasses.fields(TrainConfig)}
     for item in overrides:
         field, _, value = item.partition("=")
-        if field not in known:
-            raise SystemExit(f"unknown TrainConfig field {field!r}; known: {sorted(known)}")
-        cfg[field] = yaml.safe_load(value)
+        section, _, sub = field.partition(".")
+        if section not in known or (sub and section not in ("model", "optimizer")):
+            raise SystemExit(
+                f"unknown TrainConfig field {field!r}; known: {sorted(known)}, model.FIELD, optimizer.FIELD"
+            )
+        if sub:
+            cfg[section] = {**cfg.get(section, {}), sub: _value(value)}
+        else:
+            cfg[field] = _value(value)
     return cfg, slices.train_entries(train_set)
+
+
+def _value(text: str):
+    """A YAML value, with ``1e-5`` a number (YAML 1.1 reads it as a string)."""
+    value = yaml.safe_load(text)
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            return value
+    return value
 
 
 def evaluate_checkpoint(out: pathlib.Path, model_id: dict, conditions: list[str]) -> None:
@@ -79,6 +100,10 @@ def main() -> None:
         results, args = pathlib.Path(args[at + 1]), args[:at] + args[at + 2 :]
     train_it = "--no-train" not in args
     args = [a for a in args if a != "--no-train"]
+    head = ""
+    if "--head" in args:
+        at = args.index("--head")
+        head, args = args[at + 1], args[:at] + args[at + 2 :]
     if "--evaluate" in args:
         at = args.index("--evaluate")
         args, conditions = args[:at], args[at + 1 :]
@@ -92,7 +117,7 @@ def main() -> None:
     from auginsert import train
     from auginsert.config import TrainConfig
 
-    cfg, entries = laptop_config(train_set, k, modalities, args[4:])
+    cfg, entries = laptop_config(train_set, k, modalities, args[4:], head)
     print(json.dumps(cfg), flush=True)
     dataset = results / f"augment/{train_set}/dataset.hdf5"
     start = time.perf_counter()
@@ -105,7 +130,8 @@ def main() -> None:
               f"failures {row['rollout_failures']}")  # fmt: skip
     print("selected", torch.load(out / "checkpoint.pt", weights_only=False)["selected"])
     if conditions:
-        model_id = {"train_set": train_set, "k": k, "modalities": modalities, "seed": cfg["seed"]}
+        model_id = {"train_set": train_set, "k": k, "modalities": modalities, "seed": cfg["seed"],
+                    **({"head": head} if head else {})}  # fmt: skip
         evaluate_checkpoint(out, model_id, conditions)
 
 

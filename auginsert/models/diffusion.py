@@ -59,6 +59,9 @@ class PerceiverDiffusionConfig(EncoderConfig):
             sampler leaves out the last ``horizon - 1 - max_pad`` steps of each demo); the reference
             pads at most ``n_action_steps - 1`` (here ``action_steps - 1``); None: every step is
             sampled, a chunk from the last step is all padding.
+        timestep_spacing: the DDIM steps among the training steps, diffusers' ``leading`` (0, 12,
+            ..., 84 for 8 of 100: the reference's diffusers 0.11 had only this) or ``trailing`` (99, 87,
+            ..., 11: the first step is the pure-noise one, Lin et al. 2024) or ``linspace``.
     """
 
     horizon: int = 16
@@ -72,6 +75,7 @@ class PerceiverDiffusionConfig(EncoderConfig):
     ema_power: float = 0.75
     ema_max_decay: float = 0.9999
     max_pad: int | None = None
+    timestep_spacing: str = "leading"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -83,6 +87,8 @@ class PerceiverDiffusionConfig(EncoderConfig):
             raise ValueError(f"down_dims {self.down_dims} must be divisible by groups ({self.groups})")
         if not 1 <= self.inference_steps <= self.train_timesteps:
             raise ValueError(f"inference_steps must be in [1, train_timesteps = {self.train_timesteps}]")
+        if self.timestep_spacing not in ("leading", "trailing", "linspace"):
+            raise ValueError(f"timestep_spacing must be leading, trailing or linspace, got {self.timestep_spacing!r}")
         if self.max_pad is not None and not 0 <= self.max_pad <= self.horizon - 1:
             raise ValueError(f"max_pad ({self.max_pad}) must be in [0, horizon - 1 = {self.horizon - 1}] or null")
 
@@ -176,7 +182,8 @@ class PerceiverDiffusion(nn.Module):
         schedule = {"num_train_timesteps": cfg.train_timesteps, "beta_schedule": "squaredcos_cap_v2",
                     "clip_sample": True, "clip_sample_range": 1.0, "prediction_type": "epsilon"}  # fmt: skip
         self.noise_scheduler = DDPMScheduler(**schedule)
-        self.sampler = DDIMScheduler(**schedule, set_alpha_to_one=True, steps_offset=0)
+        self.sampler = DDIMScheduler(**schedule, set_alpha_to_one=True, steps_offset=0,
+                                     timestep_spacing=cfg.timestep_spacing)  # fmt: skip
         self.sampler.set_timesteps(cfg.inference_steps)
 
     def training_loss(

@@ -26,7 +26,9 @@ def test_the_reference_schedule_comes_from_diffusers():
     for cfg in (train, sample):
         assert cfg.num_train_timesteps == 100 and cfg.beta_schedule == "squaredcos_cap_v2"
         assert cfg.prediction_type == "epsilon" and cfg.clip_sample and cfg.clip_sample_range == 1.0
-    assert len(model.sampler.timesteps) == 8
+    assert model.sampler.timesteps.tolist() == [84, 72, 60, 48, 36, 24, 12, 0]  # leading, the reference's
+    trailing = build_model({**TINY, "horizon": 16, "action_steps": 8, "timestep_spacing": "trailing"})
+    assert trailing.sampler.timesteps.tolist() == [99, 87, 74, 61, 49, 37, 24, 11]  # starts from pure noise
     assert not any(isinstance(m, torch.nn.modules.batchnorm._BatchNorm) for m in model.modules())
     assert any(isinstance(m, torch.nn.GroupNorm) for m in model.unet.modules())
 
@@ -50,7 +52,8 @@ def test_a_loss_per_chunk_and_chunks_in_the_action_range():
 @pytest.mark.parametrize(
     ("over", "message"),
     [({"action_steps": 9}, "action_steps"), ({"horizon": 7}, "divisible by 2"), ({"down_dims": [16, 30]}, "groups"),
-     ({"inference_steps": 101}, "inference_steps"), ({"max_pad": 8}, "max_pad")],
+     ({"inference_steps": 101}, "inference_steps"), ({"max_pad": 8}, "max_pad"),
+     ({"timestep_spacing": "uniform"}, "timestep_spacing")],
 )  # fmt: skip
 def test_bad_head_settings_are_refused_by_name(over, message):
     with pytest.raises(ValueError, match=message):
