@@ -139,6 +139,13 @@ class Slices:
             if policy["modalities"] not in modality_table.NAMES:
                 raise ValueError(f"benchmark.policies.{name}.modalities: unknown setting {policy['modalities']!r}; "
                                  f"known: {list(modality_table.NAMES)}")  # fmt: skip
+            if entry.get("train"):
+                train = entry["train"]
+                if train["train_set"] not in self.catalog.train_sets:
+                    raise ValueError(f"benchmark.policies.{name}.train.train_set: {train['train_set']!r} is not a "
+                                     f"training set; known: {list(self.catalog.train_sets)}")  # fmt: skip
+                policy["train"] = {"trainer": train["trainer"], "train_set": train["train_set"],
+                                   "kwargs": dict(train.get("kwargs") or {})}  # fmt: skip
             out[name] = policy
         beside = section["beside"]
         if beside["experiment"] not in self.experiments:
@@ -154,6 +161,22 @@ class Slices:
         """What ``snakemake benchmark`` makes: its tables and figure."""
         tables = [f"results/aggregate/{BENCHMARK}/{name}.csv" for name in ("success", "summary", "gaps")]
         return [*tables, *[f"results/figures/{BENCHMARK}.{ext}" for ext in FIGURE_EXTS]]
+
+    def benchmark_training(self, policy: str) -> dict:
+        """The slice of a benchmark policy's training job (an entry with ``train``): its trainer, its
+        training set and the trainer's kwargs, the scale's gradient budget (``train_steps`` x
+        ``batch_size``), the first training seed and ``train.threads`` under the entry's own."""
+        train = self.policies[policy]["train"]
+        budget = {"steps": self.sizes["train_steps"], "batch_size": self.sizes["batch_size"],
+                  "seed": self.sizes["train_seeds"][0], "threads": self.config["train"]["threads"]}  # fmt: skip
+        return _params({"trainer": train["trainer"], "train_set": train["train_set"],
+                        "kwargs": {**budget, **train["kwargs"]}})  # fmt: skip
+
+    def benchmark_record(self, policy: str) -> list[str]:
+        """The training record a benchmark policy's evaluation reads (its checkpoint), or none."""
+        if "train" not in self.policies[policy]:
+            return []
+        return [f"results/train/{BENCHMARK}/{policy}/trained.json"]
 
     def benchmark_policy(self, policy: str) -> dict:
         """The slice of one policy's evaluation job: the policy and every condition's evaluation slice."""

@@ -204,8 +204,14 @@ benchmark:
       kwargs: {}
       modalities: no_vision
       privileged: true  # an upper reference, marked "(privileged)" in every table and figure
-  beside: {experiment: modality_ablation, modalities: [full]}  # this workflow's models beside them:
-                        # the members of an experiment with these modalities (every seed)
+    robomimic_bc:       # robomimic 0.3.0's BC, trained by robomimic's own code on the base set (every
+                        # copy) at the scale's train_steps x batch_size, on proprio + F/T
+                        # (auginsert/benchmark/robomimic.py); loaded through its RolloutPolicy
+      factory: auginsert.benchmark.robomimic:rollout_policy
+      modalities: no_vision
+      train: {trainer: "auginsert.benchmark.robomimic:train", train_set: base, kwargs: {}}
+  beside: {experiment: modality_ablation, modalities: [full, no_vision]}  # this workflow's models
+                        # beside them: the members of an experiment with these modalities (every seed)
 
 variations:
   # The factors of paper Table I. Each lists its *training* instances (used to build augmented

@@ -26,4 +26,8 @@ PYTHON=${PYTHON:-$(command -v python3.11 || command -v python3)}
 # robomimic (tests read our datasets with its SequenceDataset): --no-deps, since its dependency list
 # pulls torchvision and a multi-GB torch; its dataset module needs only torch, h5py, numpy, tqdm.
 .venv/bin/python -m pip install -q --no-deps robomimic==0.3.0
+# robomimic's training (the benchmark's robomimic_bc) also imports torchvision and imageio. The only
+# torchvision reachable for torch 2.13 is PyPI's CUDA build, whose import breaks diffusers' beside the
+# CPU torch; so it lives apart, on sys.path only in auginsert.benchmark.robomimic's jobs.
+.venv/bin/python -m pip install -q --no-deps --upgrade --target .venv/robomimic-extras torchvision==0.28.0 imageio==2.38.2
 .venv/bin/python -c "import auginsert.env, mujoco, robosuite, torch; import auginsert; print('auginsert', auginsert.__version__, '| mujoco', mujoco.__version__, '| robosuite', robosuite.__version__, '| torch', torch.__version__)"

@@ -43,6 +43,13 @@ import or fails, an action of the wrong shape, dtype or range (:class:`PolicyErr
 stops); a row of NaN or inf ends that episode as failed with ``failure`` = ``invalid_action`` and
 the others go on; a policy that raises is named with its traceback in the log.
 
+A policy the workflow trains with someone else's code (a config entry's ``train``: robomimic's
+BC in :mod:`auginsert.benchmark.robomimic`) comes from a **trainer**, also named
+``package.module:trainer``: ``trainer(dataset, out, steps, batch_size, seed, threads, **kwargs) ->
+checkpoint`` trains on an augmented dataset of this workflow (``results/augment/<set>/dataset.hdf5``),
+writes whatever it needs under the folder ``out`` and returns its checkpoint's path, which the
+factory then gets as ``checkpoint`` (:func:`train_policy`).
+
 Outputs (``out``): ``{condition}.csv`` and ``.json`` per condition (the evaluation tables of
 :mod:`auginsert.evaluate`, the policy's name in their ``train_set`` column), ``success.csv`` and
 ``summary.csv`` (:mod:`auginsert.aggregate`'s columns, experiment ``benchmark``, the policy's name
@@ -94,6 +101,37 @@ def load_factory(spec: str) -> Callable:
     if not callable(target):
         raise PolicyError(f"policy {spec!r}: {attr!r} is not callable")
     return target
+
+
+def train_policy(trainer: str, dataset: pathlib.Path, out: pathlib.Path, record: pathlib.Path,
+                 kwargs: Mapping) -> pathlib.Path:  # fmt: skip
+    """Run ``trainer(dataset, out, **kwargs)`` (the workflow passes steps, batch_size, seed and
+    threads in ``kwargs``) and write ``record`` (JSON: the checkpoint it returned, the trainer,
+    its kwargs, provenance), which the policy's evaluation reads; a trainer that raises is named,
+    its traceback logged, and no record is written. Returns the checkpoint's path."""
+    from auginsert.utils.atomic import atomic_path
+    from auginsert.utils.provenance import provenance
+
+    function = load_factory(trainer)
+    start = time.perf_counter()
+    try:
+        checkpoint = pathlib.Path(function(pathlib.Path(dataset), pathlib.Path(out), **dict(kwargs)))
+    except Exception as err:
+        log.error("trainer %s raised\n%s", trainer, traceback.format_exc())
+        raise PolicyError(f"trainer {trainer!r} raised {type(err).__name__}: {err}") from err
+    if not checkpoint.exists():
+        raise PolicyError(f"trainer {trainer!r} returned {checkpoint}, which does not exist")
+    entry = {
+        "checkpoint": str(checkpoint),
+        "trainer": trainer,
+        "kwargs": dict(kwargs),
+        "dataset": str(dataset),
+        "seconds": round(time.perf_counter() - start, 1),
+        "provenance": provenance(seed=kwargs.get("seed")),
+    }
+    with atomic_path(pathlib.Path(record)) as tmp:
+        tmp.write_text(json.dumps(entry, indent=1, sort_keys=True, default=str))
+    return checkpoint
 
 
 def build(spec: str, kwargs: Mapping | None = None):

@@ -188,11 +188,39 @@ def test_every_stage_with_jobs_on_a_cluster_has_its_resources(scale):
         _slices(scale).resources("augmnt")
 
 
+def test_a_benchmark_policy_with_a_trainer_trains_at_the_scales_budget_before_its_evaluation():
+    laptop = _slices("laptop")
+    assert laptop.benchmark_training("robomimic_bc") == {
+        "trainer": "auginsert.benchmark.robomimic:train", "train_set": "base",
+        "kwargs": {"steps": laptop.sizes["train_steps"], "batch_size": 64, "seed": 0, "threads": 1}}  # fmt: skip
+    assert laptop.benchmark_record("robomimic_bc") == ["results/train/benchmark/robomimic_bc/trained.json"]
+    assert laptop.benchmark_record("scripted_reference") == []  # nothing to train
+
+    def own_steps(config):
+        config["benchmark"]["policies"]["robomimic_bc"]["train"]["kwargs"] = {"steps": 7, "lr": 3e-4}
+
+    kwargs = _slices("laptop", own_steps).benchmark_training("robomimic_bc")["kwargs"]
+    assert kwargs["steps"] == 7 and kwargs["lr"] == 3e-4 and kwargs["batch_size"] == 64  # the entry's win
+
+    def unknown_set(config):
+        config["benchmark"]["policies"]["robomimic_bc"]["train"]["train_set"] = "bass"
+
+    with pytest.raises(ValueError, match=r"benchmark.policies.robomimic_bc.train.train_set: 'bass'"):
+        _slices("laptop", unknown_set)
+
+
 def test_the_benchmark_puts_each_policy_beside_the_named_models():
     laptop = _slices("laptop")
     members = laptop.benchmark_members()
     heads = {m["head"]: m for m in members}
-    assert set(heads) == {"perceiver_bc none k0", "perceiver_bc base k6", "scripted_reference (privileged)"}
+    assert set(heads) == {
+        "perceiver_bc none k0",
+        "perceiver_bc base k6",
+        "perceiver_bc none k0 no_vision",
+        "perceiver_bc base k6 no_vision",
+        "scripted_reference (privileged)",
+        "robomimic_bc",
+    }
     assert sum(m["head"] == "perceiver_bc base k6" for m in members) == len(CONFIG["scales"]["laptop"]["train_seeds"])
     ref = heads["scripted_reference (privileged)"]
     assert ref["tables"] == laptop.benchmark_tables("scripted_reference") and ref["modalities"] == "no_vision"

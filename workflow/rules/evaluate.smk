@@ -64,6 +64,8 @@ for _suffix, _dir, _log in MODEL_GRAINS:
 # evaluate_benchmark: one policy of benchmark.policies (not trained here) on every condition, the
 # episodes every model meets (auginsert.benchmark; its tables as evaluate_policy writes them)
 rule evaluate_benchmark:
+    input:
+        record=lambda w: SLICES.benchmark_record(w.policy),  # a trained policy's checkpoint
     output:
         tables=[f"results/evaluate/benchmark/{{policy}}/{c}.csv" for c in SLICES.conditions],
         meta=[f"results/evaluate/benchmark/{{policy}}/{c}.json" for c in SLICES.conditions],

@@ -30,3 +30,27 @@ for _suffix, _dir, _log in MODEL_GRAINS:
             entries=train_entries,
         script:
             "../scripts/train_policy.py"
+
+
+# train_benchmark: a policy of benchmark.policies with a `train` entry, trained by its own trainer
+# (someone else's code, e.g. robomimic's: auginsert.benchmark.robomimic) on one of our datasets;
+# trained.json names its checkpoint for evaluate_benchmark
+rule train_benchmark:
+    input:
+        lambda w: f"results/augment/{SLICES.benchmark_training(w.policy)['train_set']}/dataset.hdf5",
+    output:
+        record="results/train/benchmark/{policy}/trained.json",
+    log:
+        "logs/train/train_benchmark/{policy}.log",
+    benchmark:
+        "logs/train/train_benchmark/{policy}.benchmark.tsv"
+    priority: 10
+    conda:
+        "../envs/auginsert.yaml"
+    threads: config["train"]["threads"]
+    resources:
+        **{**SLICES.resources("train"), "gpu": 0},  # the trainers here run on the CPU (robomimic's: device cpu)
+    params:
+        slice=lambda w: SLICES.benchmark_training(w.policy),
+    script:
+        "../scripts/train_benchmark.py"

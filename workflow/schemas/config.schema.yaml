@@ -93,6 +93,16 @@ properties:
             kwargs: {type: object}
             modalities: {type: string}
             privileged: {type: boolean}
+            train:
+              description: a trainer of someone else's code the workflow runs first (its checkpoint goes to
+                the factory as checkpoint)
+              type: object
+              additionalProperties: false
+              required: [trainer, train_set]
+              properties:
+                trainer: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_.]*:[A-Za-z_][A-Za-z0-9_.]*$"}
+                train_set: {type: string}
+                kwargs: {type: object}
       beside:
         type: object
         additionalProperties: false
