@@ -8,8 +8,10 @@
 Separates what a chunking head does because of its training from what it does because of how its
 chunks are executed: a setting ``n`` (an integer) executes ``n`` actions of each chunk open loop
 before sampling the next one (``1``: a chunk every step, only its first action executed);
-``ensemble`` samples every step and executes ACT's temporal ensemble; ``trained`` is the
-checkpoint's own setting. Every setting meets the episodes of the workflow's evaluation: the
+``ensemble`` samples every step and executes ACT's temporal ensemble (``ensemble5``: over the 5
+newest chunks); ``trained`` is the checkpoint's own setting; a suffix ``xS`` (``1x4``) makes
+each chunk the mean of S samples from independent noise (one sample per step against the mean
+of several: the sampling's spread or the training). Every setting meets the episodes of the workflow's evaluation: the
 condition's held-out instances, the seed, episode count and env batch of the table
 ``results/evaluate/<the checkpoint's model path>/<condition>.csv`` and its sidecar, which must
 exist; the ``trained`` setting's rows are compared with that table (``reproduces: yes`` means
@@ -37,15 +39,24 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def parse_setting(text: str) -> dict:
-    """``trained`` -> {}, ``ensemble`` -> temporal ensembling, ``n`` -> n actions per chunk open loop."""
-    if text == "trained":
-        return {}
-    if text == "ensemble":
-        return {"temporal_ensemble": True}
+    """``trained`` -> {}, ``ensemble`` -> temporal ensembling (``ensembleW``: over the W newest
+    chunks), ``n`` -> n actions per chunk open loop; a suffix ``xS`` makes each chunk the mean of
+    S samples (``1x4``, ``trainedx8``)."""
+    base, _, samples = text.partition("x")
+    over = {"samples": int(samples)} if samples.isdigit() else {}
+    if samples and not over:
+        raise ValueError(f"setting {text!r}: the suffix after 'x' is a sample count")
+    if base == "trained":
+        return over
+    if base.startswith("ensemble"):
+        window = base[len("ensemble") :]
+        if window and not window.isdigit():
+            raise ValueError(f"setting {text!r}: 'ensemble' or 'ensembleW' with W an integer")
+        return {"temporal_ensemble": True, **({"ensemble_window": int(window)} if window else {}), **over}
     try:
-        return {"action_steps": int(text), "temporal_ensemble": False}
+        return {"action_steps": int(base), "temporal_ensemble": False, **over}
     except ValueError:
-        raise ValueError(f"setting {text!r}: 'trained', 'ensemble' or an integer") from None
+        raise ValueError(f"setting {text!r}: 'trained', 'ensemble[W]' or an integer, each optionally xS") from None
 
 
 def table_text(rows: list[dict]) -> str:

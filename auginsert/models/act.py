@@ -51,6 +51,8 @@ class PerceiverACTConfig(EncoderConfig):
         cvae_layers: the CVAE encoder's transformer layers.
         temporal_ensemble: query every step and average the overlapping chunks (ACT: yes).
         ensemble_m: the ensembling weights' decay, ``exp(-m * i)``, ``i = 0`` the oldest (ACT: 0.01).
+        ensemble_window: average only the newest this many chunks covering a step (None: every
+            one, as ACT).
         mask_pad: leave a chunk's steps past its replay's end (``is_pad``) out of the L1 and out of
             the CVAE encoder's attention (its key-padding mask), as ACT does; False trains them as
             repeats of the last action.
@@ -66,12 +68,15 @@ class PerceiverACTConfig(EncoderConfig):
     cvae_layers: int = 2
     temporal_ensemble: bool = True
     ensemble_m: float = 0.01
+    ensemble_window: int | None = None
     mask_pad: bool = False
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if not 1 <= self.action_steps <= self.horizon:
             raise ValueError(f"action_steps ({self.action_steps}) must be in [1, horizon = {self.horizon}]")
+        if self.ensemble_window is not None and self.ensemble_window < 1:
+            raise ValueError(f"ensemble_window must be >= 1 or null, got {self.ensemble_window}")
         if min(self.decoder_layers, self.cvae_layers, self.latent) < 1 or not 0 <= self.dropout < 1:
             raise ValueError("decoder_layers, cvae_layers, latent must be >= 1 and dropout in [0, 1)")
 
@@ -93,6 +98,7 @@ class PerceiverACT(nn.Module):
         self.cfg = cfg
         self.horizon, self.action_steps = cfg.horizon, cfg.action_steps
         self.temporal_ensemble, self.ensemble_m = cfg.temporal_ensemble, cfg.ensemble_m
+        self.ensemble_window = cfg.ensemble_window
         d = cfg.dim
         self.encoder = PerceiverEncoder(cfg)
         if not self.encoder.tokens:

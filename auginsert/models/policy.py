@@ -69,7 +69,12 @@ class ChunkPolicy(TorchPolicy):
       samples the next one;
     * temporal ensembling (a model with ``temporal_ensemble``, ACT's): every step samples a chunk
       and executes the average of all chunks' predictions for this step, weighted
-      ``exp(-ensemble_m * i)``, ``i = 0`` the oldest chunk.
+      ``exp(-ensemble_m * i)``, ``i = 0`` the oldest chunk; with ``ensemble_window`` W only the W
+      newest chunks covering the step (``i = 0`` the oldest of them).
+
+    ``samples`` > 1 (a head that samples from noise): each chunk is the mean of that many chunks
+    sampled from independent noise, the first from the noise a single sample uses (what tells
+    the sampling's spread from the training as the cause of an ending).
 
     A chunk's initial noise (for a head that samples from noise) is drawn from a generator seeded
     by (``seed``, episode, step), so the noise of an episode depends on the episode alone, not on
@@ -78,18 +83,24 @@ class ChunkPolicy(TorchPolicy):
 
     def __init__(self, model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
                  device: torch.device | str = "cpu", seed: int = 0, action_steps: int | None = None,
-                 ensemble: bool | None = None) -> None:  # fmt: skip
+                 ensemble: bool | None = None, ensemble_window: int | None = None,
+                 samples: int = 1) -> None:  # fmt: skip
         super().__init__(model, scaling, keys, bf16, device)
-        self.seed = seed
+        if samples < 1 or (ensemble_window is not None and ensemble_window < 1):
+            raise ValueError(f"samples ({samples}) and ensemble_window ({ensemble_window}) must be >= 1")
+        self.seed, self.samples = seed, samples
+        self.ensemble_window = getattr(model, "ensemble_window", None) if ensemble_window is None else ensemble_window
         # how chunks are executed: the model's settings unless given (with_execution)
         self.action_steps: int = model.action_steps if action_steps is None else action_steps
         self.ensemble = bool(getattr(model, "temporal_ensemble", False) if ensemble is None else ensemble)
         self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
         self.chunks: dict[int, list[tuple[int, np.ndarray]]] = {}  # episode -> (step, chunk) still covering now
 
-    def noise(self, episode: int, step: int) -> torch.Tensor:
-        """(horizon, 3) initial noise of the chunk sampled at ``step`` of ``episode``."""
-        seed = int(np.random.SeedSequence([self.seed, episode, step]).generate_state(1)[0])
+    def noise(self, episode: int, step: int, sample: int = 0) -> torch.Tensor:
+        """(horizon, 3) initial noise of the chunk sampled at ``step`` of ``episode`` (``sample`` > 0:
+        the further samples of a mean)."""
+        entropy = [self.seed, episode, step] + ([sample] if sample else [])
+        seed = int(np.random.SeedSequence(entropy).generate_state(1)[0])
         generator = torch.Generator().manual_seed(seed)
         return torch.randn(self.model.horizon, 3, generator=generator)
 
@@ -99,11 +110,14 @@ class ChunkPolicy(TorchPolicy):
         was_training = self.model.training
         self.model.eval()
         obs = {k: v[rows] for k, v in batch.items()}
-        noise = torch.stack([self.noise(episodes[i], steps[i]) for i in rows]).to(self.device)
-        with torch.no_grad(), autocast(self.device, self.bf16):
-            chunks = self.model.sample(self.scaling(obs, self.keys, self.device), noise).float().cpu().numpy()
+        scaled = self.scaling(obs, self.keys, self.device)
+        draws = []
+        for j in range(self.samples):
+            noise = torch.stack([self.noise(episodes[i], steps[i], j) for i in rows]).to(self.device)
+            with torch.no_grad(), autocast(self.device, self.bf16):
+                draws.append(self.model.sample(scaled, noise).float().cpu().numpy())
         self.model.train(was_training)
-        return chunks
+        return draws[0] if self.samples == 1 else np.mean(draws, axis=0)
 
     def act(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
         """(B, 3) actions for rows of episodes ``episodes`` at ``steps`` (0: the episode's first step)."""
@@ -116,6 +130,8 @@ class ChunkPolicy(TorchPolicy):
             chunks = self._sample(batch, list(range(len(episodes))), episodes, steps)
             for episode, step, chunk in zip(episodes, steps, chunks, strict=True):
                 live = [(s, c) for s, c in self.chunks.get(episode, []) if step - s < len(c)] + [(step, chunk)]
+                if self.ensemble_window is not None:
+                    live = live[-self.ensemble_window :]
                 self.chunks[episode] = live  # oldest first
                 weights = np.exp(-self.model.ensemble_m * np.arange(len(live)))
                 predictions = np.stack([c[step - s] for s, c in live])
@@ -139,11 +155,12 @@ def make_policy(model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, 
     return cls(model, scaling, keys, bf16, device)
 
 
-def with_execution(policy: ChunkPolicy, action_steps: int | None = None,
-                   temporal_ensemble: bool | None = None) -> ChunkPolicy:  # fmt: skip
+def with_execution(policy: ChunkPolicy, action_steps: int | None = None, temporal_ensemble: bool | None = None,
+                   ensemble_window: int | None = None, samples: int | None = None) -> ChunkPolicy:  # fmt: skip
     """A new :class:`ChunkPolicy` on ``policy``'s weights, scaling and noise seed that executes its
     chunks otherwise: ``action_steps`` actions of each chunk open loop, or temporal ensembling on
-    or off (a head with that field, ACT's). The settings are checked by the head's own config, as
+    or off (a head with that field, ACT's) over the newest ``ensemble_window`` chunks, or each
+    chunk the mean of ``samples`` samples. The settings are checked by the head's own config, as
     at training; the queues start empty and ``policy`` is unchanged. What
     ``benchmarks/execution_horizon.py`` separates a trained head's execution from its training with.
     """
@@ -160,8 +177,10 @@ def with_execution(policy: ChunkPolicy, action_steps: int | None = None,
         raise ValueError(f"with_execution: {err}") from err
     ensemble = policy.ensemble if temporal_ensemble is None else bool(temporal_ensemble)
     steps = policy.action_steps if action_steps is None else cfg.action_steps
+    window = policy.ensemble_window if ensemble_window is None else ensemble_window
     return ChunkPolicy(policy.model, policy.scaling, policy.keys, policy.bf16, policy.device, policy.seed,
-                       action_steps=steps, ensemble=ensemble)  # fmt: skip
+                       action_steps=steps, ensemble=ensemble, ensemble_window=window,
+                       samples=policy.samples if samples is None else samples)  # fmt: skip
 
 
 def seal(state: dict) -> dict:

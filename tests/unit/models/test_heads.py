@@ -167,6 +167,37 @@ def test_temporal_ensembling_averages_every_chunk_covering_the_step_oldest_weigh
     np.testing.assert_allclose(policy.act(obs[1], [7], [0])[0], chunks[1][0], atol=1e-6)  # a new episode
 
 
+def test_an_ensemble_window_averages_only_the_newest_chunks():
+    torch.manual_seed(0)
+    model = build_model({**TINY_ACT, "ensemble_m": 0.5, "ensemble_window": 2}).eval()
+    policy = make_policy(model, InputScaling(), input_keys("no_vision"), bf16=False)
+    obs = [_obs(1, seed=t) for t in range(3)]
+    with torch.no_grad():
+        chunks = [model.sample(InputScaling()(o, input_keys("no_vision")))[0].numpy() for o in obs]
+    got = [policy.act(o, [7], [t])[0] for t, o in enumerate(obs)]
+    w = np.exp(-0.5 * np.arange(2))  # the oldest of the window weighs most
+    np.testing.assert_allclose(got[2], (w[0] * chunks[1][1] + w[1] * chunks[2][0]) / w.sum(), atol=1e-6)
+    wide = with_execution(policy, ensemble_window=3)
+    assert wide.ensemble_window == 3 and policy.ensemble_window == 2
+    with pytest.raises(ValueError, match="ensemble_window"):
+        model_config({**TINY_ACT, "ensemble_window": 0})
+
+
+def test_a_chunk_as_the_mean_of_several_samples_starts_from_the_single_samples_noise():
+    policy = _policy()
+    obs = _obs(2)
+    single = policy._sample(obs, [0, 1], [4, 5], [0, 0])
+    mean = with_execution(policy, samples=3)
+    assert mean.noise(4, 0, 0).equal(policy.noise(4, 0)) and not mean.noise(4, 0, 1).equal(policy.noise(4, 0))
+    draws = [with_execution(policy)._sample(obs, [0, 1], [4, 5], [0, 0])]
+    for j in (1, 2):
+        one = with_execution(policy)
+        one.noise = lambda e, t, _s=0, j=j: policy.noise(e, t, j)
+        draws.append(one._sample(obs, [0, 1], [4, 5], [0, 0]))
+    np.testing.assert_allclose(draws[0], single, rtol=0, atol=0)
+    np.testing.assert_allclose(mean._sample(obs, [0, 1], [4, 5], [0, 0]), np.mean(draws, axis=0), atol=1e-6)
+
+
 def test_other_execution_settings_share_the_weights_and_leave_the_trained_policy_as_it_was():
     policy = _policy()  # horizon 8, action_steps 3
     obs = _obs(2)
