@@ -28,7 +28,6 @@ environment: there the same import error would break diffusers' import (the diff
 from __future__ import annotations
 
 import contextlib
-import importlib.util
 import json
 import logging
 import pathlib
@@ -47,12 +46,12 @@ _LIBRARY = None  # the torch.library holding the schemas of import_torchvision (
 
 
 def import_torchvision():
-    """``import torchvision`` (from :data:`EXTRAS` when the environment has none), declaring the
+    """``import torchvision`` (:data:`EXTRAS` on ``sys.path`` after the environment's own), declaring the
     ``nms`` / ``qnms`` schemas first where its compiled ops cannot load (a CUDA-built wheel beside
     the CPU torch); the module."""
     global _LIBRARY
-    if importlib.util.find_spec("torchvision") is None and EXTRAS.is_dir():
-        sys.path.append(str(EXTRAS))
+    if EXTRAS.is_dir() and str(EXTRAS) not in sys.path:
+        sys.path.append(str(EXTRAS))  # last: what the environment itself has wins
     try:
         import torchvision
     except RuntimeError as err:
@@ -96,7 +95,8 @@ def train(
     of ``batch_size``. Writes into the folder ``out``: ``inputs.hdf5`` (what robomimic reads: those
     demos' actions and low-dim keys, scaled as the workflow's BC-MLP scales them), ``scaling.json``
     (that scaling, which :class:`RobomimicPolicy` applies before robomimic's policy), ``model.pth``
-    (robomimic's checkpoint of the last epoch) and ``robomimic/`` (its log folder); returns
+    (robomimic's checkpoint of the last epoch), ``robomimic/`` (its experiment folder) and
+    ``robomimic.log`` (what it prints); returns
     ``out / "model.pth"``."""
     import_torchvision()
     import torch
@@ -141,7 +141,8 @@ def train(
         config.observation.modalities.obs.low_dim = list(KEYS)
         config.observation.modalities.obs.rgb = []
     log.info("robomimic bc: %d epochs x %d steps x batch %d on %s", epochs, per_epoch, batch_size, dataset)
-    with _threads(threads):
+    # robomimic prints its config, model and every epoch's stats: into its own log, not the console
+    with _threads(threads), open(out / "robomimic.log", "w") as text, contextlib.redirect_stdout(text):
         robomimic_train(config, device=torch.device("cpu"))
     found = sorted(work.glob(f"bc/*/models/model_epoch_{epochs}.pth"))
     if len(found) != 1:

@@ -2,33 +2,20 @@
 RolloutPolicy in the benchmark protocol (real robomimic 0.3.0, real torchvision modules)."""
 
 import json
-import pathlib
 
 import h5py
 import numpy as np
 import pytest
 import torch
-import yaml
 
-from auginsert import augment, benchmark, demos
+from auginsert import benchmark
 from auginsert.benchmark import robomimic
-from auginsert.config import AugmentConfig, DemosConfig
 from auginsert.models import InputScaling
-from auginsert.variations.catalog import load_catalog
-
-ROOT = pathlib.Path(__file__).resolve().parents[3]
-CATALOG = load_catalog(yaml.safe_load((ROOT / "config/config.yaml").read_text())["variations"])
-ENTRIES = [e for f in CATALOG.train_sets["noise"] for e in CATALOG.factors[f].entries("train")]
 
 
 @pytest.fixture(scope="module")
-def dataset(tmp_path_factory):
-    out = tmp_path_factory.mktemp("robomimic")
-    demos.run(DemosConfig(source="scripted", seed=2, n_train=2, n_valid=1), out / "demos.hdf5")
-    cfg = AugmentConfig(train_set="noise", entries=tuple(ENTRIES), copies=1, seed=3, max_attempts=2, shards=1)
-    summary = augment.run_shard(cfg, out / "demos.hdf5", 0, out / "shard.hdf5")
-    augment.merge([out / "shard.hdf5"], [summary], out / "dataset.hdf5", out / "summary.json")
-    return out / "dataset.hdf5"
+def dataset(tiny_dataset):
+    return tiny_dataset
 
 
 @pytest.fixture(scope="module")

@@ -12,8 +12,7 @@ import pytest
 import torch
 import yaml
 
-from auginsert import augment, demos
-from auginsert.config import AugmentConfig, DemosConfig, TrainConfig
+from auginsert.config import TrainConfig
 from auginsert.dataset import DemoFileError
 from auginsert.modalities import input_keys
 from auginsert.models import InputScaling, load_checkpoint, load_policy
@@ -51,13 +50,8 @@ runpy.run_path(sys.argv[0], run_name="__main__")
 
 
 @pytest.fixture(scope="module")
-def dataset(tmp_path_factory):
-    out = tmp_path_factory.mktemp("train")
-    demos.run(DemosConfig(source="scripted", seed=2, n_train=2, n_valid=1), out / "demos.hdf5")
-    cfg = AugmentConfig(train_set="noise", entries=tuple(ENTRIES), copies=2, seed=3, max_attempts=4, shards=1)
-    summary = augment.run_shard(cfg, out / "demos.hdf5", 0, out / "shard.hdf5")
-    augment.merge([out / "shard.hdf5"], [summary], out / "dataset.hdf5", out / "summary.json")
-    return out / "dataset.hdf5"
+def dataset(tiny_dataset):
+    return tiny_dataset
 
 
 def _cfg(**over):
@@ -398,6 +392,19 @@ def test_max_pad_leaves_out_the_last_steps_of_each_demo_as_diffusion_policys_sam
         ReplayData(dataset, "train", 0, ("proprio",), horizon=4, max_pad=4)
 
 
+def _resumes_to_the_same_weights(cfg, dataset, tmp_path, monkeypatch, carries):
+    """A run killed at step 4 and rerun ends with the weights and metrics of an uninterrupted one;
+    its resume checkpoint holds ``carries``, the final checkpoint does not."""
+    first = loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
+    _kill_at_step_4(monkeypatch, cfg, dataset, tmp_path / "c")
+    assert carries in torch.load(tmp_path / "c/resume.pt", weights_only=False)
+    assert loop.run(cfg, dataset, ENTRIES, tmp_path / "c") == first
+    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
+        torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
+    assert (tmp_path / "a/metrics.jsonl").read_text() == (tmp_path / "c/metrics.jsonl").read_text()
+    assert carries not in torch.load(tmp_path / "a/checkpoint.pt", weights_only=False)
+
+
 def test_an_optimizer_schedule_warms_up_decays_and_resumes_to_the_same_weights(dataset, tmp_path, monkeypatch):
     optimizer = {"betas": [0.95, 0.999], "weight_decay": 1e-6, "schedule": "cosine", "warmup_steps": 2}
     cfg = _cfg(steps=6, optimizer=optimizer)
@@ -411,13 +418,7 @@ def test_an_optimizer_schedule_warms_up_decays_and_resumes_to_the_same_weights(d
     np.testing.assert_allclose(rates, [0, 5e-4, 1e-3, 0.5e-3 * (1 + np.cos(np.pi / 4)), 5e-4,
                                        0.5e-3 * (1 + np.cos(3 * np.pi / 4))], atol=1e-12)  # fmt: skip
     assert group["lr"] == 0.0  # cosine to zero at the last step
-    first = loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
-    _kill_at_step_4(monkeypatch, cfg, dataset, tmp_path / "c")
-    assert "schedule" in torch.load(tmp_path / "c/resume.pt", weights_only=False)
-    assert loop.run(cfg, dataset, ENTRIES, tmp_path / "c") == first
-    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
-        torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
-    assert "schedule" not in torch.load(tmp_path / "a/checkpoint.pt", weights_only=False)
+    _resumes_to_the_same_weights(cfg, dataset, tmp_path, monkeypatch, carries="schedule")
     with pytest.raises(ValueError, match="optimizer.schedule"):
         _cfg(optimizer={"schedule": "linear"})
     with pytest.raises(ValueError, match="betas"):
@@ -427,15 +428,9 @@ def test_an_optimizer_schedule_warms_up_decays_and_resumes_to_the_same_weights(d
 def test_a_diffusion_run_is_deterministic_resumes_with_its_ema_and_selects_the_ema_weights(dataset, tmp_path,
                                                                                           monkeypatch):  # fmt: skip
     cfg = _cfg(model=TINY_DIFFUSION)
-    first = loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
-    _kill_at_step_4(monkeypatch, cfg, dataset, tmp_path / "c")
-    assert "ema" in torch.load(tmp_path / "c/resume.pt", weights_only=False)
-    assert loop.run(cfg, dataset, ENTRIES, tmp_path / "c") == first
-    for name, value in _weights(tmp_path / "a/checkpoint.pt").items():
-        torch.testing.assert_close(_weights(tmp_path / "c/checkpoint.pt")[name], value, rtol=0, atol=0)
-    assert (tmp_path / "a/metrics.jsonl").read_text() == (tmp_path / "c/metrics.jsonl").read_text()
+    _resumes_to_the_same_weights(cfg, dataset, tmp_path, monkeypatch, carries="ema")
     state = torch.load(tmp_path / "a/checkpoint.pt", weights_only=False)
-    assert "ema" not in state and state["config"]["model"]["type"] == "perceiver_diffusion"
+    assert state["config"]["model"]["type"] == "perceiver_diffusion"
     # the selected weights are the EMA's: a plain run of the same steps ends elsewhere
     trainer = loop.Trainer(cfg, dataset, ENTRIES)
     for _ in range(state["selected"]["step"]):
