@@ -87,9 +87,13 @@ def test_whole_dag_tables_and_figures(smoke):
         assert (smoke / f"results/figures/learning_curves/heads/{head}/none/k0/full/seed0.png").is_file()
     assert set(success.loc[success["head"] != "perceiver_bc", "experiment"]) == {"policy_heads"}
     assert not (smoke / "results/evaluate/none/k0/full/seed0/canonical.json").read_text().count('"head"')
-    # the benchmark: the privileged reference on every condition beside the canonical-data model
+    # the benchmark: the privileged reference and robomimic's BC (trained by robomimic's own code
+    # on base) on every condition beside the canonical-data model
     gaps = pd.read_csv(smoke / "results/aggregate/benchmark/gaps.csv")
-    assert set(gaps["head"]) == {"scripted_reference (privileged)", "perceiver_bc none k0"}
+    assert set(gaps["head"]) == {"scripted_reference (privileged)", "robomimic_bc", "perceiver_bc none k0"}
+    trained = json.loads((smoke / "results/train/benchmark/robomimic_bc/trained.json").read_text())
+    assert trained["kwargs"]["steps"] == CONFIG["scales"]["smoke"]["train_steps"]
+    assert (smoke / trained["checkpoint"]).is_file() and trained["dataset"] == "results/augment/base/dataset.hdf5"
     assert set(gaps.condition) == set(conditions) and gaps.loc[gaps.condition != "canonical", "margin"].notna().all()
     reference = pd.read_csv(smoke / "results/evaluate/benchmark/scripted_reference/grasp_pose.csv")
     assert reference[["variations", "initial"]].equals(table[["variations", "initial"]])  # the models' episodes
