@@ -34,8 +34,8 @@ scales:
     n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
     copies: 6
     shards: 2
-    train_steps: 2000           # 3000 took the default run to ~2 h 15 on 2 AVX2 cores (over its 2 h);
-                                # measured against it: docs/measurements/demo_sources.md, section 7
+    train_steps: 2000           # 3000: ~2 h 15 on 2 AVX2 cores; 2000: ~2 h 06 (both over the 2 h target;
+                                # the selections of 13 of 18 runs unchanged: demo_sources.md, section 7)
     batch_size: 64
     lr: 1.0e-4
     eval_every: 1000            # 3 selection rounds (20 rollouts: 20-40 s of one core; rounds every
@@ -48,7 +48,7 @@ scales:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
     experiments:                # 18 trainings, 18 evaluation jobs (laptop_amx_2026-12.md: why this grid;
-                                # ~2 h 15 cold on 2 AVX2 cores, fp32: measurements/demo_sources.md)
+                                # ~2 h 06 cold on 2 AVX2 cores, fp32: measurements/demo_sources.md)
       train_sets: {train_sets: {without: [visual_noise, base_visual_noise]}}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
