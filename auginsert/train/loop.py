@@ -91,11 +91,12 @@ class Trainer:
 
     def inputs(
         self, obs: dict[str, np.ndarray], actions: np.ndarray, is_pad: np.ndarray
-    ) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor]:
+    ) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor | None]:
         """A sampled batch (:class:`~auginsert.train.data.Batch`) as scaled model inputs, (B, 3) or
-        (B, H, 3) float32 targets and the (B, H) pad mask, on the device."""
-        return (self.scaling(obs, self.keys, self.device), devices.to_device(actions, self.device),
-                devices.to_device(is_pad, self.device))  # fmt: skip
+        (B, H, 3) float32 targets and the (B, H) pad mask on the device (None for a head without
+        ``training_loss``, which reads no mask: nothing more crosses to the device per step)."""
+        pad = devices.to_device(is_pad, self.device) if hasattr(self.model, "training_loss") else None
+        return self.scaling(obs, self.keys, self.device), devices.to_device(actions, self.device), pad
 
     def train_step(self) -> torch.Tensor:
         """One AdamW step on a fresh batch; returns the L2 loss, a 0-d tensor on the device.
@@ -107,7 +108,9 @@ class Trainer:
         self.step += 1
         return loss
 
-    def optimize(self, obs: dict[str, torch.Tensor], targets: torch.Tensor, is_pad: torch.Tensor) -> torch.Tensor:
+    def optimize(
+        self, obs: dict[str, torch.Tensor], targets: torch.Tensor, is_pad: torch.Tensor | None = None
+    ) -> torch.Tensor:
         """One AdamW step (and lr-schedule step) on scaled inputs, (B, 3) targets and the pad mask
         already on the device (the step counter is :meth:`train_step`'s); returns the detached L2
         loss (a head's own ``training_loss`` where it has one, on (B, horizon, 3) targets)."""
