@@ -34,8 +34,8 @@ scales:
     n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
     copies: 6
     shards: 2
-    train_steps: 2000           # 3000: ~2 h 15 on 2 AVX2 cores; 2000: ~2 h 06 (both over the 2 h target;
-                                # the selections of 13 of 18 runs unchanged: demo_sources.md, section 7)
+    train_steps: 1500           # 3000: ~2 h 15 on 2 AVX2 cores; 2000: ~2 h 06 (both over the 2 h target);
+                                # 1500: rounds at 1000 and 1500 (demo_sources.md, sections 7 and 8)
     batch_size: 64
     lr: 1.0e-4
     eval_every: 1000            # 3 selection rounds (20 rollouts: 20-40 s of one core; rounds every
