@@ -20,11 +20,15 @@ Interface of a chunking head (what the trainer and the rollout policy call):
   ``is_pad`` (B, horizon) marks the chunk's steps past the replay's end);
 * ``max_pad`` (optional): the trainer's sampler pads a chunk at most this many steps;
 * ``sample(obs, noise)``: (B, horizon, 3) action chunks from initial noise (B, horizon, 3);
-* ``action_steps``: how many of a chunk's actions a rollout executes before sampling again.
+* ``action_steps``: how many of a chunk's actions a rollout executes before sampling again;
+* ``obs_horizon`` (optional, default 1): observations per sample, n. With n > 1 the inputs hold
+  each row's steps t - n + 1 .. t, batch-major ((B * n, ...) per key, oldest first), the encoder's
+  features of the n steps are concatenated into the U-Net's condition, and a chunk starts at step
+  t - n + 1: a rollout executes its actions from index n - 1 (Diffusion Policy's alignment).
 
 Departures from the reference settings, for a 2-core CPU: U-Net widths ``down_dims`` (64, 128,
 256) instead of (256, 512, 1024), step embedding 64 instead of 256; the observation horizon is 1
-(the F/T history already holds the last 32 steps).
+by default (the F/T history already holds the last 32 steps; ``obs_horizon: 2`` is the reference's).
 """
 
 from __future__ import annotations
@@ -62,6 +66,8 @@ class PerceiverDiffusionConfig(EncoderConfig):
         timestep_spacing: the DDIM steps among the training steps, diffusers' ``leading`` (0, 12,
             ..., 84 for 8 of 100: the reference's diffusers 0.11 had only this) or ``trailing`` (99, 87,
             ..., 11: the first step is the pure-noise one, Lin et al. 2024) or ``linspace``.
+        obs_horizon: observations per sample (reference ``n_obs_steps``: 2); a chunk then starts
+            ``obs_horizon - 1`` steps in the past and ``action_steps + obs_horizon - 1 <= horizon``.
     """
 
     horizon: int = 16
@@ -76,11 +82,17 @@ class PerceiverDiffusionConfig(EncoderConfig):
     ema_max_decay: float = 0.9999
     max_pad: int | None = None
     timestep_spacing: str = "leading"
+    obs_horizon: int = 1
 
     def __post_init__(self) -> None:
         super().__post_init__()
         if not 1 <= self.action_steps <= self.horizon:
             raise ValueError(f"action_steps ({self.action_steps}) must be in [1, horizon = {self.horizon}]")
+        if self.obs_horizon < 1 or self.action_steps + self.obs_horizon - 1 > self.horizon:
+            raise ValueError(
+                f"obs_horizon ({self.obs_horizon}) must be >= 1 with action_steps + obs_horizon - 1 "
+                f"<= horizon ({self.action_steps} + {self.obs_horizon} - 1 > {self.horizon})"
+            )
         if self.horizon % 2 ** (len(self.down_dims) - 1):
             raise ValueError(f"horizon ({self.horizon}) must be divisible by 2 ** (levels - 1) of down_dims")
         if any(d % self.groups for d in self.down_dims):
@@ -176,9 +188,9 @@ class PerceiverDiffusion(nn.Module):
 
         super().__init__()
         self.cfg = cfg
-        self.horizon, self.action_steps = cfg.horizon, cfg.action_steps
+        self.horizon, self.action_steps, self.obs_horizon = cfg.horizon, cfg.action_steps, cfg.obs_horizon
         self.encoder = PerceiverEncoder(cfg)
-        self.unet = TemporalUNet(self.encoder.feature_dim, cfg)
+        self.unet = TemporalUNet(self.encoder.feature_dim * cfg.obs_horizon, cfg)
         schedule = {"num_train_timesteps": cfg.train_timesteps, "beta_schedule": "squaredcos_cap_v2",
                     "clip_sample": True, "clip_sample_range": 1.0, "prediction_type": "epsilon"}  # fmt: skip
         self.noise_scheduler = DDPMScheduler(**schedule)
@@ -196,12 +208,18 @@ class PerceiverDiffusion(nn.Module):
         noise = torch.randn(actions.shape, generator=generator, device=actions.device)
         steps = torch.randint(0, self.cfg.train_timesteps, (b,), generator=generator, device=actions.device)
         noisy = self.noise_scheduler.add_noise(actions, noise, steps)
-        pred = self.unet(noisy, steps, self.encoder.features(obs))
+        pred = self.unet(noisy, steps, self.condition(obs))
         return F.mse_loss(pred.float(), noise)
+
+    def condition(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
+        """(B, obs_horizon * feature_dim): the encoder's features of each row's observation steps,
+        oldest first (inputs (B * obs_horizon, ...) per key)."""
+        feature = self.encoder.features(obs)
+        return feature if self.obs_horizon == 1 else feature.reshape(-1, self.obs_horizon * feature.shape[-1])
 
     def sample(self, obs: dict[str, torch.Tensor], noise: torch.Tensor) -> torch.Tensor:
         """(B, horizon, 3) action chunks in [-1, 1], denoised from ``noise`` by DDIM (eta 0: no further noise)."""
-        feature = self.encoder.features(obs)
+        feature = self.condition(obs)
         x = noise
         for t in self.sampler.timesteps:
             steps = torch.full((x.shape[0],), int(t), device=x.device, dtype=torch.long)
@@ -210,11 +228,11 @@ class PerceiverDiffusion(nn.Module):
         return x.clamp(-1.0, 1.0)
 
     def forward(self, obs: dict[str, torch.Tensor]) -> torch.Tensor:
-        """The first action of a chunk sampled from zero noise (the mode-seeking shortcut; rollouts
-        use :class:`~auginsert.models.policy.ChunkPolicy` with seeded noise instead)."""
-        b = next(iter(obs.values())).shape[0]
+        """The current step's action of a chunk sampled from zero noise (the mode-seeking shortcut;
+        rollouts use :class:`~auginsert.models.policy.ChunkPolicy` with seeded noise instead)."""
+        b = next(iter(obs.values())).shape[0] // self.obs_horizon
         device = next(self.parameters()).device
-        return self.sample(obs, torch.zeros(b, self.horizon, 3, device=device))[:, 0]
+        return self.sample(obs, torch.zeros(b, self.horizon, 3, device=device))[:, self.obs_horizon - 1]
 
 
 @register_model("perceiver_diffusion", config=PerceiverDiffusionConfig)

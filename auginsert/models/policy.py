@@ -76,6 +76,11 @@ class ChunkPolicy(TorchPolicy):
     sampled from independent noise, the first from the noise a single sample uses (what tells
     the sampling's spread from the training as the cause of an ending).
 
+    A head with ``obs_horizon`` n > 1 (Diffusion Policy's ``n_obs_steps``) samples from each
+    episode's last n observations, oldest first (at an episode's start the first repeated, as the
+    reference's observation queue), and its chunks start n - 1 steps in the past: execution reads
+    them from index n - 1. The policy keeps the last n - 1 observations of each episode.
+
     A chunk's initial noise (for a head that samples from noise) is drawn from a generator seeded
     by (``seed``, episode, step), so the noise of an episode depends on the episode alone, not on
     which envs share its batch, the order of episodes or an earlier condition of the same job.
@@ -95,6 +100,8 @@ class ChunkPolicy(TorchPolicy):
         self.ensemble = bool(getattr(model, "temporal_ensemble", False) if ensemble is None else ensemble)
         self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
         self.chunks: dict[int, list[tuple[int, np.ndarray]]] = {}  # episode -> (step, chunk) still covering now
+        self.offset = getattr(model, "obs_horizon", 1) - 1  # a chunk's steps before the current one
+        self.history: dict[int, list[dict[str, np.ndarray]]] = {}  # episode -> its last `offset` observations
 
     def noise(self, episode: int, step: int, sample: int = 0) -> torch.Tensor:
         """(horizon, 3) initial noise of the chunk sampled at ``step`` of ``episode`` (``sample`` > 0:
@@ -109,7 +116,7 @@ class ChunkPolicy(TorchPolicy):
         """(len(rows), horizon, 3) chunks for the given rows of the batch."""
         was_training = self.model.training
         self.model.eval()
-        obs = {k: v[rows] for k, v in batch.items()}
+        obs = {k: v[rows] for k, v in batch.items()} if not self.offset else self._stacked(batch, rows, episodes)
         scaled = self.scaling(obs, self.keys, self.device)
         draws = []
         for j in range(self.samples):
@@ -119,28 +126,55 @@ class ChunkPolicy(TorchPolicy):
         self.model.train(was_training)
         return draws[0] if self.samples == 1 else np.mean(draws, axis=0)
 
+    def _stacked(self, batch: Mapping[str, np.ndarray], rows: list[int], episodes: list[int]) -> dict:
+        """(len(rows) * n, ...) per key: each row's episode's last n observations, oldest first."""
+        n, out = self.offset + 1, {}
+        for key, value in batch.items():
+            frames = []
+            for i in rows:
+                past = [h[key] for h in self.history.get(episodes[i], [])]
+                first = past[0] if past else value[i]
+                frames += [first] * (n - 1 - len(past)) + past + [value[i]]
+            out[key] = np.stack(frames)
+        return out
+
+    def _remember(self, batch: Mapping[str, np.ndarray], episodes: list[int]) -> None:
+        """Keep each row's observation as its episode's newest past one (a head with obs_horizon > 1)."""
+        for i, episode in enumerate(episodes):
+            past = self.history.setdefault(episode, [])
+            past.append({k: np.array(v[i]) for k, v in batch.items()})
+            del past[: -self.offset]
+
     def act(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
         """(B, 3) actions for rows of episodes ``episodes`` at ``steps`` (0: the episode's first step)."""
         for episode, step in zip(episodes, steps, strict=True):
             if step == 0:
                 self.queues.pop(episode, None)
                 self.chunks.pop(episode, None)
-        if self.ensemble:
-            out = []
-            chunks = self._sample(batch, list(range(len(episodes))), episodes, steps)
-            for episode, step, chunk in zip(episodes, steps, chunks, strict=True):
-                live = [(s, c) for s, c in self.chunks.get(episode, []) if step - s < len(c)] + [(step, chunk)]
-                if self.ensemble_window is not None:
-                    live = live[-self.ensemble_window :]
-                self.chunks[episode] = live  # oldest first
-                weights = np.exp(-self.model.ensemble_m * np.arange(len(live)))
-                predictions = np.stack([c[step - s] for s, c in live])
-                out.append((weights[:, None] * predictions).sum(0) / weights.sum())
-            return np.stack(out).astype(np.float32)
+                self.history.pop(episode, None)
+        actions = self._ensembled(batch, episodes, steps) if self.ensemble else self._queued(batch, episodes, steps)
+        if self.offset:
+            self._remember(batch, episodes)
+        return actions
+
+    def _ensembled(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
+        out, at = [], self.offset  # a chunk sampled at step s predicts step s + i - offset at index i
+        chunks = self._sample(batch, list(range(len(episodes))), episodes, steps)
+        for episode, step, chunk in zip(episodes, steps, chunks, strict=True):
+            live = [(s, c) for s, c in self.chunks.get(episode, []) if step - s < len(c) - at] + [(step, chunk)]
+            if self.ensemble_window is not None:
+                live = live[-self.ensemble_window :]
+            self.chunks[episode] = live  # oldest first
+            weights = np.exp(-self.model.ensemble_m * np.arange(len(live)))
+            predictions = np.stack([c[step - s + at] for s, c in live])
+            out.append((weights[:, None] * predictions).sum(0) / weights.sum())
+        return np.stack(out).astype(np.float32)
+
+    def _queued(self, batch: Mapping[str, np.ndarray], episodes: list[int], steps: list[int]) -> np.ndarray:
         need = [i for i, e in enumerate(episodes) if not self.queues.get(e)]
         if need:
             for i, chunk in zip(need, self._sample(batch, need, episodes, steps), strict=True):
-                self.queues[episodes[i]] = list(chunk[: self.action_steps])
+                self.queues[episodes[i]] = list(chunk[self.offset : self.offset + self.action_steps])
         return np.stack([self.queues[e].pop(0) for e in episodes])
 
     def __call__(self, batch: Mapping[str, np.ndarray]) -> np.ndarray:

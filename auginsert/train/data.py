@@ -34,7 +34,8 @@ class Trajectory:
 
 
 class Batch(NamedTuple):
-    """A sampled batch: observations (B, ...) per key, actions (B, 3) or chunks (B, H, 3), and
+    """A sampled batch: observations (B, ...) per key ((B * n, ...) for an observation horizon
+    n > 1, each row's n steps oldest first), actions (B, 3) or chunks (B, H, 3), and
     ``is_pad`` (B, H) bool, True where a chunk's step lies past its replay's end (a repeat of the
     last action; (B, 1) all False for single actions)."""
 
@@ -56,9 +57,15 @@ class ReplayData:
             action and marked in ``is_pad`` (a chunking head's targets; the batches draw the same
             rows and copies).
         max_pad: at most this many padded steps per chunk: the index then leaves out the last
-            ``horizon - 1 - max_pad`` steps of each demo (Diffusion Policy's sampler pads at most
-            ``n_action_steps - 1``); None: every step (ACT samples every step and masks the pad).
-            A replayed copy shorter than its demo may still pad more at those rows.
+            ``horizon - obs_horizon - max_pad`` steps of each demo (Diffusion Policy's sampler pads
+            at most ``n_action_steps - 1``); None: every step (ACT samples every step and masks the
+            pad). A replayed copy shorter than its demo may still pad more at those rows.
+        obs_horizon: observations per sample, as Diffusion Policy's ``n_obs_steps``: n > 1 gives
+            the observations of steps t - n + 1 .. t (those before the episode's start repeat its
+            first), flattened batch-major to (B * n, ...) per key, and chunks that start n - 1 steps
+            before t (the reference's alignment: a chunk's first n - 1 actions are the past ones,
+            those before the start repeat the first action and are not padding); 1: today's
+            samples, byte for byte.
 
     Raises:
         ValueError: ``k`` exceeds the copies stored for some demo, naming it.
@@ -69,19 +76,21 @@ class ReplayData:
 
     def __init__(
         self, path: pathlib.Path, split: str, k: int, keys: tuple[str, ...], horizon: int = 1,
-        max_pad: int | None = None,
+        max_pad: int | None = None, obs_horizon: int = 1,
     ) -> None:  # fmt: skip
         if horizon < 1:
             raise ValueError(f"horizon must be >= 1, got {horizon}")
         if max_pad is not None and not 0 <= max_pad <= horizon - 1:
             raise ValueError(f"max_pad must be in [0, horizon - 1 = {horizon - 1}], got {max_pad}")
-        self.keys, self.k, self.horizon = keys, k, horizon
+        if not 1 <= obs_horizon <= horizon:
+            raise ValueError(f"obs_horizon must be in [1, horizon = {horizon}], got {obs_horizon}")
+        self.keys, self.k, self.horizon, self.obs_horizon = keys, k, horizon, obs_horizon
         self.demos: list[list[Trajectory]] = []
         try:
             self._read(path, split)
         except (OSError, KeyError) as err:  # h5py: truncated file, missing group or dataset
             raise dataset.DemoFileError(f"{path}: {_reason(err)} ({REBUILD})") from err
-        cut = 0 if max_pad is None else horizon - 1 - max_pad  # steps left out at each demo's end
+        cut = 0 if max_pad is None else max(0, horizon - obs_horizon - max_pad)  # left out at each demo's end
         self.index = np.array([(d, t) for d, copies in enumerate(self.demos)
                                for t in range(max(1, len(copies[0].actions) - cut))]).reshape(-1, 2)  # fmt: skip
 
@@ -138,11 +147,17 @@ class ReplayData:
     def _gather(self, rows: np.ndarray, copies: np.ndarray) -> Batch:
         trajs = [self.demos[d][j] for (d, _), j in zip(rows, copies, strict=True)]
         steps = [min(t, len(tr.actions) - 1) for (_, t), tr in zip(rows, trajs, strict=True)]
-        obs = {key: np.stack([tr.obs[key][t] for tr, t in zip(trajs, steps, strict=True)]) for key in self.keys}
+        if self.obs_horizon == 1:
+            obs = {key: np.stack([tr.obs[key][t] for tr, t in zip(trajs, steps, strict=True)]) for key in self.keys}
+        else:  # steps t - n + 1 .. t of each row, rows major: (B * n, ...)
+            back = np.arange(1 - self.obs_horizon, 1)
+            frames = [np.maximum(t + back, 0) for t in steps]
+            obs = {key: np.concatenate([tr.obs[key][f] for tr, f in zip(trajs, frames, strict=True)])
+                   for key in self.keys}  # fmt: skip
         if self.horizon == 1:
             actions = np.stack([tr.actions[t] for tr, t in zip(trajs, steps, strict=True)]).astype(np.float32)
             return Batch(obs, actions, np.zeros((len(rows), 1), dtype=bool))
-        ahead = np.arange(self.horizon)
+        ahead = np.arange(self.horizon) - (self.obs_horizon - 1)
         is_pad = np.stack([t + ahead > len(tr.actions) - 1 for tr, t in zip(trajs, steps, strict=True)])
-        chunks = [tr.actions[np.minimum(t + ahead, len(tr.actions) - 1)] for tr, t in zip(trajs, steps, strict=True)]
+        chunks = [tr.actions[np.clip(t + ahead, 0, len(tr.actions) - 1)] for tr, t in zip(trajs, steps, strict=True)]
         return Batch(obs, np.stack(chunks).astype(np.float32), is_pad)

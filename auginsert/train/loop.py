@@ -62,8 +62,9 @@ class Trainer:
         entry = {**cfg.model, "modalities": cfg.modalities}
         head = model_config(entry)  # a chunking head trains on (B, horizon, 3) targets, padded at most max_pad
         horizon, max_pad = getattr(head, "horizon", 1), getattr(head, "max_pad", None)
-        self.data = ReplayData(dataset, "train", cfg.k, self.keys, horizon, max_pad)
-        self.valid = ReplayData(dataset, "valid", 0, self.keys, horizon, max_pad)
+        obs_horizon = getattr(head, "obs_horizon", 1)  # observations per sample, (B * n, ...) per key
+        self.data = ReplayData(dataset, "train", cfg.k, self.keys, horizon, max_pad, obs_horizon)
+        self.valid = ReplayData(dataset, "valid", 0, self.keys, horizon, max_pad, obs_horizon)
         # built on the CPU from the seed and then moved: the initial weights do not depend on the device
         self.model = build_model(entry).to(self.device)
         self.opt, self.schedule = _optimizer(self.model, cfg)

@@ -89,6 +89,37 @@ def test_an_episodes_noise_does_not_depend_on_its_batch():
     assert not np.allclose(together[0], together[1])
 
 
+def test_two_observations_condition_the_chunk_and_execution_starts_at_the_current_step():
+    torch.manual_seed(0)
+    two = build_model({**TINY, "obs_horizon": 2})
+    assert two.condition(InputScaling()(_obs(6), input_keys("no_vision"))).shape == (
+        3,
+        2 * two.encoder.feature_dim,
+    )  # (B * 2, ...) inputs -> (B, 2 F)
+    policy = make_policy(two, InputScaling(), input_keys("no_vision"), bf16=False)
+    seen, chunks = [], []
+    real = two.sample
+
+    def sample(obs, noise):
+        seen.append(obs["proprio"].clone())
+        chunks.append(real(obs, noise))
+        return chunks[-1]
+
+    two.sample = sample
+    frames = [_obs(1, seed=t) for t in range(5)]
+    out = [policy.act(frames[t], [0], [t]) for t in range(5)]  # chunks at steps 0 and 3
+    assert len(seen) == 2 and seen[0].shape == (2, 14)
+    scale = InputScaling()
+    first = scale(frames[0], input_keys("no_vision"))["proprio"][0]
+    torch.testing.assert_close(seen[0][0], first)  # at the start: the first observation twice
+    torch.testing.assert_close(seen[0][1], first)
+    torch.testing.assert_close(seen[1][0], scale(frames[2], input_keys("no_vision"))["proprio"][0])  # t - 1, t
+    torch.testing.assert_close(seen[1][1], scale(frames[3], input_keys("no_vision"))["proprio"][0])
+    np.testing.assert_allclose(np.stack(out[:3])[:, 0], chunks[0][0, 1:4].numpy(), atol=1e-6)  # from index 1
+    with pytest.raises(ValueError, match="obs_horizon"):
+        model_config({**TINY, "obs_horizon": 7})  # 3 executed + 6 past > horizon 8
+
+
 TINY_ACT = {"type": "perceiver_act", "dim": 32, "heads": 4, "latents": 4, "latent_depth": 1,
             "head_hidden": [16, 8, 32, 16], "horizon": 6, "action_steps": 6, "cvae_layers": 1,
             "modalities": "no_vision"}  # fmt: skip

@@ -392,6 +392,29 @@ def test_max_pad_leaves_out_the_last_steps_of_each_demo_as_diffusion_policys_sam
         ReplayData(dataset, "train", 0, ("proprio",), horizon=4, max_pad=4)
 
 
+def test_an_observation_horizon_gives_each_rows_last_steps_and_chunks_aligned_as_diffusion_policys(dataset):
+    one = ReplayData(dataset, "train", 1, ("proprio", "ft_history"), horizon=4, max_pad=1)
+    two = ReplayData(dataset, "train", 1, ("proprio", "ft_history"), horizon=4, max_pad=1, obs_horizon=2)
+    demo = one.demos[0][0]
+    n = len(demo.actions)
+    assert len(two) == len(one) + len(one.demos)  # the chunk starts a step earlier: one more step per demo
+    rows, copies = np.array([[0, 0], [0, 5], [0, n - 1]]), np.zeros(3, dtype=int)
+    obs, chunks, is_pad = two._gather(rows, copies)
+    assert obs["proprio"].shape == (6, 14) and obs["ft_history"].shape == (6, 32, 12)  # (B * 2, ...)
+    want = demo.obs["proprio"][[0, 0, 4, 5, n - 2, n - 1]]  # t - 1, t; before the start, the first
+    np.testing.assert_array_equal(obs["proprio"], want)
+    # before the start: the first action, not padding
+    np.testing.assert_array_equal(chunks[0], demo.actions[[0, 0, 1, 2]].astype(np.float32))
+    np.testing.assert_array_equal(chunks[1], demo.actions[4:8].astype(np.float32))  # from t - 1
+    assert is_pad.tolist()[0] == [False] * 4 and is_pad.tolist()[2] == [False, False, True, True]
+    _, _, bounded = two._gather(two.index, np.zeros(len(two), dtype=int))
+    assert bounded.sum(axis=1).max() == 1  # still at most max_pad steps past the end
+    single_obs, single_chunks, _ = one._gather(rows, copies)  # horizon 1: the same rows as before
+    np.testing.assert_array_equal(single_obs["proprio"], demo.obs["proprio"][[0, 5, n - 1]])
+    with pytest.raises(ValueError, match="obs_horizon"):
+        ReplayData(dataset, "train", 0, ("proprio",), horizon=4, obs_horizon=5)
+
+
 def _resumes_to_the_same_weights(cfg, dataset, tmp_path, monkeypatch, carries):
     """A run killed at step 4 and rerun ends with the weights and metrics of an uninterrupted one;
     its resume checkpoint holds ``carries``, the final checkpoint does not."""
@@ -443,3 +466,20 @@ def test_a_diffusion_run_is_deterministic_resumes_with_its_ema_and_selects_the_e
         torch.testing.assert_close(value, averaged[name], rtol=0, atol=0)
     policy, _ = load_policy(tmp_path / "a/checkpoint.pt", "fp32")
     assert type(policy).__name__ == "ChunkPolicy" and policy.model.action_steps == 2
+
+
+def test_a_diffusion_head_with_two_observations_trains_and_its_checkpoint_acts(dataset, tmp_path):
+    cfg = _cfg(model={**TINY_DIFFUSION, "obs_horizon": 2}, steps=3)
+    trainer = loop.Trainer(cfg, dataset, ENTRIES)
+    assert trainer.data.obs_horizon == 2 and trainer.valid.obs_horizon == 2
+    loop.run(cfg, dataset, ENTRIES, tmp_path / "a")
+    policy, state = load_policy(tmp_path / "a/checkpoint.pt", "fp32")
+    assert state["model_config"]["obs_horizon"] == 2 and policy.offset == 1
+    rng = np.random.default_rng(0)
+    obs = {
+        "proprio": rng.normal(0, 0.3, (2, 14)).astype(np.float32),
+        "ft_history": rng.normal(0, 30, (2, 32, 12)).astype(np.float32),
+        **{k: rng.integers(0, 255, (2, 84, 84, 3), dtype=np.uint8) for k in ("left_wrist_rgb", "right_wrist_rgb")},
+    }
+    actions = [policy.act(obs, [0, 1], [t, t]) for t in range(3)]
+    assert all(a.shape == (2, 3) and np.abs(a).max() <= 1 for a in actions)
