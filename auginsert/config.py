@@ -19,6 +19,7 @@ from auginsert.params import params_from_dict
 PRECISIONS = ("auto", "bf16", "fp32")  # auto: bf16 autocast where the device runs it natively
 DEVICES = ("auto", "cpu", "cuda")  # auto: CUDA when torch sees a GPU, else the CPU
 FT_STD_MODES = ("channel", "quantity")  # how ``InputScaling.fitted`` gives F/T channels their stds
+INPUT_SCALINGS = ("ours", "authors")  # the unit scaling before any statistics (auginsert.models.scaling)
 
 
 def check_choice(value: str, choices: Sequence[str], key: str) -> None:
@@ -173,6 +174,10 @@ class TrainConfig:
             (``auginsert.models.scaling``); False keeps the unit scaling only (an ablation).
         ft_std: ``channel`` (a std per F/T channel) or ``quantity`` (one std for all forces, one
             for all torques; ``InputScaling.fitted``).
+        input_scaling: ``ours`` (F/T / failure limits clipped at +-2, eef positions from the
+            insertion point, then ``normalize``) or ``authors`` (their robomimic scaling: forces /
+            100 and torques / 2 clipped to +-1, raw world-frame proprio, no statistics; needs
+            ``normalize: false``): :data:`auginsert.models.scaling.AUTHORS`.
         stop_when_perfect: end the run after the first selection round in which every rollout
             succeeds. Only a strictly better round replaces the selected checkpoint, so no later
             round could change it: the selected weights are those of the full-length run.
@@ -196,6 +201,7 @@ class TrainConfig:
     threads: int = 2
     normalize: bool = True
     ft_std: str = "channel"
+    input_scaling: str = "ours"
     device: str = "auto"
     stop_when_perfect: bool = False
     optimizer: OptimizerConfig = OptimizerConfig()
@@ -203,6 +209,10 @@ class TrainConfig:
     def __post_init__(self) -> None:
         modality_table.check(self.modalities, "train.modalities")
         check_choice(self.ft_std, FT_STD_MODES, "train.ft_std")
+        check_choice(self.input_scaling, INPUT_SCALINGS, "train.input_scaling")
+        if self.input_scaling == "authors" and self.normalize:
+            raise ValueError("train.input_scaling: authors is the authors' whole input scaling (no dataset "
+                             "statistics): set train.normalize: false with it")  # fmt: skip
         check_precision(self.precision, "train.precision")
         check_choice(self.device, DEVICES, "train.device")
         if min(self.steps, self.batch_size, self.eval_every, self.rollout_envs) < 1 or self.k < 0:

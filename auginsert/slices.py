@@ -244,6 +244,7 @@ class Slices:
         ``head``: an entry of ``train.heads``, or ``""`` for ``train.model``."""
         t, s = self.config["train"], self.sizes
         model, optimizer = self.head_model(head), self.optimizer(head)
+        scaling = t.get("input_scaling", "ours")
         return _params({"modalities": modalities, "k": int(k), "seed": int(seed),
                       "steps": s["train_steps"], "batch_size": s["batch_size"], "lr": s["lr"],
                       "eval_every": s["eval_every"], "rollout_episodes": s["rollout_episodes"],
@@ -253,7 +254,8 @@ class Slices:
                       "threads": t["threads"], "normalize": t["normalize"], "ft_std": t["ft_std"],
                       "stop_when_perfect": t["stop_when_perfect"],
                       # only where set: the params (and so the outputs) of every other run stay as they were
-                      **({"optimizer": optimizer} if optimizer else {})})  # fmt: skip
+                      **({"optimizer": optimizer} if optimizer else {}),
+                      **({"input_scaling": scaling} if scaling != "ours" else {})})  # fmt: skip
 
     def train_entries(self, train_set: str) -> list[dict]:
         """The training set's variation entries (the rollout condition of checkpoint selection)."""

@@ -113,6 +113,8 @@ train:
   ft_std: quantity              # quantity: one std for all forces, one for all torques (the authors
                                 # scale forces / 100 and torques / 2 alike); channel: a std per F/T
                                 # channel (laptop_amx_2026-12.md: measured against sensor noise)
+  # input_scaling: authors      # the authors' F/T / 100 and / 2 clipped to +-1 and raw proprio, with
+                                # normalize: false (default ours; docs/training.md "Input scaling")
   stop_when_perfect: true       # end a run after its first selection round with every rollout a
                                 # success: no later round can replace that checkpoint (only a
                                 # strictly better one does), so the selected weights are the same

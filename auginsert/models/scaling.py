@@ -19,6 +19,10 @@ Two layers, applied in this order by :class:`InputScaling`:
    quaternions, torque about the insertion axis) is not amplified into noise. Stats come from
    training data only: an evaluation condition's sensor noise stays visible (and is clipped).
 
+The authors' scaling, :data:`AUTHORS` (``train.input_scaling: authors``, with ``normalize: false``):
+forces / 100 and torques / 2 clipped to +-1, raw world-frame proprio, no statistics; images as ours.
+Under bf16 autocast its raw eef heights (0.62 m) round to 3.9 mm steps: train it in fp32.
+
 Checkpoint format (``as_dict``): ``version`` 2 has ``normalize`` and ``stats`` (key -> ``mean``,
 ``std`` lists); a version-2 checkpoint that normalises must carry finite stats, with positive stds,
 for every normalised key its model reads (``require``). Checkpoints without ``version`` are the
@@ -191,3 +195,7 @@ class InputScaling:
         stats = {k: {s: tuple(v) for s, v in entry.items()} for k, entry in values.pop("stats", {}).items()}
         fields = {k: tuple(v) if isinstance(v, list) else v for k, v in values.items()}
         return cls(**fields, stats=stats)
+
+
+# The authors' robomimic scaling (anchor facts 1.9: ForceTorqueModality; proprio unnormalised).
+AUTHORS = InputScaling(force_n=100.0, torque_nm=2.0, clip=1.0, proprio_origin_m=(0.0, 0.0, 0.0))

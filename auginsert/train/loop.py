@@ -37,7 +37,7 @@ from auginsert.config import TrainConfig
 from auginsert.modalities import input_keys
 from auginsert.models import InputScaling, build_model, model_config, parameter_count
 from auginsert.models.policy import make_policy, seal
-from auginsert.models.scaling import NORMALIZED_KEYS
+from auginsert.models.scaling import AUTHORS, NORMALIZED_KEYS
 from auginsert.train import resume as resuming
 from auginsert.train.data import ReplayData
 from auginsert.utils import device as devices
@@ -75,7 +75,7 @@ class Trainer:
             self.ema = EMAModel(self.model.parameters(), decay=self.model.cfg.ema_max_decay, use_ema_warmup=True,
                                 inv_gamma=1.0, power=self.model.cfg.ema_power)  # fmt: skip
         self.rng = np.random.default_rng([cfg.seed, 3])
-        self.scaling = InputScaling()
+        self.scaling = AUTHORS if cfg.input_scaling == "authors" else InputScaling()
         if cfg.normalize:  # statistics of the data this run trains on (never of validation or evaluation)
             samples = {k: self.data.samples(k) for k in self.keys if k in NORMALIZED_KEYS}
             self.scaling = self.scaling.fitted(samples, cfg.ft_std)

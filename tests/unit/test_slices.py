@@ -116,6 +116,27 @@ def test_a_heads_optimizer_reaches_only_its_own_trainings_and_is_checked_by_name
         _slices(edit=bad_optimizer)
 
 
+def test_the_authors_input_scaling_reaches_the_params_only_where_set():
+    def authors(config):
+        config["train"].update(input_scaling="authors", normalize=False)
+
+    plain, edited = _slices("laptop"), _slices("laptop", edit=authors)
+    assert "input_scaling" not in plain.train("full", "0", "0")  # today's params: no key, no rerun
+    assert edited.train("full", "0", "0")["input_scaling"] == "authors"
+    TrainConfig.from_dict(edited.train("full", "0", "0"))  # a valid run
+
+    def unknown(config):
+        config["train"]["input_scaling"] = "robomimic"
+
+    def with_statistics(config):
+        config["train"]["input_scaling"] = "authors"  # normalize stays true
+
+    with pytest.raises(ValueError, match="train.input_scaling"):
+        TrainConfig.from_dict(_slices("laptop", edit=unknown).train("full", "0", "0"))
+    with pytest.raises(ValueError, match="normalize: false"):
+        TrainConfig.from_dict(_slices("laptop", edit=with_statistics).train("full", "0", "0"))
+
+
 def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
     laptop, smoke = _slices("laptop"), _slices("smoke")
     assert laptop.head_model("perceiver_diffusion") == {"type": "perceiver_diffusion", "dim": 192, "latent_depth": 2}

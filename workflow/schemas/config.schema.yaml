@@ -56,6 +56,7 @@ properties:
       threads: {type: integer, minimum: 1}
       normalize: {type: boolean}
       ft_std: {enum: [channel, quantity]}
+      input_scaling: {enum: [ours, authors]}
       stop_when_perfect: {type: boolean}
   evaluate:
     type: object

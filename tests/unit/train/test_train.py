@@ -17,6 +17,7 @@ from auginsert.dataset import DemoFileError
 from auginsert.modalities import input_keys
 from auginsert.models import InputScaling, load_checkpoint, load_policy
 from auginsert.models.policy import seal
+from auginsert.models.scaling import AUTHORS
 from auginsert.train import loop, resume
 from auginsert.train.data import ReplayData
 from auginsert.utils import device as devices
@@ -229,6 +230,20 @@ def test_normalisation_statistics_come_from_the_training_split_and_travel_with_t
     torch.save(seal(ckpt), tmp_path / "broken.pt")
     with pytest.raises(ValueError, match=r"broken\.pt: input scaling is not usable.*not finite"):
         load_policy(tmp_path / "broken.pt")
+
+
+def test_the_authors_input_scaling_trains_and_travels_with_the_checkpoint(dataset, tmp_path):
+    cfg = _cfg(modalities="no_vision", steps=2, rollout_episodes=0, normalize=False, input_scaling="authors")
+    loop.run(cfg, dataset, ENTRIES, tmp_path)
+    policy, state = load_policy(tmp_path / "checkpoint.pt", "fp32")
+    assert policy.scaling == AUTHORS and not policy.scaling.normalize
+    obs, _, _ = next(ReplayData(dataset, "valid", 0, ("ft_history", "proprio")).ordered(8))
+    scaled = policy.scaling(obs, ("ft_history", "proprio"))
+    force = obs["ft_history"][..., :3] / 100.0
+    torque = obs["ft_history"][..., 3:6] / 2.0
+    np.testing.assert_allclose(scaled["ft_history"][..., :3].numpy(), np.clip(force, -1, 1), rtol=1e-6)
+    np.testing.assert_allclose(scaled["ft_history"][..., 3:6].numpy(), np.clip(torque, -1, 1), rtol=1e-6)
+    np.testing.assert_array_equal(scaled["proprio"].numpy(), obs["proprio"].astype(np.float32))  # raw world frame
 
 
 def test_normalisation_can_be_switched_off(dataset, tmp_path):
