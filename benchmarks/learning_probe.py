@@ -3,7 +3,7 @@ dataset-statistics normalisation of F/T and proprio, with the project's own trai
 
     .venv/bin/python benchmarks/learning_probe.py [--dataset results/augment/none/dataset.hdf5]
         [--steps 500] [--points 250 500] [--batch 64] [--lr 1e-4] [--threads 2]
-        [--modalities full no_vision no_touch no_prop] [--normalize on off] [--rollouts 0]
+        [--modalities full no_vision no_touch no_prop] [--normalize on off authors] [--rollouts 0]
         [--model JSON ...] [--ft-std channel|quantity] [--head perceiver_bc|perceiver_diffusion|perceiver_act]
 
 Trains ``auginsert.train.loop.Trainer`` (seed 0, k = 0: canonical replays of ``mask/train``) and
@@ -13,7 +13,9 @@ training split in the same run: a constant predictor (the mean training action) 
 least-squares fit on the normalised proprio (and one on proprio + the newest F/T row), its
 predictions clipped to the policy's tanh range [-1, 1].
 ``--model`` gives model fields to compare (each a run; default the paper's architecture), e.g.
-``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--ft-std`` is ``train.ft_std`` (the workflow's
+``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--normalize authors`` is the authors' input
+scaling (``train.input_scaling: authors``: F/T / 100 and / 2 clipped to +-1, raw proprio, no
+statistics; ``off`` is ours without statistics); ``--ft-std`` is ``train.ft_std`` (the workflow's
 default is ``quantity``). ``--rollouts N`` adds the success rate of N canonical rollouts (the
 selection episodes, seed 20252025) after the last step. ``--head`` is the model type (default
 ``perceiver_bc``); a chunking head's validation loss is its own training loss (diffusion: the
@@ -62,14 +64,18 @@ def baselines(dataset: str) -> dict[str, float]:
     return out
 
 
-def probe(args, modalities: str, normalize: bool, model: dict) -> dict:
-    """One training run: validation loss at ``args.points`` and optional rollout success."""
+def probe(args, modalities: str, scaling: str, model: dict) -> dict:
+    """One training run (``scaling``: ``on``, ``off`` or ``authors``, as ``--normalize``): validation
+    loss at ``args.points`` and optional rollout success."""
+    normalize, input_scaling = scaling == "on", "authors" if scaling == "authors" else "ours"
     cfg = TrainConfig(modalities=modalities, k=0, seed=0, steps=max(args.points), batch_size=args.batch, lr=args.lr,
                       eval_every=max(args.points), rollout_episodes=max(args.rollouts, 1), rollout_seed=20252025,
                       rollout_envs=16, rollout_workers=0, model={"type": args.head, **model},
-                      threads=args.threads, normalize=normalize, ft_std=args.ft_std)  # fmt: skip
+                      threads=args.threads, normalize=normalize, ft_std=args.ft_std,
+                      input_scaling=input_scaling)  # fmt: skip
     trainer = Trainer(cfg, args.dataset, [])
-    row, start = {"modalities": modalities, "normalize": normalize, "model": model}, time.perf_counter()
+    row = {"modalities": modalities, "normalize": normalize, "input_scaling": input_scaling, "model": model}
+    start = time.perf_counter()
     try:
         while trainer.step < cfg.steps:
             trainer.train_step()
@@ -92,7 +98,7 @@ def main() -> None:
     parser.add_argument("--lr", type=float, default=1e-4)
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--modalities", nargs="+", default=["full", "no_vision", "no_touch", "no_prop"])
-    parser.add_argument("--normalize", nargs="+", choices=["on", "off"], default=["off", "on"])
+    parser.add_argument("--normalize", nargs="+", choices=["on", "off", "authors"], default=["off", "on"])
     parser.add_argument("--rollouts", type=int, default=0)
     parser.add_argument("--model", nargs="+", type=json.loads, default=[{}], help="model fields (JSON), one run each")
     parser.add_argument("--head", default="perceiver_bc", help="model type (a registered head)")
@@ -111,7 +117,7 @@ def main() -> None:
     for model in args.model:
         for modalities in args.modalities:
             for norm in args.normalize:
-                rows.append(probe(args, modalities, norm == "on", model))
+                rows.append(probe(args, modalities, norm, model))
                 print(json.dumps(rows[-1]), flush=True)
     cols = [f"valid_{p}" for p in args.points] + (["rollout_success"] if args.rollouts else [])
     print("\n| model | modalities | normalisation | " + " | ".join(cols) + " | train s |")
@@ -120,7 +126,8 @@ def main() -> None:
         vals = " | ".join(f"{r[c]:.4f}" if r.get(c) is not None else "-" for c in cols)
         model = json.dumps(r["model"]) if r["model"] else "paper"
         model = model if args.head == "perceiver_bc" else f"{args.head} {model}"
-        print(f"| {model} | {r['modalities']} | {'on' if r['normalize'] else 'off'} | {vals} | {r['train_s']:.0f} |")
+        norm = "authors" if r["input_scaling"] == "authors" else "on" if r["normalize"] else "off"
+        print(f"| {model} | {r['modalities']} | {norm} | {vals} | {r['train_s']:.0f} |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"args": vars(args), "baselines": base, "rows": rows}, f, indent=1)
