@@ -34,21 +34,21 @@ scales:
     n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
     copies: 6
     shards: 2
-    train_steps: 1500           # 3000: ~2 h 15 on 2 AVX2 cores; 2000: ~2 h 06 (both over the 2 h target);
-                                # 1500: rounds at 1000 and 1500 (demo_sources.md, sections 7 and 8)
+    train_steps: 1500           # the default run 1 h 35 cold on 2 AVX2 cores (3000: ~2 h 15, 2000:
+                                # ~2 h 06, both over the 2 h target): demo_sources.md, sections 7-8
     batch_size: 64
     lr: 1.0e-4
-    eval_every: 1000            # 3 selection rounds (20 rollouts: 20-40 s of one core; rounds every
+    eval_every: 1000            # rounds at 1000 and 1500 (20 rollouts: 20-40 s of one core; rounds every
                                 # 500 steps select an earlier, weaker checkpoint: laptop_avx2.md)
     rollout_episodes: 20
     train_seeds: [0, 1]         # two seeds of the models behind every figure (error bars) ...
     eval_episodes: 20
-    runtime_min: {train: 180, evaluate: 60}  # a training ~22 min, a head's ~45, an evaluation ~3 on one core
+    runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~45 at 2000 steps, an evaluation ~3
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
     experiments:                # 18 trainings, 18 evaluation jobs (laptop_amx_2026-12.md: why this grid;
-                                # ~2 h 06 cold on 2 AVX2 cores, fp32: measurements/demo_sources.md)
+                                # 1 h 35 cold on 2 AVX2 cores, fp32: measurements/demo_sources.md)
       train_sets: {train_sets: {without: [visual_noise, base_visual_noise]}}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
