@@ -13,7 +13,8 @@ training split in the same run: a constant predictor (the mean training action) 
 least-squares fit on the normalised proprio (and one on proprio + the newest F/T row), its
 predictions clipped to the policy's tanh range [-1, 1].
 ``--model`` gives model fields to compare (each a run; default the paper's architecture), e.g.
-``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--normalize authors`` is the authors' input
+``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--precision`` is ``train.precision``;
+``--normalize authors`` is the authors' input
 scaling (``train.input_scaling: authors``: F/T / 100 and / 2 clipped to +-1, raw proprio, no
 statistics; ``off`` is ours without statistics); ``--ft-std`` is ``train.ft_std`` (the workflow's
 default is ``quantity``). ``--rollouts N`` adds the success rate of N canonical rollouts (the
@@ -72,7 +73,7 @@ def probe(args, modalities: str, scaling: str, model: dict) -> dict:
                       eval_every=max(args.points), rollout_episodes=max(args.rollouts, 1), rollout_seed=20252025,
                       rollout_envs=16, rollout_workers=0, model={"type": args.head, **model},
                       threads=args.threads, normalize=normalize, ft_std=args.ft_std,
-                      input_scaling=input_scaling)  # fmt: skip
+                      input_scaling=input_scaling, precision=args.precision)  # fmt: skip
     trainer = Trainer(cfg, args.dataset, [])
     row = {"modalities": modalities, "normalize": normalize, "input_scaling": input_scaling, "model": model}
     start = time.perf_counter()
@@ -103,6 +104,9 @@ def main() -> None:
     parser.add_argument("--model", nargs="+", type=json.loads, default=[{}], help="model fields (JSON), one run each")
     parser.add_argument("--head", default="perceiver_bc", help="model type (a registered head)")
     parser.add_argument("--ft-std", choices=["channel", "quantity"], default="channel")
+    parser.add_argument("--precision", choices=["auto", "fp32", "bf16"], default="auto",
+                        help="train.precision (auto: bf16 where the CPU runs it natively; the authors' raw "
+                             "proprio wants fp32)")  # fmt: skip
     parser.add_argument("--json", help="also write the rows to this file")
     parser.add_argument(
         "--log", default="logs/benchmarks/learning_probe.log", help="log file (training and robosuite messages)"
