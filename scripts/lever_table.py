@@ -18,10 +18,9 @@ import json
 import pathlib
 import re
 
-import pandas as pd
+from auginsert.aggregate import LIMIT_FAILURES, read_table
 
 ROUND = re.compile(r"round at step (\d+) took .*: gradient steps (\d+) s")
-LIMITS = ("force_limit", "torque_limit")
 
 
 def read_run(out: pathlib.Path) -> dict:
@@ -41,10 +40,10 @@ def read_run(out: pathlib.Path) -> dict:
     seconds = sum(by_step.values()) / steps[-1] if steps else float("nan")
     held_out = {}
     for table in sorted((out / "evaluate").glob("*.csv")):
-        episodes = pd.read_csv(table)
+        episodes = read_table(table)  # checked for the columns, as aggregation reads it
         held_out[table.stem] = {
-            "success": float(episodes["success"].mean()),
-            "limit": float(episodes["failure"].isin(LIMITS).mean()),
+            "success": float(episodes["success"].astype(int).mean()),
+            "limit": float(episodes["failure"].isin(LIMIT_FAILURES).mean()),
             "episodes": len(episodes),
         }
     return {"rounds": rounds, "selected": selected, "s_per_step": seconds, "held_out": held_out}
@@ -66,8 +65,7 @@ def table(runs: dict[str, dict]) -> str:
             f"{r['step']}: {_rate(r['rollout_success'])} ({r['rollout_episodes']}, {r['valid_loss']:.4f})"
             for r in run["rounds"]
         )
-        step = run["selected"].get("step") if isinstance(run["selected"], dict) else run["selected"]
-        cells = [name, str(step), rounds, f"{run['s_per_step']:.3f}"]
+        cells = [name, str(run["selected"]["step"]), rounds, f"{run['s_per_step']:.3f}"]
         cells += [f"{run['held_out'][c]['success']:.2f} ({run['held_out'][c]['limit']:.2f})" for c in conditions]
         if conditions:
             cells.append(f"{sum(run['held_out'][c]['success'] for c in conditions) / len(conditions):.3f}")

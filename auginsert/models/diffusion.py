@@ -215,7 +215,7 @@ class PerceiverDiffusion(nn.Module):
         """(B, obs_horizon * feature_dim): the encoder's features of each row's observation steps,
         oldest first (inputs (B * obs_horizon, ...) per key)."""
         feature = self.encoder.features(obs)
-        return feature if self.obs_horizon == 1 else feature.reshape(-1, self.obs_horizon * feature.shape[-1])
+        return feature.reshape(-1, self.obs_horizon * feature.shape[-1])
 
     def sample(self, obs: dict[str, torch.Tensor], noise: torch.Tensor) -> torch.Tensor:
         """(B, horizon, 3) action chunks in [-1, 1], denoised from ``noise`` by DDIM (eta 0: no further noise)."""

@@ -147,13 +147,9 @@ class ReplayData:
     def _gather(self, rows: np.ndarray, copies: np.ndarray) -> Batch:
         trajs = [self.demos[d][j] for (d, _), j in zip(rows, copies, strict=True)]
         steps = [min(t, len(tr.actions) - 1) for (_, t), tr in zip(rows, trajs, strict=True)]
-        if self.obs_horizon == 1:
-            obs = {key: np.stack([tr.obs[key][t] for tr, t in zip(trajs, steps, strict=True)]) for key in self.keys}
-        else:  # steps t - n + 1 .. t of each row, rows major: (B * n, ...)
-            back = np.arange(1 - self.obs_horizon, 1)
-            frames = [np.maximum(t + back, 0) for t in steps]
-            obs = {key: np.concatenate([tr.obs[key][f] for tr, f in zip(trajs, frames, strict=True)])
-                   for key in self.keys}  # fmt: skip
+        back = np.arange(1 - self.obs_horizon, 1)  # steps t - n + 1 .. t of each row, rows major: (B * n, ...)
+        frames = [np.maximum(t + back, 0) for t in steps]
+        obs = {key: np.concatenate([tr.obs[key][f] for tr, f in zip(trajs, frames, strict=True)]) for key in self.keys}
         if self.horizon == 1:
             actions = np.stack([tr.actions[t] for tr, t in zip(trajs, steps, strict=True)]).astype(np.float32)
             return Batch(obs, actions, np.zeros((len(rows), 1), dtype=bool))
