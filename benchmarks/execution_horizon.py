@@ -11,16 +11,20 @@ before sampling the next one (``1``: a chunk every step, only its first action e
 ``ensemble`` samples every step and executes ACT's temporal ensemble (``ensemble5``: over the 5
 newest chunks); ``trained`` is the checkpoint's own setting; a suffix ``xS`` (``1x4``) makes
 each chunk the mean of S samples from independent noise (one sample per step against the mean
-of several: the sampling's spread or the training). Every setting meets the episodes of the workflow's evaluation: the
+of several: the sampling's spread or the training); a suffix ``:SPACING`` (``trained:trailing``)
+samples Diffusion's chunks with that DDIM timestep spacing (an inference setting: the same weights).
+Every setting meets the episodes of the workflow's evaluation: the
 condition's held-out instances, the seed, episode count and env batch of the table
 ``results/evaluate/<the checkpoint's model path>/<condition>.csv`` and its sidecar, which must
 exist; the ``trained`` setting's rows are compared with that table (``reproduces: yes`` means
 byte-identical), so the other settings differ from the table by their execution alone.
 
+A checkpoint of ``benchmarks/train_lever.py`` meets its ``OUT_DIR/evaluate/`` tables instead.
 ``--selection`` rolls out on the training's selection episodes instead (its training variations,
 ``train.rollout_seed``, ``rollout_episodes``, from ``checkpoint.pt.meta.json``): where a setting can be
 chosen without looking at held-out episodes. There ``trained`` must give the selected round's
-success (``checkpoint.pt``'s ``selected``).
+success (``checkpoint.pt``'s ``selected``); ``--episodes N`` rolls out N of them instead (the
+same plan extended: where a choice should rest on 50 or more), ``trained`` then unchecked.
 
 Prints per setting and condition: success, F/T-limit failures, time-outs, mean peak |force|
 component of the episodes (N), mean steps of the successes and policy steps/s (one thread).
@@ -41,11 +45,14 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 def parse_setting(text: str) -> dict:
     """``trained`` -> {}, ``ensemble`` -> temporal ensembling (``ensembleW``: over the W newest
     chunks), ``n`` -> n actions per chunk open loop; a suffix ``xS`` makes each chunk the mean of
-    S samples (``1x4``, ``trainedx8``)."""
+    S samples (``1x4``, ``trainedx8``), a suffix ``:SPACING`` samples with that DDIM timestep
+    spacing (``trained:trailing``)."""
+    text, _, spacing = text.partition(":")
     base, _, samples = text.partition("x")
     over = {"samples": int(samples)} if samples.isdigit() else {}
     if samples and not over:
         raise ValueError(f"setting {text!r}: the suffix after 'x' is a sample count")
+    over |= {"timestep_spacing": spacing} if spacing else {}
     if base == "trained":
         return over
     if base.startswith("ensemble"):
@@ -76,6 +83,8 @@ def main() -> None:
     parser.add_argument("--conditions", nargs="+", default=["canonical"])
     parser.add_argument("--settings", nargs="+", default=["trained", "1"])
     parser.add_argument("--selection", action="store_true", help="the selection episodes, not the evaluation's")
+    parser.add_argument("--episodes", type=int, help="with --selection: this many of its episodes (default: the "
+                        "training's rollout_episodes; more extends the same plan)")  # fmt: skip
     parser.add_argument("--scale", default="laptop", help="the scale whose evaluation conditions resolve")
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--json", help="also write the rows to this file")
@@ -98,10 +107,16 @@ def main() -> None:
     from auginsert.variations.catalog import Condition
 
     parts = args.checkpoint.resolve().parts
-    if "train" not in parts or args.checkpoint.name != "checkpoint.pt":
-        raise SystemExit(f"{args.checkpoint}: not a workflow checkpoint (.../train/<model path>/checkpoint.pt)")
-    at = len(parts) - 1 - parts[::-1].index("train")
-    tables = pathlib.Path(*parts[:at], "evaluate", *parts[at + 1 : -1])
+    if args.checkpoint.name != "checkpoint.pt":
+        raise SystemExit(f"{args.checkpoint}: not a checkpoint.pt")
+    if (args.checkpoint.parent / "evaluate").is_dir():  # benchmarks/train_lever.py's OUT_DIR/evaluate
+        tables = args.checkpoint.parent / "evaluate"
+    elif "train" in parts:
+        at = len(parts) - 1 - parts[::-1].index("train")
+        tables = pathlib.Path(*parts[:at], "evaluate", *parts[at + 1 : -1])
+    else:
+        raise SystemExit(f"{args.checkpoint}: neither a workflow checkpoint (.../train/<model path>/checkpoint.pt) "
+                         "nor a train_lever.py one (OUT_DIR/checkpoint.pt beside OUT_DIR/evaluate)")  # fmt: skip
     sidecars = {c: tables / f"{c}.json" for c in args.conditions}
     missing = [str(p) for p in sidecars.values() if not p.exists()]
     if missing and not args.selection:
@@ -122,13 +137,17 @@ def main() -> None:
     runs = []  # (name, entries, plan, seed, model identity, trained rows -> whether they reproduce)
     if args.selection:
         cfg = train["cfg"]
+        episodes = args.episodes or cfg["rollout_episodes"]
         plan = plan_episodes(VariationSet.from_entries("train", train["entries"]), cfg["rollout_seed"], "train",
-                             cfg["rollout_episodes"])  # fmt: skip
-        selected = state["selected"]["success"]
+                             episodes)  # fmt: skip
+        selected = state["selected"]["success"] if episodes == cfg["rollout_episodes"] else None
         blank = {"train_set": "", "k": "", "modalities": "", "seed": ""}  # the rows' identity columns: unused
-        envs = min(cfg["rollout_envs"], cfg["rollout_episodes"])
-        runs.append(("selection", train["entries"], plan, 0, blank,
-                     lambda rows: sum(r["success"] for r in rows) / len(rows) == selected))  # fmt: skip
+        envs = min(cfg["rollout_envs"], episodes)
+
+        def reproduces_selection(rows):  # unchecked (None) on more episodes than the training's
+            return None if selected is None else sum(r["success"] for r in rows) / len(rows) == selected
+
+        runs.append(("selection", train["entries"], plan, 0, blank, reproduces_selection))
     else:
         slices = Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale})
         for name in args.conditions:

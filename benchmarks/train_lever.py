@@ -1,7 +1,7 @@
 """Benchmark: one laptop-scale training with config overrides (one lever at a time), beside the workflow.
 
     .venv/bin/python benchmarks/train_lever.py OUT_DIR TRAIN_SET K MODALITIES [field=value ...]
-        [--head TYPE] [--evaluate CONDITION ...] [--results DIR] [--no-train]
+        [--head TYPE] [--precision auto|bf16|fp32] [--evaluate CONDITION ...] [--results DIR] [--no-train]
     e.g. benchmarks/train_lever.py results/levers/base_k6_full_lr3e-4 base 6 full lr=3.0e-4
          benchmarks/train_lever.py results/levers/act_mask base 6 full --head perceiver_act model.mask_pad=true
 
@@ -9,7 +9,9 @@ Builds the run's ``TrainConfig`` from the workflow's own slices (``auginsert.sli
 ``train_policy`` rule gets at the laptop scale of ``config/config.yaml``), applies the
 ``field=value`` overrides (YAML values, any ``TrainConfig`` field; ``model.FIELD=value`` one field
 of the model, ``optimizer.FIELD=value`` one of the optimizer; ``--head TYPE``: the run of that
-entry of ``train.heads``, as the ``train_policy_head`` rule gets it), trains on
+entry of ``train.heads``, as the ``train_policy_head`` rule gets it; ``--precision``: ``train.precision`` and
+``evaluate.precision`` both, e.g. ``fp32`` beside ``ATEN_CPU_CAPABILITY=avx2`` on a CPU whose
+native bf16 torch would otherwise emulate), trains on
 ``results/augment/<TRAIN_SET>/dataset.hdf5`` (build it first with ``snakemake --cores 2
 results/augment/<TRAIN_SET>/dataset.hdf5``; ``--results DIR`` reads ``DIR/augment/...`` instead,
 e.g. a workflow run made with ``--directory``; ``--no-train`` only evaluates the checkpoint already
@@ -78,15 +80,17 @@ def _value(text: str):
     return value
 
 
-def evaluate_checkpoint(out: pathlib.Path, model_id: dict, conditions: list[str]) -> None:
-    """Held-out evaluation of ``out/checkpoint.pt`` as the workflow's evaluate_policy rule does it."""
+def evaluate_checkpoint(out: pathlib.Path, model_id: dict, conditions: list[str], precision: str = "") -> None:
+    """Held-out evaluation of ``out/checkpoint.pt`` as the workflow's evaluate_policy rule does it
+    (``precision``: instead of ``evaluate.precision``)."""
     from auginsert import evaluate
     from auginsert.config import EvaluateConfig
     from auginsert.variations.catalog import Condition
 
     slices = laptop_slices()
     for condition in conditions:
-        params = {**slices.evaluate(condition), "videos": 0, "device": slices.config["evaluate"]["device"]}
+        params = {**slices.evaluate(condition), "videos": 0, "device": slices.config["evaluate"]["device"],
+                  **({"precision": precision} if precision else {})}  # fmt: skip
         resolved = Condition.from_factors(slices.evaluate_variations(condition)["factors"], condition)
         table = out / "evaluate" / f"{condition}.csv"
         result = evaluate.run(EvaluateConfig.from_dict(params), out / "checkpoint.pt", resolved, model_id, table)
@@ -104,6 +108,10 @@ def main() -> None:
     if "--head" in args:
         at = args.index("--head")
         head, args = args[at + 1], args[:at] + args[at + 2 :]
+    precision = ""
+    if "--precision" in args:
+        at = args.index("--precision")
+        precision, args = args[at + 1], args[:at] + args[at + 2 :]
     if "--evaluate" in args:
         at = args.index("--evaluate")
         args, conditions = args[:at], args[at + 1 :]
@@ -118,6 +126,8 @@ def main() -> None:
     from auginsert.config import TrainConfig
 
     cfg, entries = laptop_config(train_set, k, modalities, args[4:], head)
+    if precision:
+        cfg["precision"] = precision
     print(json.dumps(cfg), flush=True)
     dataset = results / f"augment/{train_set}/dataset.hdf5"
     start = time.perf_counter()
@@ -132,7 +142,7 @@ def main() -> None:
     if conditions:
         model_id = {"train_set": train_set, "k": k, "modalities": modalities, "seed": cfg["seed"],
                     **({"head": head} if head else {})}  # fmt: skip
-        evaluate_checkpoint(out, model_id, conditions)
+        evaluate_checkpoint(out, model_id, conditions, precision)
 
 
 if __name__ == "__main__":

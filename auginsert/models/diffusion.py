@@ -33,6 +33,7 @@ by default (the F/T history already holds the last 32 steps; ``obs_horizon: 2`` 
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 
@@ -184,19 +185,23 @@ class PerceiverDiffusion(nn.Module):
     """The encoder + the temporal U-Net, with diffusers' DDPM (training) and DDIM (sampling) schedulers."""
 
     def __init__(self, cfg: PerceiverDiffusionConfig) -> None:
-        from diffusers import DDIMScheduler, DDPMScheduler
+        from diffusers import DDPMScheduler
 
         super().__init__()
         self.cfg = cfg
         self.horizon, self.action_steps, self.obs_horizon = cfg.horizon, cfg.action_steps, cfg.obs_horizon
         self.encoder = PerceiverEncoder(cfg)
         self.unet = TemporalUNet(self.encoder.feature_dim * cfg.obs_horizon, cfg)
-        schedule = {"num_train_timesteps": cfg.train_timesteps, "beta_schedule": "squaredcos_cap_v2",
-                    "clip_sample": True, "clip_sample_range": 1.0, "prediction_type": "epsilon"}  # fmt: skip
-        self.noise_scheduler = DDPMScheduler(**schedule)
-        self.sampler = DDIMScheduler(**schedule, set_alpha_to_one=True, steps_offset=0,
-                                     timestep_spacing=cfg.timestep_spacing)  # fmt: skip
-        self.sampler.set_timesteps(cfg.inference_steps)
+        self.noise_scheduler = DDPMScheduler(**_schedule(cfg))
+        self.sampler = _sampler(cfg)
+
+    def with_spacing(self, timestep_spacing: str) -> PerceiverDiffusion:
+        """This model (its weights shared) sampling with another DDIM ``timestep_spacing``: a
+        sampling setting only, the training (DDPM over every step) knows no spacing."""
+        other = copy.copy(self)  # a new module dict on the same submodules and parameters
+        other.cfg = dataclasses.replace(self.cfg, timestep_spacing=timestep_spacing)
+        other.sampler = _sampler(other.cfg)
+        return other
 
     def training_loss(
         self, obs: dict[str, torch.Tensor], actions: torch.Tensor, generator: torch.Generator | None = None,
@@ -233,6 +238,22 @@ class PerceiverDiffusion(nn.Module):
         b = next(iter(obs.values())).shape[0] // self.obs_horizon
         device = next(self.parameters()).device
         return self.sample(obs, torch.zeros(b, self.horizon, 3, device=device))[:, self.obs_horizon - 1]
+
+
+def _schedule(cfg: PerceiverDiffusionConfig) -> dict:
+    """The noise schedule both schedulers share (the reference's)."""
+    return {"num_train_timesteps": cfg.train_timesteps, "beta_schedule": "squaredcos_cap_v2",
+            "clip_sample": True, "clip_sample_range": 1.0, "prediction_type": "epsilon"}  # fmt: skip
+
+
+def _sampler(cfg: PerceiverDiffusionConfig):
+    """The DDIM sampler of ``cfg``, its ``inference_steps`` set."""
+    from diffusers import DDIMScheduler
+
+    sampler = DDIMScheduler(**_schedule(cfg), set_alpha_to_one=True, steps_offset=0,
+                            timestep_spacing=cfg.timestep_spacing)  # fmt: skip
+    sampler.set_timesteps(cfg.inference_steps)
+    return sampler
 
 
 @register_model("perceiver_diffusion", config=PerceiverDiffusionConfig)

@@ -190,11 +190,13 @@ def make_policy(model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, 
 
 
 def with_execution(policy: ChunkPolicy, action_steps: int | None = None, temporal_ensemble: bool | None = None,
-                   ensemble_window: int | None = None, samples: int | None = None) -> ChunkPolicy:  # fmt: skip
+                   ensemble_window: int | None = None, samples: int | None = None,
+                   timestep_spacing: str | None = None) -> ChunkPolicy:  # fmt: skip
     """A new :class:`ChunkPolicy` on ``policy``'s weights, scaling and noise seed that executes its
     chunks otherwise: ``action_steps`` actions of each chunk open loop, or temporal ensembling on
     or off (a head with that field, ACT's) over the newest ``ensemble_window`` chunks, or each
-    chunk the mean of ``samples`` samples. The settings are checked by the head's own config, as
+    chunk the mean of ``samples`` samples, or sampled with another DDIM ``timestep_spacing`` (a
+    head with that field, Diffusion's). The settings are checked by the head's own config, as
     at training; the queues start empty and ``policy`` is unchanged. What
     ``benchmarks/execution_horizon.py`` separates a trained head's execution from its training with.
     """
@@ -204,6 +206,14 @@ def with_execution(policy: ChunkPolicy, action_steps: int | None = None, tempora
     fields = {f.name for f in dataclasses.fields(cfg)}
     if temporal_ensemble and "temporal_ensemble" not in fields:
         raise ValueError(f"with_execution: {type(cfg).__name__} has no temporal ensembling")
+    model = policy.model
+    if timestep_spacing is not None:
+        if "timestep_spacing" not in fields:
+            raise ValueError(f"with_execution: {type(cfg).__name__} has no DDIM timestep spacing")
+        try:
+            model = model.with_spacing(timestep_spacing)
+        except ValueError as err:
+            raise ValueError(f"with_execution: {err}") from err
     given = {"action_steps": action_steps, "temporal_ensemble": temporal_ensemble}
     try:
         cfg = dataclasses.replace(cfg, **{k: v for k, v in given.items() if v is not None and k in fields})
@@ -212,7 +222,7 @@ def with_execution(policy: ChunkPolicy, action_steps: int | None = None, tempora
     ensemble = policy.ensemble if temporal_ensemble is None else bool(temporal_ensemble)
     steps = policy.action_steps if action_steps is None else cfg.action_steps
     window = policy.ensemble_window if ensemble_window is None else ensemble_window
-    return ChunkPolicy(policy.model, policy.scaling, policy.keys, policy.bf16, policy.device, policy.seed,
+    return ChunkPolicy(model, policy.scaling, policy.keys, policy.bf16, policy.device, policy.seed,
                        action_steps=steps, ensemble=ensemble, ensemble_window=window,
                        samples=policy.samples if samples is None else samples)  # fmt: skip
 

@@ -256,3 +256,24 @@ def test_other_execution_settings_share_the_weights_and_leave_the_trained_policy
                       bf16=False)  # fmt: skip
     queued = with_execution(act, temporal_ensemble=False)
     assert act.ensemble and not queued.ensemble and queued.action_steps == 2
+
+
+def test_another_ddim_spacing_samples_on_the_same_weights_and_leaves_the_trained_policy_as_it_was():
+    policy = _policy()  # leading spacing
+    obs = _obs(2)
+    trailing = with_execution(policy, timestep_spacing="trailing")
+    assert trailing.model is not policy.model and trailing.model.unet is policy.model.unet
+    assert trailing.model.sampler.timesteps[0] == 99 and policy.model.sampler.timesteps[0] < 99
+    assert policy.model.cfg.timestep_spacing == "leading" and trailing.model.cfg.timestep_spacing == "trailing"
+    want = with_execution(policy).act(obs, [0, 1], [0, 0])
+    rebuilt = make_policy(build_model({**TINY, "timestep_spacing": "trailing"}), policy.scaling, policy.keys, False)
+    rebuilt.model.load_state_dict(policy.model.state_dict())
+    got = trailing.act(obs, [0, 1], [0, 0])
+    np.testing.assert_allclose(got, rebuilt.act(obs, [0, 1], [0, 0]), atol=1e-6)  # as a model built trailing
+    assert not np.allclose(got, want)
+    np.testing.assert_array_equal(with_execution(policy).act(obs, [0, 1], [0, 0]), want)
+    with pytest.raises(ValueError, match="timestep_spacing"):
+        with_execution(policy, timestep_spacing="uniform")
+    act = make_policy(build_model(TINY_ACT).eval(), InputScaling(), input_keys("no_vision"), bf16=False)
+    with pytest.raises(ValueError, match="no DDIM"):
+        with_execution(act, timestep_spacing="trailing")
