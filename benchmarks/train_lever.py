@@ -15,8 +15,10 @@ native bf16 torch would otherwise emulate), trains on
 ``results/augment/<TRAIN_SET>/dataset.hdf5`` (build it first with ``snakemake --cores 2
 results/augment/<TRAIN_SET>/dataset.hdf5``; ``--results DIR`` reads ``DIR/augment/...`` instead,
 e.g. a workflow run made with ``--directory``; ``--no-train`` only evaluates the checkpoint already
-in OUT_DIR) and writes ``checkpoint.pt``,
-``metrics.jsonl`` and ``train.log`` to OUT_DIR. Compare its selection rounds with the workflow run's
+in OUT_DIR, writing its ``checkpoint.pt.meta.json`` if missing: give the training's overrides again)
+and writes ``checkpoint.pt``, its ``.meta.json`` (as the train rule: the config and training entries
+``benchmarks/execution_horizon.py --selection`` reads), ``metrics.jsonl`` and ``train.log`` to
+OUT_DIR. Compare its selection rounds with the workflow run's
 ``results/train/<TRAIN_SET>/k<K>/<MODALITIES>/seed0/metrics.jsonl``. ``--evaluate`` then runs the
 laptop scale's held-out evaluation of the checkpoint under each named condition exactly as the
 ``evaluate_policy`` rule does (same episodes as every workflow model) into
@@ -124,6 +126,7 @@ def main() -> None:
 
     from auginsert import train
     from auginsert.config import TrainConfig
+    from auginsert.utils.provenance import write_job_meta
 
     cfg, entries = laptop_config(train_set, k, modalities, args[4:], head)
     if precision:
@@ -134,6 +137,9 @@ def main() -> None:
     if train_it:
         train.run(TrainConfig.from_dict(cfg), dataset, entries, out)
         print(f"trained in {time.perf_counter() - start:.0f} s (wall, rounds and rollouts included)", flush=True)
+    if train_it or not (out / "checkpoint.pt.meta.json").exists():  # what the train rule writes beside it
+        wildcards = {"train_set": train_set, "k": k, "modalities": modalities, **({"head": head} if head else {})}
+        write_job_meta(out / "checkpoint.pt", "train_lever", wildcards, {"cfg": cfg, "entries": entries}, "laptop")
     for line in (out / "metrics.jsonl").read_text().splitlines():
         row = json.loads(line)
         print(f"step {row['step']}: valid {row['valid_loss']:.4f}, selection {row['rollout_success']:.2f}, "
