@@ -6,7 +6,10 @@ policy's encoder: same inputs, normalisation and modality ablations), a proprio 
 setting uses proprio) and, with ``cvae``, a style token; a linear layer reads each query out as
 an action, so one forward gives a chunk (B, horizon, 3). Loss: L1 to the recorded chunk (the steps
 past a replay's end repeat its last action; with ``mask_pad`` they are left out, as ACT's
-``is_pad``), plus ``kl_weight`` x the KL of the CVAE. The CVAE's
+``is_pad``), plus ``kl_weight`` x the KL of the CVAE. L1 fits each step's conditional median,
+which ACT's targets (joint positions) make harmless; keyboard commands are per axis 0 on ~85 %
+of the steps, so their median is 0 and an L1 head stops (docs/measurements/policy_heads.md,
+"Keyboard data"): ``loss: l2`` fits the conditional mean instead, as BC-MLP's MSE. The CVAE's
 encoder (training only) is a transformer encoder over [CLS, proprio, the chunk's actions] whose CLS
 output gives the mean and log-variance of a ``latent``-d style variable; at inference the style is
 its prior mean, zero, so sampling is deterministic.
@@ -35,6 +38,8 @@ from torch import nn
 from auginsert.models.perceiver import EncoderConfig, PerceiverEncoder
 from auginsert.models.registry import register_model
 
+LOSSES = {"l1": F.l1_loss, "l2": F.mse_loss}  # ACT's reconstruction loss, and the conditional mean's
+
 
 @dataclasses.dataclass(frozen=True)
 class PerceiverACTConfig(EncoderConfig):
@@ -56,6 +61,8 @@ class PerceiverACTConfig(EncoderConfig):
         mask_pad: leave a chunk's steps past its replay's end (``is_pad``) out of the L1 and out of
             the CVAE encoder's attention (its key-padding mask), as ACT does; False trains them as
             repeats of the last action.
+        loss: the chunk's reconstruction loss, ``l1`` (ACT's: each step's conditional median) or
+            ``l2`` (mean squared error: the conditional mean, as BC-MLP).
     """
 
     horizon: int = 40
@@ -70,9 +77,12 @@ class PerceiverACTConfig(EncoderConfig):
     ensemble_m: float = 0.01
     ensemble_window: int | None = None
     mask_pad: bool = False
+    loss: str = "l1"
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        if self.loss not in LOSSES:
+            raise ValueError(f"loss must be one of {sorted(LOSSES)}, got {self.loss!r}")
         if not 1 <= self.action_steps <= self.horizon:
             raise ValueError(f"action_steps ({self.action_steps}) must be in [1, horizon = {self.horizon}]")
         if self.ensemble_window is not None and self.ensemble_window < 1:
@@ -151,9 +161,10 @@ class PerceiverACT(nn.Module):
         self, obs: dict[str, torch.Tensor], actions: torch.Tensor, generator: torch.Generator | None = None,
         *, is_pad: torch.Tensor | None = None,
     ) -> torch.Tensor:  # fmt: skip
-        """L1 of the predicted chunk (B, horizon, 3), plus ``kl_weight`` x KL(style posterior || N(0, I)).
+        """L1 (``loss: l2``: squared error) of the predicted chunk (B, horizon, 3), plus
+        ``kl_weight`` x KL(style posterior || N(0, I)).
 
-        With ``mask_pad`` and ``is_pad`` (B, horizon), the padded steps' L1 terms are zero (the mean
+        With ``mask_pad`` and ``is_pad`` (B, horizon), the padded steps' terms are zero (the mean
         still over every element, as ACT's ``(all_l1 * ~is_pad).mean()``) and the CVAE encoder
         does not attend to them."""
         mask = is_pad.bool() if self.cfg.mask_pad and is_pad is not None else None
@@ -164,11 +175,12 @@ class PerceiverACT(nn.Module):
             style = mean + (0.5 * log_var).exp() * eps
             kl = (-0.5 * (1 + log_var - mean.pow(2) - log_var.exp()).sum(-1)).mean()
         pred = self.decode(self.memory(obs, style))
+        error = LOSSES[self.cfg.loss]
         if mask is None:
-            l1 = F.l1_loss(pred.float(), actions)
+            recon = error(pred.float(), actions)
         else:
-            l1 = (F.l1_loss(pred.float(), actions, reduction="none") * ~mask[..., None]).mean()
-        return l1 + self.cfg.kl_weight * kl.float()
+            recon = (error(pred.float(), actions, reduction="none") * ~mask[..., None]).mean()
+        return recon + self.cfg.kl_weight * kl.float()
 
     def sample(self, obs: dict[str, torch.Tensor], noise: torch.Tensor | None = None) -> torch.Tensor:
         """(B, horizon, 3) chunks in [-1, 1]; the style at its prior mean (``noise`` is not used)."""

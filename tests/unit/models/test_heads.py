@@ -277,3 +277,25 @@ def test_another_ddim_spacing_samples_on_the_same_weights_and_leaves_the_trained
     act = make_policy(build_model(TINY_ACT).eval(), InputScaling(), input_keys("no_vision"), bf16=False)
     with pytest.raises(ValueError, match="no DDIM"):
         with_execution(act, timestep_spacing="trailing")
+
+
+def test_act_l1_fits_the_median_of_sparse_commands_and_l2_their_mean():
+    # labels as a keyboard's: one axis pressed (+1) on 20 % of the steps, 0 otherwise, whatever the state
+    obs = InputScaling()(_obs(64), input_keys("no_vision"))
+    pressed = torch.from_numpy(np.random.default_rng(0).random((64, 6, 1)) < 0.2).float()
+    actions = torch.cat([pressed, torch.zeros(64, 6, 2)], -1)
+    moves = {}
+    for loss in ("l1", "l2"):
+        torch.manual_seed(0)
+        model = build_model({**TINY_ACT, "cvae": False, "dropout": 0.0, "loss": loss})
+        opt = torch.optim.Adam(model.parameters(), lr=3e-3)
+        for _ in range(150):
+            opt.zero_grad()
+            model.training_loss(obs, actions).backward()
+            opt.step()
+        with torch.no_grad():
+            moves[loss] = model.eval().sample(obs)[..., 0].mean().item()
+    assert abs(moves["l1"]) < 0.05  # the median: no motion
+    assert abs(moves["l2"] - pressed.mean().item()) < 0.05  # the mean: the pressed fraction
+    with pytest.raises(ValueError, match="loss"):
+        model_config({**TINY_ACT, "loss": "huber"})
