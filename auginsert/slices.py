@@ -242,7 +242,7 @@ class Slices:
     def train(self, modalities: str, k: int | str, seed: int | str, head: str = "") -> dict:
         """The slice of one training run (a TrainConfig; ``device`` is read by the job, not a param);
         ``head``: an entry of ``train.heads``, or ``""`` for ``train.model``."""
-        t, s = self.config["train"], self.sizes
+        t, s = self.config["train"], {**self.sizes, **self.budget(head)}
         model, optimizer = self.head_model(head), self.optimizer(head)
         scaling = t.get("input_scaling", "ours")
         return _params({"modalities": modalities, "k": int(k), "seed": int(seed),
@@ -335,13 +335,20 @@ class Slices:
         scale's over them (a :class:`auginsert.config.OptimizerConfig`; ``{}``: the authors')."""
         return self._settings(head)[1]
 
+    def budget(self, head: str = "") -> dict:
+        """A head's own ``train_steps`` / ``eval_every`` at this scale (``scales.<scale>.heads.<head>.budget``;
+        ``{}``: the scale's, as for ``train.model``)."""
+        return dict(self.sizes.get("heads", {}).get(head, {}).get("budget", {})) if head else {}
+
     def _settings(self, head: str) -> tuple[dict, dict]:
-        """(model fields, optimizer fields) of ``train.model`` or a head, the scale's over its own."""
+        """(model fields, optimizer fields) of ``train.model`` or a head, the scale's over its own
+        (less a head's ``budget``: :meth:`budget`)."""
         own = self.config["train"]["model"] if not head else self.config["train"]["heads"][head]
         scale = self.sizes["model"] if not head else self.sizes.get("heads", {}).get(head, {})
         merged = {**own, **scale}
         optimizer = {**own.get("optimizer", {}), **scale.get("optimizer", {})}
         merged.pop("optimizer", None)
+        merged.pop("budget", None)
         return merged, optimizer
 
     def head_model(self, head: str = "") -> dict:

@@ -116,6 +116,22 @@ def test_a_heads_optimizer_reaches_only_its_own_trainings_and_is_checked_by_name
         _slices(edit=bad_optimizer)
 
 
+def test_a_heads_budget_sets_its_own_steps_and_rounds_at_that_scale_only():
+    def diffusion_budget(config):
+        config["scales"]["laptop"].setdefault("heads", {})["perceiver_diffusion"] = {
+            "budget": {"train_steps": 3000},
+            "max_pad": 7,
+        }
+
+    plain, edited = _slices("laptop"), _slices("laptop", edit=diffusion_budget)
+    run = edited.train("full", "0", "0", "perceiver_diffusion")
+    assert run["steps"] == 3000 and run["eval_every"] == plain.sizes["eval_every"]
+    assert "budget" not in edited.head_model("perceiver_diffusion") and run["model"]["max_pad"] == 7
+    for head in ("", "perceiver_act"):  # the others' params as before: no rerun
+        assert edited.train("full", "0", "0", head) == plain.train("full", "0", "0", head)
+    assert _slices("smoke", edit=diffusion_budget).budget("perceiver_diffusion") == {}  # the laptop's only
+
+
 def test_the_authors_input_scaling_reaches_the_params_only_where_set():
     def authors(config):
         config["train"].update(input_scaling="authors", normalize=False)

@@ -149,7 +149,16 @@ $defs:
       heads:
         description: per-head fields over train.heads.<head> at this scale
         type: object
-        additionalProperties: {type: object}
+        additionalProperties:
+          type: object
+          properties:
+            budget:
+              description: this head's training budget at this scale (default the scale's)
+              type: object
+              additionalProperties: false
+              properties:
+                train_steps: {type: integer, minimum: 1}
+                eval_every: {type: integer, minimum: 1}
       eval_episodes: {type: integer, minimum: 1}
       runtime_min:
         description: wall time in minutes one job of the stage may take on a cluster (Slurm sbatch -t)
