@@ -1,6 +1,6 @@
 """One table of several ``benchmarks/train_lever.py`` runs: a lever's before/after, one row per run.
 
-    .venv/bin/python scripts/lever_table.py OUT_DIR [OUT_DIR ...] [--names NAME ...]
+    .venv/bin/python scripts/lever_table.py OUT_DIR [OUT_DIR ...] [--names NAME ...] [--plot CURVES.png]
 
 Reads each OUT_DIR that ``train_lever.py`` wrote (``metrics.jsonl``, ``checkpoint.pt``,
 ``train.log`` and, after ``--evaluate``, ``evaluate/<condition>.csv``) and prints a Markdown table:
@@ -9,6 +9,8 @@ gradient step (the rounds' gradient time over their steps, from the log), then p
 condition the success rate and the episodes ended at the F/T limit, and their means over the
 conditions every run was evaluated on. The issue's before/after per lever is two such rows (the
 baseline first): ``lever_table.py results/levers/act results/levers/act_mask --names trained mask_pad``.
+``--plot`` also draws the runs' learning curves (selection success per round, validation loss
+every logged point, against gradient steps) to a PNG: what a head's budget is read from.
 """
 
 from __future__ import annotations
@@ -74,15 +76,50 @@ def table(runs: dict[str, dict]) -> str:
     return "\n".join(lines)
 
 
+def curves(run: dict) -> dict[str, list[tuple[int, float]]]:
+    """A run's (step, value) points: ``selection`` success per round (rounds with rollouts) and
+    ``valid_loss`` at every point the rounds logged (each round's ``curve``, else the round itself)."""
+    selection = [(r["step"], r["rollout_success"]) for r in run["rounds"] if r["rollout_success"] is not None]
+    valid = [(c["step"], c["valid_loss"]) for r in run["rounds"]
+             for c in (r.get("curve") or [r]) if c.get("valid_loss") is not None]  # fmt: skip
+    return {"selection": selection, "valid_loss": valid}
+
+
+def plot(runs: dict[str, dict], path: pathlib.Path) -> None:
+    """Selection success and validation loss against steps, one line per run, to ``path``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for name, run in runs.items():
+        points = curves(run)
+        for ax, key in zip(axes, ("selection", "valid_loss"), strict=True):
+            if points[key]:
+                ax.plot(*zip(*points[key], strict=True), marker="o" if key == "selection" else None, label=name)
+    axes[0].set(xlabel="gradient step", ylabel="selection success", ylim=(-0.03, 1.03))
+    axes[1].set(xlabel="gradient step", ylabel="validation loss (each head's own)")
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("runs", nargs="+", type=pathlib.Path)
     parser.add_argument("--names", nargs="+", help="a name per run (default: the folder names)")
+    parser.add_argument("--plot", type=pathlib.Path, help="also draw the learning curves to this PNG")
     args = parser.parse_args()
     names = args.names or [p.name for p in args.runs]
     if len(names) != len(args.runs):
         raise SystemExit(f"--names gives {len(names)} names for {len(args.runs)} runs")
-    print(table({name: read_run(path) for name, path in zip(names, args.runs, strict=True)}))
+    runs = {name: read_run(path) for name, path in zip(names, args.runs, strict=True)}
+    print(table(runs))
+    if args.plot:
+        plot(runs, args.plot)
+        print(f"curves: {args.plot}")
 
 
 if __name__ == "__main__":

@@ -50,5 +50,11 @@ def test_a_row_per_run_with_its_rounds_time_and_the_held_out_conditions_all_runs
     text = lever_table.table(runs).splitlines()
     assert "canonical: success (F/T-limit endings)" in text[0] and "grasp_pose" not in text[0]  # shared only
     assert text[2].startswith("| before | 4 | 2: - (0, ") and "| 0.50 (0.25) | 0.500 | 0.250 |" in text[2]
+    points = lever_table.curves(runs["before"])
+    assert points["selection"] == []  # no rollouts in these rounds
+    steps = [s for s, _ in points["valid_loss"]]
+    assert steps == sorted(steps) and steps[-1] == 4 and all(v > 0 for _, v in points["valid_loss"])
+    lever_table.plot(runs, tmp_path / "curves.png")
+    assert (tmp_path / "curves.png").read_bytes()[:4] == b"\x89PNG"
     with pytest.raises(SystemExit, match="metrics.jsonl"):
         lever_table.read_run(tmp_path / "missing")
