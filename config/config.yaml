@@ -43,7 +43,9 @@ scales:
     rollout_episodes: 20
     train_seeds: [0, 1]         # two seeds of the models behind every figure (error bars) ...
     eval_episodes: 20
-    runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~45 at 2000 steps, an evaluation ~3
+    runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~30 at its budget, an evaluation ~3
+    heads:                      # each head's budget from its learning curve (heads_keyboard.md)
+      perceiver_diffusion: {budget: {train_steps: 3000}}  # selection plateaus at 3000 (0.40; 1500: 0.25)
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
@@ -97,8 +99,12 @@ train:
   heads:                        # other policy heads on the same encoder (experiments.policy_heads): each
                                 # takes train.model's encoder fields (the scale's too), then its own
                                 # here and the scale's `heads.<type>` (docs/training.md, "Policy heads")
-    perceiver_diffusion: {}     # Diffusion Policy: 1-D U-Net, DDPM 100 / DDIM 8 steps, horizon 16, runs 8
-    perceiver_act: {}           # ACT: action-query decoder over the latents, CVAE, horizon 40, ensembled
+    perceiver_diffusion:        # Diffusion Policy: 1-D U-Net, DDPM 100 / DDIM 8 steps, horizon 16, runs 8
+      max_pad: 7                # the reference's padding (n_action_steps - 1); within noise of 15
+    perceiver_act:              # ACT: action-query decoder over the latents, CVAE, ensembled
+      loss: l2                  # ACT's L1 fits the median of keyboard commands, 0: it stands still
+      horizon: 16               # ~26 % of a median keyboard demo (ACT's: 20-25 %); 40: more F/T-limit
+      action_steps: 16          # endings, half the speed (docs/measurements/heads_keyboard.md)
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
   rollout_workers: 0            # processes holding them (0: in the training process)

@@ -155,9 +155,16 @@ def test_the_authors_input_scaling_reaches_the_params_only_where_set():
 
 def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
     laptop, smoke = _slices("laptop"), _slices("smoke")
-    assert laptop.head_model("perceiver_diffusion") == {"type": "perceiver_diffusion", "dim": 192, "latent_depth": 2}
+    assert laptop.head_model("perceiver_diffusion") == {
+        "type": "perceiver_diffusion",
+        "dim": 192,
+        "latent_depth": 2,
+        "max_pad": 7,
+    }  # the scale's encoder, the head's own field
+    assert laptop.train("full", "0", "0", "perceiver_diffusion")["steps"] == 3000  # its laptop budget
     encoder = {k: v for k, v in smoke.model().items() if k not in ("type", "actor_hidden")}  # BC's own field stays
-    assert smoke.head_model("perceiver_act") == {"type": "perceiver_act", **encoder}
+    assert smoke.head_model("perceiver_act") == {"type": "perceiver_act", **encoder, "loss": "l2", "horizon": 16,
+                                                 "action_steps": 16}  # fmt: skip
     bc = laptop.train("full", "0", "0")
     assert bc == laptop.train("full", "0", "0", "") and bc["model"] == laptop.model()
     assert laptop.train("full", "0", "0", "perceiver_act") == {**bc, "model": laptop.head_model("perceiver_act")}
