@@ -54,9 +54,10 @@ scales:
       train_sets: {train_sets: {without: [visual_noise, base_visual_noise]}}
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
-      policy_heads: {in_all: false, seeds: [0, 1]}  # its own target, `snakemake --cores 2 policy_heads`:
-                                # 8 head trainings, 2 h 59 min on 2 AVX2 cores after the default run
-                                # (policy_heads.md; one seed, [1], ~1 h 20)
+      policy_heads: {in_all: false, seeds: [0, 1, 2]}  # its own target, `snakemake --cores 2 policy_heads`:
+                                # 12 head trainings + seed 2's 2 BC-MLP runs, ~3 h on 2 AVX2 cores after
+                                # the default run (estimated at the heads' budgets, heads_keyboard.md;
+                                # measured at 3000 steps on scripted data: 2 seeds 2 h 59, policy_heads.md)
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
