@@ -106,6 +106,7 @@ train:
       loss: l2                  # ACT's L1 fits the median of keyboard commands, 0: it stands still
       horizon: 16               # ~26 % of a median keyboard demo (ACT's: 20-25 %); 40: more F/T-limit
       action_steps: 16          # endings, half the speed (docs/measurements/heads_keyboard.md)
+      mask_pad: true            # ACT's is_pad in the loss and the CVAE encoder (within noise of off)
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
   rollout_workers: 0            # processes holding them (0: in the training process)

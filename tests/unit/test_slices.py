@@ -164,7 +164,7 @@ def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
     assert laptop.train("full", "0", "0", "perceiver_diffusion")["steps"] == 3000  # its laptop budget
     encoder = {k: v for k, v in smoke.model().items() if k not in ("type", "actor_hidden")}  # BC's own field stays
     assert smoke.head_model("perceiver_act") == {"type": "perceiver_act", **encoder, "loss": "l2", "horizon": 16,
-                                                 "action_steps": 16}  # fmt: skip
+                                                 "action_steps": 16, "mask_pad": True}  # fmt: skip
     bc = laptop.train("full", "0", "0")
     assert bc == laptop.train("full", "0", "0", "") and bc["model"] == laptop.model()
     assert laptop.train("full", "0", "0", "perceiver_act") == {**bc, "model": laptop.head_model("perceiver_act")}
