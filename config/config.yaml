@@ -55,9 +55,9 @@ scales:
       augmentations: {k: [0, 3, 6]}
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
       policy_heads: {in_all: false, seeds: [0, 1, 2]}  # its own target, `snakemake --cores 2 policy_heads`:
-                                # 12 head trainings + seed 2's 2 BC-MLP runs, ~3 h on 2 AVX2 cores after
-                                # the default run (estimated at the heads' budgets, heads_keyboard.md;
-                                # measured at 3000 steps on scripted data: 2 seeds 2 h 59, policy_heads.md)
+                                # 12 head trainings + seed 2's 2 BC-MLP runs after the default run:
+                                # 1 h 58 min on 2 Zen 4 cores (bf16); ~2 h 50 - 3 h 05 on 2 AVX2
+                                # cores (fp32), projected from measured fp32 job times (heads_keyboard.md)
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
