@@ -114,11 +114,9 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     (``cfg`` with ``condition`` replaced by the condition's name) and writes its own table, so a
     table is the one :func:`run` writes for that condition alone. Returns the result per condition.
     """
-    import torch
-
     from auginsert.models import load_policy
     from auginsert.rollout import RolloutRunner
-    from auginsert.utils.device import configure_determinism, describe, record, resolve_device
+    from auginsert.utils.device import configure_determinism, describe, record, resolve_device, set_threads
 
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
@@ -130,7 +128,7 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     cfgs = [dataclasses.replace(cfg, condition=c.name) for c in conditions]
     # fail before any rollout if a condition could draw a training instance
     plans = [plan_checked(c, cfg_c.seed, cfg_c.episodes) for c, cfg_c in zip(conditions, cfgs, strict=True)]
-    torch.set_num_threads(cfg.threads)
+    set_threads(cfg.threads)  # torch's and BLAS's: the rollouts' numerics depend on both
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)
