@@ -46,6 +46,8 @@ scales:
     runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~30 at its budget, an evaluation ~3
     heads:                      # each head's budget from its learning curve (heads_keyboard.md)
       perceiver_diffusion: {budget: {train_steps: 3000}}  # selection plateaus at 3000 (0.40; 1500: 0.25)
+      # perceiver_diffusion: {budget: {train_steps: 3000}, obs_horizon: 2}  # the reference's: held out
+                                # 0.45 -> 0.60 (2 seeds), 1.49x per step: policy_heads over 3 h in fp32
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
@@ -56,7 +58,7 @@ scales:
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
       policy_heads: {in_all: false, seeds: [0, 1, 2]}  # its own target, `snakemake --cores 2 policy_heads`:
                                 # 12 head trainings + seed 2's 2 BC-MLP runs after the default run:
-                                # 1 h 58 min on 2 Zen 4 cores (bf16); ~2 h 50 - 3 h 05 on 2 AVX2
+                                # 1 h 58 min on 2 Zen 4 cores (bf16); ~2 h 52 - 2 h 55 on 2 AVX2
                                 # cores (fp32), projected from measured fp32 job times (heads_keyboard.md)
   paper:
     demonstrator_episodes: 100
