@@ -123,7 +123,7 @@ def main() -> None:
         raise SystemExit(f"no workflow evaluation table to meet the same episodes: {missing}")
     pathlib.Path(args.log).parent.mkdir(parents=True, exist_ok=True)
     job_logging(args.log)
-    set_threads(args.threads)  # torch's and BLAS's, as the workflow's jobs (their episodes depend on both)
+    set_threads(args.threads)  # torch's; numpy's BLAS at 1, as every job (auginsert.utils.blas)
     if args.selection:
         train = json.loads(args.checkpoint.with_name("checkpoint.pt.meta.json").read_text())["config"]
         precision = train["cfg"]["precision"]

@@ -57,6 +57,7 @@ from auginsert.env.model import Structure, axial_stiffness, build_model
 from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 from auginsert.env.render import MultiCameraRenderer
 from auginsert.env.task import Grasp, InitialCondition, limit_crossed, outcome
+from auginsert.utils.blas import single_threaded_blas
 
 SETTLE_STEPS = 8  # control steps with the real targets before the episode starts (in contact)
 START_GAP_M = 0.0002  # IK leaves this gap so the first contact is not an interpenetration impulse
@@ -113,6 +114,7 @@ class InsertionEnv(TwoArmEnv):
         horizon: int = const.HORIZON,
         step_after_done: bool = False,
     ) -> None:
+        single_threaded_blas()  # the controller's numerics independent of the launch (auginsert.utils.blas)
         self._in_episode, self._step_after_done = False, step_after_done
         self.structure = structure
         self.grasps = {"peg": peg_grasp, "hole": hole_grasp}

@@ -128,7 +128,7 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     cfgs = [dataclasses.replace(cfg, condition=c.name) for c in conditions]
     # fail before any rollout if a condition could draw a training instance
     plans = [plan_checked(c, cfg_c.seed, cfg_c.episodes) for c, cfg_c in zip(conditions, cfgs, strict=True)]
-    set_threads(cfg.threads)  # torch's and BLAS's: the rollouts' numerics depend on both
+    set_threads(cfg.threads)  # torch: the job's threads; numpy's BLAS: 1 (auginsert.utils.blas)
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)

@@ -6,7 +6,7 @@ once per run, and the run records the result (log, checkpoint provenance, evalua
 bf16 autocast is used where the device runs it natively: CUDA GPUs that report bf16 support
 (Ampere and later), CPUs with AMX or AVX512-bf16. On CUDA :func:`configure_determinism` sets the
 flags that make a run repeatable on the same GPU model and software (README, "Devices"); on
-every device :func:`set_threads` fixes the CPU's thread counts, torch's and the BLAS library's.
+every device :func:`set_threads` fixes the CPU's thread counts, torch's and numpy's BLAS's.
 """
 
 from __future__ import annotations
@@ -16,10 +16,10 @@ import os
 import pathlib
 
 import numpy as np
-import threadpoolctl
 import torch
 
 from auginsert.config import DEVICES, check_choice
+from auginsert.utils.blas import single_threaded_blas
 
 # cuBLAS reproducibility (CUDA docs, "Results reproducibility"): a fixed workspace per stream, read
 # when cuBLAS initialises, so it must be in the environment before the first matrix product.
@@ -106,18 +106,10 @@ def configure_determinism(device: torch.device) -> None:
 
 
 def set_threads(n: int) -> None:
-    """torch's intra-op threads and every BLAS pool in the process (numpy's OpenBLAS: robosuite's
-    controller and MuJoCo-side linear algebra) to ``n`` threads.
-
-    A BLAS product's rounding depends on how many threads split it, and a contact rollout turns a
-    last-bit difference into another episode: the same weights rolled out on 20 selection episodes
-    succeeded in 11 with numpy's default (one BLAS thread per core) and in 10 with one thread
-    (docs/measurements/heads_keyboard.md). Snakemake sets ``OMP_NUM_THREADS`` and
-    ``OPENBLAS_NUM_THREADS`` to a job's threads, a plain ``python`` process does not; fixing the
-    count here makes a run's episodes the same however it was launched.
-    """
+    """torch's intra-op threads to ``n`` and numpy's BLAS to one thread (:mod:`auginsert.utils.blas`:
+    the simulation's numerics must not depend on how the process was launched)."""
     torch.set_num_threads(n)
-    threadpoolctl.threadpool_limits(limits=n, user_api="blas")
+    single_threaded_blas()
 
 
 def describe(device: torch.device) -> str:

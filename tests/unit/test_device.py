@@ -80,16 +80,17 @@ def test_cuda_resolves_and_sets_the_determinism_flags():
     assert devices.to_cpu({"x": x})["x"].device.type == "cpu"
 
 
-def test_set_threads_fixes_torch_and_every_blas_pool():
+def test_set_threads_fixes_torch_and_every_blas_pool_at_one():
     import numpy  # noqa: F401  (loads its OpenBLAS: the pool robosuite's controller math runs on)
     import threadpoolctl
 
     before = torch.get_num_threads(), threadpoolctl.threadpool_info()
     try:
+        threadpoolctl.threadpool_limits(limits=2, user_api="blas")  # numpy's default on 2 cores
         for n in (2, 1):
             devices.set_threads(n)
             blas = [p for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
-            assert blas and all(p["num_threads"] == n for p in blas), blas
+            assert blas and all(p["num_threads"] == 1 for p in blas), blas
             assert torch.get_num_threads() == n
     finally:
         torch.set_num_threads(before[0])

@@ -248,3 +248,16 @@ def test_the_renderer_is_named_for_the_job_log(env, env_noimg):
     line = env.renderer_info()
     assert line.startswith("MUJOCO_GL=") and "GL_VENDOR '" in line and "GL_RENDERER '" in line
     assert "no cameras rendered" in env_noimg.renderer_info()
+
+
+def test_building_an_env_puts_numpys_blas_at_one_thread():
+    """The controller's numerics must not depend on the process's BLAS default (auginsert.utils.blas)."""
+    import threadpoolctl
+
+    from auginsert.env import make_env
+
+    threadpoolctl.threadpool_limits(limits=2, user_api="blas")  # numpy's default on 2 cores
+    e = make_env(seed=0, use_images=False)
+    e.close()
+    blas = [p for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
+    assert blas and all(p["num_threads"] == 1 for p in blas), blas
