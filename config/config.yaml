@@ -46,7 +46,7 @@ scales:
     runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~30 at its budget, an evaluation ~3
     heads:                      # each head's budget from its learning curve (heads_keyboard.md)
       perceiver_diffusion: {budget: {train_steps: 3000}}  # selection plateaus at 3000 (0.40; 1500: 0.25)
-      # perceiver_diffusion: {budget: {train_steps: 3000}, obs_horizon: 2}  # the reference's: held out
+      # instead: perceiver_diffusion: {budget: {train_steps: 3000}, obs_horizon: 2}  # the reference's: held out
                                 # 0.46 -> 0.61 (3 seeds), 1.49x per step: policy_heads over 3 h in fp32
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
