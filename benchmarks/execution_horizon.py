@@ -95,13 +95,13 @@ def main() -> None:
     except ValueError as err:
         parser.error(str(err))
 
+    import torch
     import yaml
 
     from auginsert.evaluate import STAGE, episode_rows
     from auginsert.models.policy import load_policy, with_execution
     from auginsert.rollout import RolloutRunner, plan_episodes
     from auginsert.slices import Slices
-    from auginsert.utils.device import set_threads
     from auginsert.utils.logs import job_logging
     from auginsert.variations.base import VariationSet
     from auginsert.variations.catalog import Condition
@@ -123,7 +123,7 @@ def main() -> None:
         raise SystemExit(f"no workflow evaluation table to meet the same episodes: {missing}")
     pathlib.Path(args.log).parent.mkdir(parents=True, exist_ok=True)
     job_logging(args.log)
-    set_threads(args.threads)  # torch's; numpy's BLAS at 1, as every job (auginsert.utils.blas)
+    torch.set_num_threads(args.threads)
     if args.selection:
         train = json.loads(args.checkpoint.with_name("checkpoint.pt.meta.json").read_text())["config"]
         precision = train["cfg"]["precision"]

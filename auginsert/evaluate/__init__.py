@@ -114,9 +114,11 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     (``cfg`` with ``condition`` replaced by the condition's name) and writes its own table, so a
     table is the one :func:`run` writes for that condition alone. Returns the result per condition.
     """
+    import torch
+
     from auginsert.models import load_policy
     from auginsert.rollout import RolloutRunner
-    from auginsert.utils.device import configure_determinism, describe, record, resolve_device, set_threads
+    from auginsert.utils.device import configure_determinism, describe, record, resolve_device
 
     missing = [k for k in MODEL_ID if k not in model_id]
     if missing:
@@ -128,7 +130,7 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     cfgs = [dataclasses.replace(cfg, condition=c.name) for c in conditions]
     # fail before any rollout if a condition could draw a training instance
     plans = [plan_checked(c, cfg_c.seed, cfg_c.episodes) for c, cfg_c in zip(conditions, cfgs, strict=True)]
-    set_threads(cfg.threads)  # torch: the job's threads; numpy's BLAS: 1 (auginsert.utils.blas)
+    torch.set_num_threads(cfg.threads)
     device = resolve_device(cfg.device, "evaluate.device")
     configure_determinism(device)
     policy, state = load_policy(checkpoint, cfg.precision, device)

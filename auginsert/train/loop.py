@@ -56,7 +56,7 @@ class Trainer:
         self.cfg = cfg
         self.device = devices.resolve_device(cfg.device, "train.device")
         devices.configure_determinism(self.device)  # before the first CUDA kernel
-        devices.set_threads(cfg.threads)  # torch: the job's threads; numpy's BLAS: 1 (auginsert.utils.blas)
+        torch.set_num_threads(cfg.threads)
         torch.manual_seed(cfg.seed)
         self.keys = input_keys(cfg.modalities)
         entry = {**cfg.model, "modalities": cfg.modalities}

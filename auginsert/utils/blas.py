@@ -6,7 +6,9 @@ product, and a contact rollout turns a last-bit difference into another episode:
 weights on 20 selection episodes succeeded in 11 with numpy's default (a thread per core) and in
 10 with one thread (docs/measurements/heads_keyboard.md). Snakemake sets ``OPENBLAS_NUM_THREADS``
 to a job's threads, a plain ``python`` process does not; these matrices are 6 x 7, so one thread
-costs nothing. torch's own threads are the job's ``threads`` (:func:`auginsert.utils.device.set_threads`).
+costs nothing. Every :class:`auginsert.env.insertion.InsertionEnv` calls it when built (~3 ms), so
+every process that simulates (demos, augment, training's and evaluation's rollouts, rollout workers,
+benchmarks) is covered; torch's own threads stay the job's ``threads``.
 """
 
 from __future__ import annotations

@@ -5,8 +5,7 @@ GPU, else the CPU), ``cpu`` or ``cuda``; :func:`resolve_device` turns it into a 
 once per run, and the run records the result (log, checkpoint provenance, evaluation sidecar).
 bf16 autocast is used where the device runs it natively: CUDA GPUs that report bf16 support
 (Ampere and later), CPUs with AMX or AVX512-bf16. On CUDA :func:`configure_determinism` sets the
-flags that make a run repeatable on the same GPU model and software (README, "Devices"); on
-every device :func:`set_threads` fixes the CPU's thread counts, torch's and numpy's BLAS's.
+flags that make a run repeatable on the same GPU model and software (README, "Devices").
 """
 
 from __future__ import annotations
@@ -19,7 +18,6 @@ import numpy as np
 import torch
 
 from auginsert.config import DEVICES, check_choice
-from auginsert.utils.blas import single_threaded_blas
 
 # cuBLAS reproducibility (CUDA docs, "Results reproducibility"): a fixed workspace per stream, read
 # when cuBLAS initialises, so it must be in the environment before the first matrix product.
@@ -103,13 +101,6 @@ def configure_determinism(device: torch.device) -> None:
     # Deterministic mode would also fill every new tensor (one more kernel per allocation); nothing
     # here reads memory before writing it, so the fill buys no reproducibility.
     torch.utils.deterministic.fill_uninitialized_memory = False
-
-
-def set_threads(n: int) -> None:
-    """torch's intra-op threads to ``n`` and numpy's BLAS to one thread (:mod:`auginsert.utils.blas`:
-    the simulation's numerics must not depend on how the process was launched)."""
-    torch.set_num_threads(n)
-    single_threaded_blas()
 
 
 def describe(device: torch.device) -> str:

@@ -78,22 +78,3 @@ def test_cuda_resolves_and_sets_the_determinism_flags():
     x = devices.to_device(torch.arange(6, dtype=torch.uint8).numpy(), device)
     assert x.device == device and x.dtype == torch.uint8
     assert devices.to_cpu({"x": x})["x"].device.type == "cpu"
-
-
-def test_set_threads_fixes_torch_and_every_blas_pool_at_one():
-    import numpy  # noqa: F401  (loads its OpenBLAS: the pool robosuite's controller math runs on)
-    import threadpoolctl
-
-    before = torch.get_num_threads(), threadpoolctl.threadpool_info()
-    try:
-        threadpoolctl.threadpool_limits(limits=2, user_api="blas")  # numpy's default on 2 cores
-        for n in (2, 1):
-            devices.set_threads(n)
-            blas = [p for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas"]
-            assert blas and all(p["num_threads"] == 1 for p in blas), blas
-            assert torch.get_num_threads() == n
-    finally:
-        torch.set_num_threads(before[0])
-        for pool in before[1]:
-            if pool["user_api"] == "blas":
-                threadpoolctl.threadpool_limits(limits=pool["num_threads"], user_api="blas")
