@@ -2,7 +2,7 @@
 dataset-statistics normalisation of F/T and proprio, with the project's own training code.
 
     .venv/bin/python benchmarks/learning_probe.py [--dataset results/augment/none/dataset.hdf5]
-        [--steps 500] [--points 250 500] [--batch 64] [--lr 1e-4] [--threads 2]
+        [--points 250 500 (the last is the run's steps)] [--batch 64] [--lr 1e-4] [--threads 2]
         [--modalities full no_vision no_touch no_prop] [--normalize on off authors] [--rollouts 0]
         [--model JSON ...] [--ft-std channel|quantity] [--head perceiver_bc|perceiver_diffusion|perceiver_act]
 
