@@ -45,9 +45,9 @@ scales:
     eval_episodes: 20
     runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~30 at its budget, an evaluation ~3
     heads:                      # each head's budget from its learning curve (heads_keyboard.md)
-      perceiver_diffusion: {budget: {train_steps: 3000}}  # selection plateaus at 3000 (0.40; 1500: 0.25)
-      # instead: perceiver_diffusion: {budget: {train_steps: 3000}, obs_horizon: 2}  # the reference's: held out
-                                # 0.46 -> 0.61 (3 seeds), 1.49x per step: policy_heads over 3 h in fp32
+      perceiver_diffusion: {budget: {train_steps: 2000}}  # with obs_horizon 2 (1.49x a step): the cost
+                                # of 3000 at obs_horizon 1; selection 0.37 at 2000, 0.40 at 3000
+      # instead: perceiver_diffusion: {budget: {train_steps: 3000}}  # ~3 h 35 fp32 policy_heads (projected)
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
@@ -104,6 +104,7 @@ train:
                                 # here and the scale's `heads.<type>` (docs/training.md, "Policy heads")
     perceiver_diffusion:        # Diffusion Policy: 1-D U-Net, DDPM 100 / DDIM 8 steps, horizon 16, runs 8
       max_pad: 7                # the reference's padding (n_action_steps - 1); within noise of 15
+      obs_horizon: 2            # the reference's n_obs_steps: selection 0.35 -> 0.47 over 1 (3 seeds x 50)
     perceiver_act:              # ACT: action-query decoder over the latents, CVAE, ensembled
       loss: l2                  # ACT's L1 fits the median of keyboard commands, 0: it stands still
       horizon: 16               # ~26 % of a median keyboard demo (ACT's: 20-25 %); 40: more F/T-limit
