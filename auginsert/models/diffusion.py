@@ -27,8 +27,10 @@ Interface of a chunking head (what the trainer and the rollout policy call):
   t - n + 1: a rollout executes its actions from index n - 1 (Diffusion Policy's alignment).
 
 Departures from the reference settings, for a 2-core CPU: U-Net widths ``down_dims`` (64, 128,
-256) instead of (256, 512, 1024), step embedding 64 instead of 256; the observation horizon is 1
-by default (the F/T history already holds the last 32 steps; ``obs_horizon: 2`` is the reference's).
+256) instead of (256, 512, 1024), step embedding 64 instead of 256. The field's default
+observation horizon is 1; the workflow's config sets the reference's 2 (``train.heads``), which
+raised selection success on three seeds although the F/T history already holds the last 32 steps
+(docs/measurements/heads_keyboard.md).
 """
 
 from __future__ import annotations

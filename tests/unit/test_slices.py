@@ -160,8 +160,9 @@ def test_a_head_trains_on_the_encoder_of_train_model_in_its_own_folders():
         "dim": 192,
         "latent_depth": 2,
         "max_pad": 7,
-    }  # the scale's encoder, the head's own field
-    assert laptop.train("full", "0", "0", "perceiver_diffusion")["steps"] == 3000  # its laptop budget
+        "obs_horizon": 2,
+    }  # the scale's encoder, the head's own fields
+    assert laptop.train("full", "0", "0", "perceiver_diffusion")["steps"] == 2000  # its laptop budget
     encoder = {k: v for k, v in smoke.model().items() if k not in ("type", "actor_hidden")}  # BC's own field stays
     assert smoke.head_model("perceiver_act") == {"type": "perceiver_act", **encoder, "loss": "l2", "horizon": 16,
                                                  "action_steps": 16, "mask_pad": True}  # fmt: skip
