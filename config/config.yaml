@@ -47,7 +47,7 @@ scales:
     heads:                      # each head's budget from its learning curve (heads_keyboard.md)
       perceiver_diffusion: {budget: {train_steps: 2000}}  # with obs_horizon 2 (1.49x a step): the cost
                                 # of 3000 at obs_horizon 1; selection 0.37 at 2000, 0.40 at 3000
-      # instead: perceiver_diffusion: {budget: {train_steps: 3000}}  # ~3 h 35 fp32 policy_heads (projected)
+      # instead: perceiver_diffusion: {budget: {train_steps: 3000}}  # policy_heads ~3 h 10 fp32 (projected)
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
@@ -58,8 +58,8 @@ scales:
       modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
       policy_heads: {in_all: false, seeds: [0, 1, 2]}  # its own target, `snakemake --cores 2 policy_heads`:
                                 # 12 head trainings + seed 2's 2 BC-MLP runs after the default run:
-                                # 1 h 58 min on 2 Zen 4 cores (bf16); ~2 h 52 - 2 h 55 on 2 AVX2
-                                # cores (fp32), projected from measured fp32 job times (heads_keyboard.md)
+                                # seeds 0, 1 1 h 33 min on 2 AVX2 cores (Zen 3, fp32); all three
+                                # ~2 h 30 there, projected from those jobs (heads_keyboard.md)
   paper:
     demonstrator_episodes: 100
     n_train_demos: 50
