@@ -4,7 +4,7 @@
 
 One row per finding with ``finding``, ``paper`` (the paper's words it tests, abridged; each check
 quotes them in full), ``ours`` (the numbers it is judged on), ``holds`` and ``effect`` / ``margin``:
-the gap the verdict turns on and 2 standard errors of it (success rate for findings 1, 2, 4; points
+the gap the verdict turns on and the half-width of its 95 % interval (success rate for findings 1, 2, 4; points
 of % change for 3 and 6; per condition in ``ours`` for 5, whose verdict is a count). ``holds`` is
 ``yes`` / ``no`` / ``within noise (...)`` (the pattern holds, by no more than its margin) / ``not
 run`` (an experiment, model or comparison it needs is not in the table, e.g. a grid reduced in
@@ -12,20 +12,15 @@ config) / ``undefined (...)`` (a % change it needs has a seed with canonical suc
 are looked up by the names of ``config/config.yaml`` (``canonical``, ``train_sets``,
 ``augmentations``, ``modality_ablation``).
 
-Noise. The independent units are the training seeds, and each seed's rate is a binomial sample of
-its episodes. A quantity measured per seed, x_s with within-seed (binomial) variance v_s, is
-averaged over the S seeds with
-
-    mean = (1/S) sum_s x_s,    SE^2 = max(s^2, v) / S,
-    s^2 = sum_s (x_s - mean)^2 / (S - 1)  (between seeds),    v = (1/S) sum_s v_s  (within).
-
-s^2 / S alone is the usual estimate (each x_s already holds its binomial noise), but with 2 seeds
-it rests on one degree of freedom and reads 0 when two seeds agree by chance; it is floored at the
-binomial variance every seed carries. This is the moment random-effects estimate (DerSimonian-Laird
-with equal weights): seed variance tau^2 = max(0, s^2 - v), truncated at 0, and SE^2 = (tau^2 + v) / S,
-not the sum s^2 / S + v / S, which would count the binomial noise twice. With S = 1
-there is no between-seed estimate and SE^2 = v_1, the binomial part only, which leaves out the
-spread of training a model again. Within a seed:
+Noise (:mod:`auginsert.stats`, the one statistics module). The training seeds are the units: every
+quantity a verdict turns on is computed per seed (a success rate, a % change from the seed's own
+canonical, or a difference of those between two conditions of a model or between two models, seed
+ids matched when both have the same seeds; Welch's t otherwise), and its 95 % interval is a
+t-interval over seeds with S - 1 degrees of freedom, the between-seed variance floored at the
+binomial variance of the seeds' episodes. ``margin`` is that interval's half-width. A pattern
+is **separated** when the interval of its gap excludes 0; one that holds without separation is not
+called held. With 2 seeds t = 12.7: they hold little, by design (docs/measurements/power.md).
+Within a seed:
 
 * a success rate k / n: v = p (1 - p) / n with p = (k + 1) / (n + 2), so that 0 / 20 and 20 / 20
   are not exact; a rate averaged over C conditions (their episodes are disjoint): v = sum v_c / C^2;
@@ -34,18 +29,13 @@ spread of training a model again. Within a seed:
   v = (100 / c)^2 (v_g + (g / c)^2 v_c). It is averaged over seeds, as the paper's "% success rate
   change ... averaged over 6 seeds" is.
 
-Two estimates a and b are **separated** when they differ by more than 2 sqrt(SE_a^2 + SE_b^2)
-(~95 %). They are treated as independent: two models are, and two conditions of one model are
-positively correlated through its seeds, for which the margin is conservative. A pattern that holds
-without separation is not called held.
-
 A collapsed seed (canonical success 0) has no % change. It is not dropped, which would judge its
 model on its other seeds (a training set that collapses on one seed could then rank first): every
 % change of that model is undefined, and a finding that needs one reads ``undefined``.
 
 The findings (each check's docstring quotes the paper):
 
-1. canonical success high without augmentation: >= 0.8 (paper 0.987), by more than 2 SE;
+1. canonical success high without augmentation: >= 0.8 (paper 0.987), separated from 0.8;
 2. Grasp Pose the hardest single factor: the lowest success of the single factors, separated from
    the next (``not run`` when no other single factor was evaluated);
 3. base augmentation greatly reduces the Grasp Pose drop, unisensory augmentation does not: under
@@ -69,11 +59,13 @@ import itertools
 import math
 import pathlib
 from collections.abc import Sequence
-from dataclasses import dataclass
 
 import pandas as pd
 
+from auginsert.stats import Interval, SeedValues, binomial_variance, difference, mean_of, pct_change, rates
 from auginsert.utils.numbers import fmt
+
+__all__ = ["binomial_variance", "findings_table", "success_values", "pct_change_values", "to_markdown"]
 
 COLUMNS = ("finding", "paper", "ours", "holds", "effect", "margin")
 NEEDED = ("experiment", "train_set", "k", "modalities", "seed", "condition", "n_episodes", "successes")
@@ -84,90 +76,36 @@ UNISENSORY_SETS = ("visual", "noise", "visual_noise")
 NOT_RUN = "not run"
 
 
-@dataclass(frozen=True)
-class Estimate:
-    """A mean over seeds and its standard error (module docstring).
-
-    Attributes:
-        value: the mean over seeds (NaN for a % change with a collapsed seed).
-        se: its standard error (NaN likewise).
-        n_seeds: seeds averaged.
-        n_episodes: episodes behind it, all seeds and conditions.
-        collapsed: the seeds whose canonical success is 0 (a % change only).
-    """
-
-    value: float
-    se: float
-    n_seeds: int
-    n_episodes: int
-    collapsed: tuple[int, ...] = ()
+def success_values(rows: pd.DataFrame, conditions: Sequence[str]) -> SeedValues:
+    """Per seed of one model (``rows``: its success.csv rows), success averaged over ``conditions``."""
+    parts = {}
+    for condition in conditions:
+        picked = rows[rows["condition"] == condition].set_index("seed")
+        parts[condition] = rates(picked["successes"].astype(float), picked["n_episodes"].astype(float))
+    return parts[conditions[0]] if len(parts) == 1 else mean_of(parts)
 
 
-def binomial_variance(successes: float | pd.Series, n: float | pd.Series) -> float | pd.Series:
-    """Variance of a success rate over ``n`` episodes, the rate shrunk to (successes + 1) / (n + 2)."""
-    p = (successes + 1.0) / (n + 2.0)
-    return p * (1.0 - p) / n
+def pct_change_values(rows: pd.DataFrame, conditions: Sequence[str]) -> SeedValues:
+    """Per seed of one model, the % change from canonical of its success averaged over ``conditions``
+    (the mean of their % changes, as the canonical is shared)."""
+    return pct_change(success_values(rows, conditions), success_values(rows, [CANONICAL]))
 
 
-def mean_over_seeds(values: Sequence[float], variances: Sequence[float]) -> tuple[float, float]:
-    """(mean, SE) of per-seed ``values`` with within-seed ``variances``: SE^2 = max(s^2, mean v) / S."""
-    values, variances = pd.Series(values, dtype=float), pd.Series(variances, dtype=float)
-    between = values.var(ddof=1) if len(values) >= 2 else 0.0
-    return float(values.mean()), math.sqrt(max(between, variances.mean()) / len(values))
+def _margin_text(interval: Interval, digits: int = 2) -> str:
+    return f"95% +-{fmt(interval.margin, digits)}"
 
 
-def _per_seed(rows: pd.DataFrame, conditions: Sequence[str]) -> pd.DataFrame:
-    """Per seed of one model: success averaged over ``conditions``, its variance and episodes."""
-    picked = rows[rows["condition"].isin(conditions)]
-    picked = picked.assign(rate=picked["successes"] / picked["n_episodes"],
-                           var=binomial_variance(picked["successes"], picked["n_episodes"]))  # fmt: skip
-    grouped = picked.groupby("seed")
-    count = grouped.size()
-    return pd.DataFrame({"rate": grouped["rate"].mean(), "var": grouped["var"].sum() / count**2,
-                         "n": grouped["n_episodes"].sum()})  # fmt: skip
-
-
-def estimate_success(rows: pd.DataFrame, conditions: Sequence[str]) -> Estimate:
-    """Seed mean of one model's success averaged over ``conditions`` (rows: its success.csv rows)."""
-    seeds = _per_seed(rows, conditions)
-    value, se = mean_over_seeds(seeds["rate"], seeds["var"])
-    return Estimate(value, se, len(seeds), int(seeds["n"].sum()))
-
-
-def estimate_pct_change(rows: pd.DataFrame, conditions: Sequence[str]) -> Estimate:
-    """Seed mean of one model's % change from canonical of its success averaged over ``conditions``
-    (a non-canonical condition or several; the mean of their % changes, as the canonical is shared)."""
-    seeds = _per_seed(rows, conditions).join(_per_seed(rows, [CANONICAL]), rsuffix="_c", how="inner")
-    collapsed = tuple(int(s) for s in seeds.index[seeds["rate_c"] == 0])
-    n = int(seeds["n"].sum() + seeds["n_c"].sum())
-    if collapsed:
-        return Estimate(math.nan, math.nan, len(seeds), n, collapsed)
-    g, c = seeds["rate"], seeds["rate_c"]
-    pct = 100.0 * (g - c) / c
-    var = (100.0 / c) ** 2 * (seeds["var"] + (g / c) ** 2 * seeds["var_c"])
-    value, se = mean_over_seeds(pct, var)
-    return Estimate(value, se, len(seeds), n)
-
-
-def _gap(a: Estimate, b: Estimate) -> tuple[float, float]:
-    """(a - b, 2 standard errors of it)."""
-    return a.value - b.value, 2.0 * math.hypot(a.se, b.se)
-
-
-def _separated_below(a: Estimate, b: Estimate) -> bool:
-    """Whether ``a`` is below ``b`` by more than 2 SE of the difference."""
-    gap, margin = _gap(b, a)
-    return gap > margin
-
-
-def _judge(holds: bool, gap: float, margin: float) -> str:
-    """``yes`` when the pattern holds by more than ``margin``, else ``no`` or ``within noise``."""
+def _judge(holds: bool, interval: Interval) -> str:
+    """``yes`` when the pattern holds with its interval clear of 0, else ``no`` or ``within noise``."""
     if not holds:
         return "no"
-    return "yes" if gap > margin else f"within noise (by {fmt(gap)}, 2 SE {fmt(margin)})"
+    if interval.above(0):
+        return "yes"
+    return f"within noise (by {fmt(interval.value)}, {_margin_text(interval)})"
 
 
-def _row(finding: str, paper: str, ours: str, holds: str, effect: float = math.nan, margin: float = math.nan) -> dict:
+def _row(finding: str, paper: str, ours: str, holds: str, decisive: Interval | None = None) -> dict:
+    effect, margin = (decisive.value, decisive.margin) if decisive is not None else (math.nan, math.nan)
     return {"finding": finding, "paper": paper, "ours": ours, "holds": holds, "effect": effect, "margin": margin}
 
 
@@ -183,27 +121,27 @@ def _single_factors(rows: pd.DataFrame) -> list[str]:
     return sorted(set(rows["condition"]) - set(SINGLE_FACTOR_EXCLUDED))
 
 
-def _percent(est: Estimate) -> str:
-    return "n/a" if math.isnan(est.value) else f"{fmt(est.value, 0, sign=True)}%"
+def _percent(values: SeedValues) -> str:
+    return "n/a" if math.isnan(values.value) else f"{fmt(values.value, 0, sign=True)}%"
 
 
-def _undefined(estimates: dict[str, Estimate]) -> str:
-    """The verdict naming the collapsed seeds of ``estimates`` (by model)."""
-    seeds = [f"{name} seed {', '.join(map(str, e.collapsed))}" for name, e in estimates.items() if e.collapsed]
+def _undefined(values: dict[str, SeedValues]) -> str:
+    """The verdict naming the collapsed seeds of ``values`` (by model)."""
+    seeds = [f"{name} seed {', '.join(map(str, v.collapsed))}" for name, v in values.items() if v.collapsed]
     return f"undefined (canonical success 0: {'; '.join(seeds)})"
 
 
 def canonical_high(success: pd.DataFrame) -> dict:
     """Paper: "we see a drop from a mean success rate of 0.987 on Canonical rollouts with no task
-    variations" (§VI-A); ours is high when >= 0.8 by more than 2 SE."""
+    variations" (§VI-A); ours is high when >= 0.8, its interval clear of 0.8."""
     finding, paper = "canonical success high without augmentation (>= 0.8)", "0.987"
     models = list(_models(success, "canonical", modalities="full").values())
     if not models or CANONICAL not in set(models[0]["condition"]):
         return _row(finding, paper, "", NOT_RUN)
-    est = estimate_success(models[0], [CANONICAL])
-    effect, margin = est.value - 0.8, 2.0 * est.se
-    ours = f"{fmt(est.value)} ({est.n_seeds} seeds, {est.n_episodes} episodes)"
-    return _row(finding, paper, ours, _judge(est.value >= 0.8, effect, margin), effect, margin)
+    values = success_values(models[0], [CANONICAL])
+    above = values.shift(0.8).interval()
+    ours = f"{fmt(values.value)} ({len(values.seeds)} seeds, {values.n_episodes} episodes)"
+    return _row(finding, paper, ours, _judge(above.value >= 0, above), above)
 
 
 def grasp_largest_drop(success: pd.DataFrame) -> dict:
@@ -215,17 +153,17 @@ def grasp_largest_drop(success: pd.DataFrame) -> dict:
     factors = _single_factors(models[0]) if models else []
     if "grasp_pose" not in factors:
         return _row(finding, paper, "", NOT_RUN)
-    est = {f: estimate_success(models[0], [f]) for f in factors}
+    est = {f: success_values(models[0], [f]) for f in factors}
     ranked = sorted(est, key=lambda f: (est[f].value, f))
     ours = ", ".join(f"{f} {fmt(est[f].value)}" for f in ranked)
     if len(factors) < 2:
         return _row(finding, paper, ours + " (no other single factor evaluated)", NOT_RUN)
     runner_up = min((f for f in factors if f != "grasp_pose"), key=lambda f: (est[f].value, f))
-    effect, margin = _gap(est[runner_up], est["grasp_pose"])
-    if effect == 0:
+    gap = (est[runner_up] - est["grasp_pose"]).interval()  # one model: paired by seed
+    if gap.value == 0:
         tied = sorted(f for f in factors if est[f].value == est["grasp_pose"].value)
-        return _row(finding, paper, ours, f"tie ({', '.join(tied)})", effect, margin)
-    return _row(finding, paper, ours, _judge(effect > 0, effect, margin), effect, margin)
+        return _row(finding, paper, ours, f"tie ({', '.join(tied)})", gap)
+    return _row(finding, paper, ours, _judge(gap.value > 0, gap), gap)
 
 
 def base_shrinks_grasp_gap(success: pd.DataFrame) -> dict:
@@ -241,25 +179,18 @@ def base_shrinks_grasp_gap(success: pd.DataFrame) -> dict:
     unisensory = [s for s in UNISENSORY_SETS if s in models]
     if "none" not in models or "base" not in models or not unisensory:
         return _row(finding, paper, "", NOT_RUN)
-    pct = {s: estimate_pct_change(models[s], ["grasp_pose"]) for s in ("none", "base", *unisensory)}
+    pct = {s: pct_change_values(models[s], ["grasp_pose"]) for s in ("none", "base", *unisensory)}
     if any(est.collapsed for est in pct.values()):
         return _row(finding, paper, ", ".join(f"{s} {_percent(e)}" for s, e in pct.items()), _undefined(pct))
-    gains = {s: _gap(pct[s], pct["none"]) for s in ("base", *unisensory)}
+    gains = {s: difference(pct[s], pct["none"]) for s in ("base", *unisensory)}
     ours = f"none {fmt(pct['none'].value, 0, sign=True)}%; " + "; ".join(
-        f"{s} {fmt(pct[s].value, 0, sign=True)}% ({fmt(gain, 0, sign=True)} on none, 2 SE {fmt(m, 0)})"
-        for s, (gain, m) in gains.items()
+        f"{s} {fmt(pct[s].value, 0, sign=True)}% ({fmt(gain.value, 0, sign=True)} on none, {_margin_text(gain, 0)})"
+        for s, gain in gains.items()
     )
-    effect, margin = gains["base"]
-    helped = [s for s in unisensory if gains[s][0] > gains[s][1]]
+    helped = [s for s in unisensory if gains[s].above(0)]
     if helped:
-        return _row(finding, paper, ours, f"no ({', '.join(helped)} also separated above none)", effect, margin)
-    return _row(finding, paper, ours, _judge(effect > 0, effect, margin), effect, margin)
-
-
-def _rise(est: dict, factor: str, first: int, last: int) -> Estimate:
-    """Success at k ``last`` minus at k ``first`` under ``factor`` (independent models)."""
-    a, b = est[(last, factor)], est[(first, factor)]
-    return Estimate(a.value - b.value, math.hypot(a.se, b.se), a.n_seeds, a.n_episodes + b.n_episodes)
+        return _row(finding, paper, ours, f"no ({', '.join(helped)} also separated above none)", gains["base"])
+    return _row(finding, paper, ours, _judge(gains["base"].value > 0, gains["base"]), gains["base"])
 
 
 def grasp_rises_with_k(success: pd.DataFrame) -> dict:
@@ -276,28 +207,28 @@ def grasp_rises_with_k(success: pd.DataFrame) -> dict:
     if len(ks) < 2 or ks[0] != 0 or "grasp_pose" not in set(models[ks[0]]["condition"]):
         return _row(finding, paper, "", NOT_RUN)
     factors = [f for f in _single_factors(models[ks[0]]) if all(f in set(models[k]["condition"]) for k in ks)]
-    est = {(k, f): estimate_success(models[k], [f]) for k in ks for f in factors}
+    est = {(k, f): success_values(models[k], [f]) for k in ks for f in factors}
     ours = ", ".join(f"k={k}: {fmt(est[(k, 'grasp_pose')].value)}" for k in ks)
     others = [f for f in factors if f != "grasp_pose"]
     if not others:
         return _row(finding, paper, ours + " (no other single factor evaluated)", NOT_RUN)
     falls = [
-        (a, b) for a, b in itertools.pairwise(ks) if _separated_below(est[(b, "grasp_pose")], est[(a, "grasp_pose")])
-    ]
+        (a, b) for a, b in itertools.pairwise(ks)
+        if difference(est[(b, "grasp_pose")], est[(a, "grasp_pose")]).below(0)
+    ]  # fmt: skip
     if falls:
         return _row(finding, paper, ours + f" (falls from k={falls[0][0]} to k={falls[0][1]})", "no")
-    rises = {f: _rise(est, f, ks[0], ks[-1]) for f in factors}
+    rises = {f: est[(ks[-1], f)] - est[(ks[0], f)] for f in factors}  # per seed, seed ids matched
     runner_up = max(others, key=lambda f: (rises[f].value, f))
-    rise, rise_margin = rises["grasp_pose"].value, 2.0 * rises["grasp_pose"].se
-    lead, lead_margin = _gap(rises["grasp_pose"], rises[runner_up])
-    ours += (f"; rise {fmt(rise, sign=True)} (2 SE {fmt(rise_margin)}), next {runner_up} "
-             f"{fmt(rises[runner_up].value, sign=True)}: lead {fmt(lead, sign=True)} "
-             f"(2 SE {fmt(lead_margin)})")  # fmt: skip
-    if rise <= 0 or lead <= 0:
-        return _row(finding, paper, ours, "no", *((rise, rise_margin) if rise <= 0 else (lead, lead_margin)))
-    if rise - rise_margin < lead - lead_margin:  # the weaker of the two halves decides
-        return _row(finding, paper, ours, _judge(True, rise, rise_margin), rise, rise_margin)
-    return _row(finding, paper, ours, _judge(True, lead, lead_margin), lead, lead_margin)
+    rise = rises["grasp_pose"].interval()
+    lead = (rises["grasp_pose"] - rises[runner_up]).interval()  # the same models: paired by seed
+    ours += (f"; rise {fmt(rise.value, sign=True)} ({_margin_text(rise)}), next {runner_up} "
+             f"{fmt(rises[runner_up].value, sign=True)}: lead {fmt(lead.value, sign=True)} "
+             f"({_margin_text(lead)})")  # fmt: skip
+    if rise.value <= 0 or lead.value <= 0:
+        return _row(finding, paper, ours, "no", rise if rise.value <= 0 else lead)
+    weaker = rise if rise.low < lead.low else lead  # the weaker of the two halves decides
+    return _row(finding, paper, ours, _judge(True, weaker), weaker)
 
 
 def _panels(success: pd.DataFrame, needed: set[str]) -> tuple[dict[str, dict[str, pd.DataFrame]], list[str]]:
@@ -315,16 +246,16 @@ def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
     """(verdict, ours) of No Touch against the other single-modality removals in one panel."""
     removals = {m: rows for m, rows in models.items() if m in MODALITY_REMOVALS}
     conditions = sorted(set(removals["no_touch"]["condition"]) - {CANONICAL})
-    pct = {m: {c: estimate_pct_change(rows, [c]) for c in conditions} for m, rows in removals.items()}
+    pct = {m: {c: pct_change_values(rows, [c]) for c in conditions} for m, rows in removals.items()}
     if any(by_cond[conditions[0]].collapsed for by_cond in pct.values()):
         return _undefined({m: by_cond[conditions[0]] for m, by_cond in pct.items()}), "undefined"
     lowest, separated = [], 0
     for cond in conditions:
         runner_up = min((m for m in removals if m != "no_touch"), key=lambda m: (pct[m][cond].value, m))
-        gap, margin = _gap(pct[runner_up][cond], pct["no_touch"][cond])
-        if gap > 0:
-            lowest.append(f"{cond} by {fmt(gap, 0)} (2 SE {fmt(margin, 0)})")
-            separated += gap > margin
+        gap = difference(pct[runner_up][cond], pct["no_touch"][cond])
+        if gap.value > 0:
+            lowest.append(f"{cond} by {fmt(gap.value, 0)} ({_margin_text(gap, 0)})")
+            separated += gap.above(0)
     total = len(conditions)
     ours = f"lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} ({', '.join(lowest) or '-'})"
     if 2 * len(lowest) <= total:
@@ -365,20 +296,21 @@ def no_vision_close(success: pd.DataFrame) -> dict:
     verdicts, parts, gaps = [], [], []
     for panel, models in panels.items():
         conditions = sorted(set(models["full"]["condition"]) - {CANONICAL})
-        pct = {m: estimate_pct_change(models[m], conditions) for m in ("full", "no_vision")}
+        pct = {m: pct_change_values(models[m], conditions) for m in ("full", "no_vision")}
         if any(est.collapsed for est in pct.values()):
             verdicts.append(_undefined(pct))
             parts.append(f"{panel}: undefined")
             continue
-        gap, margin = _gap(pct["no_vision"], pct["full"])
-        verdicts.append("no" if gap < -margin else "yes")
-        gaps.append((gap + margin, gap, margin))
+        gap = difference(pct["no_vision"], pct["full"])
+        verdicts.append("no" if gap.below(0) else "yes")
+        gaps.append(gap)
         parts.append(f"{panel}: full {fmt(pct['full'].value, 0, sign=True)}%, "
                      f"no_vision {fmt(pct['no_vision'].value, 0, sign=True)}% "
-                     f"({fmt(gap, 0, sign=True)}, 2 SE {fmt(margin, 0)})")  # fmt: skip
+                     f"({fmt(gap.value, 0, sign=True)}, {_margin_text(gap, 0)}; deficit at most "
+                     f"{fmt(max(-gap.low, 0), 0)})")  # fmt: skip
     ours = "; ".join(parts + [f"{p}: not run" for p in partial])
-    _, effect, margin = min(gaps) if gaps else (0.0, math.nan, math.nan)  # the panel nearest a deficit
-    return _row(finding, paper, ours, _worst_verdict(verdicts), effect, margin)
+    nearest = min(gaps, key=lambda g: g.high) if gaps else None  # the panel nearest a deficit
+    return _row(finding, paper, ours, _worst_verdict(verdicts), nearest)
 
 
 def _worst_verdict(verdicts: list[str]) -> str:

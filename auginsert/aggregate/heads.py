@@ -4,10 +4,11 @@
 
 Judged on the per-seed success table of an experiment with a ``head`` column (``policy_heads``):
 for every (training set, head other than the baseline, condition), the head's seed-mean success
-and the baseline's on the same training set, condition and episodes, their gap and 2 standard
-errors of it, estimated as :mod:`auginsert.aggregate.findings` does (seeds the independent units,
-the SE floored at the binomial variance of each seed's episodes). ``verdict`` is ``better`` /
-``worse`` when the gap exceeds its margin, else ``within noise``. The same for the fraction of
+and the baseline's on the same training set, condition and episodes, their gap and the half-width
+of its 95 % interval (:func:`auginsert.stats.difference`: seeds the independent units, paired by
+seed id when both heads have the same seeds, a t-interval over seeds floored at the binomial
+variance of each seed's episodes). ``verdict`` is ``better`` / ``worse`` when the interval
+excludes 0, else ``within noise``. The same for the fraction of
 episodes ended by the F/T limit (``limit_failure_rate``), whose binomial variance is the same.
 Imports neither torch nor MuJoCo.
 """
@@ -19,7 +20,8 @@ import pathlib
 
 import pandas as pd
 
-from auginsert.aggregate.findings import _gap, estimate_success
+from auginsert.aggregate.findings import success_values
+from auginsert.stats import difference
 from auginsert.utils.numbers import fmt
 
 BASELINE = "perceiver_bc"
@@ -53,11 +55,12 @@ def compare(success: pd.DataFrame, baseline: str = BASELINE, experiment: str = "
         for condition in conditions:
             if condition not in set(base["condition"]):
                 continue
-            a, b = estimate_success(group, [condition]), estimate_success(base, [condition])
-            gap, margin = _gap(a, b)
-            la = estimate_success(limits.loc[group.index], [condition])
-            lb = estimate_success(limits.loc[base.index], [condition])
-            lgap, lmargin = _gap(la, lb)
+            a, b = success_values(group, [condition]), success_values(base, [condition])
+            gap = difference(a, b)
+            la = success_values(limits.loc[group.index], [condition])
+            lb = success_values(limits.loc[base.index], [condition])
+            lgap = difference(la, lb)
+            gap, margin, lgap, lmargin = gap.value, gap.margin, lgap.value, lgap.margin
             rows.append({
                 "train_set": train_set, "head": head, "condition": condition, "success": a.value,
                 "baseline_success": b.value, "gap": gap, "margin": margin,
@@ -70,8 +73,8 @@ def compare(success: pd.DataFrame, baseline: str = BASELINE, experiment: str = "
 
 def to_markdown(table: pd.DataFrame) -> str:
     """The comparison as a Markdown table (rates to 2 decimals)."""
-    lines = ["| training set | head | condition | success (BC-MLP) | gap, 2 SE | verdict | F/T-limit failures "
-             "(BC-MLP) | gap, 2 SE | verdict |", "|---" * 9 + "|"]  # fmt: skip
+    lines = ["| training set | head | condition | success (BC-MLP) | gap, 95% +- | verdict | F/T-limit failures "
+             "(BC-MLP) | gap, 95% +- | verdict |", "|---" * 9 + "|"]  # fmt: skip
     for r in table.itertuples():
         lines.append(f"| {r.train_set} | {r.head} | {r.condition} | {fmt(r.success)} ({fmt(r.baseline_success)}) | "
                      f"{fmt(r.gap, sign=True)}, {fmt(r.margin)} | {r.verdict} | {fmt(r.limit_failures)} "
@@ -82,7 +85,7 @@ def to_markdown(table: pd.DataFrame) -> str:
 
 def to_markdown_wide(table: pd.DataFrame, labels: dict | None = None) -> str:
     """One row per (training set, head), one column per condition: ``success (gap to BC-MLP)``, the
-    gap in bold where it exceeds its 2-SE margin; then the same row of F/T-limit failures."""
+    gap in bold where it exceeds its 95 % margin; then the same row of F/T-limit failures."""
     labels = labels or {}
     conditions = list(dict.fromkeys(table["condition"]))
     lines = ["| training set | head | | " + " | ".join(labels.get(c, c) for c in conditions) + " |",

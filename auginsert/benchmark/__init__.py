@@ -53,8 +53,8 @@ factory then gets as ``checkpoint`` (:func:`train_policy`).
 Outputs (``out``): ``{condition}.csv`` and ``.json`` per condition (the evaluation tables of
 :mod:`auginsert.evaluate`, the policy's name in their ``train_set`` column), ``success.csv`` and
 ``summary.csv`` (:mod:`auginsert.aggregate`'s columns, experiment ``benchmark``, the policy's name
-as ``head``), ``gaps.csv`` (each condition's success gap to canonical and 2 SE, as
-:mod:`auginsert.aggregate.findings` estimates them, episodes the units), ``summary.md`` (the
+as ``head``), ``gaps.csv`` (each condition's success gap to canonical and its 95 % half-width, from
+:mod:`auginsert.stats`: one policy's episodes the units, binomial), ``summary.md`` (the
 one-page table) and ``benchmark.png`` / ``.pdf`` (success and F/T-limit endings per condition).
 """
 
@@ -327,20 +327,22 @@ def summarize(members: Sequence[Mapping], success_csv: pathlib.Path, summary_csv
 
 def gap_table(success):
     """Per model or policy (``head``) and condition: success, F/T-limit endings, peak force, and the
-    success gap to its canonical with 2 SE (:func:`auginsert.aggregate.findings.estimate_success`:
-    seeds the units where there are several, the episodes' binomial noise otherwise)."""
+    success gap to its canonical and the half-width of its 95 % interval (:mod:`auginsert.stats`: the
+    same model on both, so paired seed by seed; a t-interval over seeds where there are several,
+    the episodes' binomial noise with the normal quantile for one)."""
     import pandas as pd
 
-    from auginsert.aggregate.findings import CANONICAL, _gap, estimate_success
+    from auginsert.aggregate.findings import CANONICAL, success_values
 
     rows = []
     for head, model in success.groupby("head", sort=False):
-        canonical = estimate_success(model, [CANONICAL])
+        canonical = success_values(model, [CANONICAL])
         for condition, per_seed in model.groupby("condition", sort=False):
-            est = estimate_success(per_seed, [condition])
-            gap, margin = _gap(est, canonical)
+            est = success_values(per_seed, [condition])
+            interval = (est - canonical).interval()
+            gap, margin = interval.value, interval.margin
             beyond = condition != CANONICAL and abs(gap) > margin
-            rows.append({"head": head, "condition": condition, "n_seeds": est.n_seeds,
+            rows.append({"head": head, "condition": condition, "n_seeds": len(est.seeds),
                          "n_episodes": int(per_seed["n_episodes"].sum()), "success": est.value,
                          "strict_success": float(per_seed["strict_success_rate"].mean()),
                          "limit_failure": float(per_seed["limit_failure_rate"].mean()),
@@ -365,7 +367,7 @@ def summary_markdown(cfg: BenchmarkConfig, label: str, gaps, seconds: float) -> 
              f"`{cfg.policy}` with {json.dumps(dict(cfg.kwargs), sort_keys=True)}, {cfg.episodes} episodes per "
              f"condition (evaluation seed {cfg.seed}: the episodes every model of the workflow meets), "
              f"{seconds:.0f} s.", "",
-             "| condition | success | gap to canonical (2 SE) | verdict | strict success | F/T-limit endings | "
+             "| condition | success | gap to canonical (95% +-) | verdict | strict success | F/T-limit endings | "
              "peak force (N) |", "|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in gaps.itertuples(index=False):
         gap = "-" if r.condition == "canonical" else f"{fmt(r.gap, sign=True)} ({fmt(r.margin)})"
