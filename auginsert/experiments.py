@@ -99,8 +99,7 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
     for name, spec in section.items():
         spec = _apply_override(name, spec, overrides.get(name, {}), defaults)
         where = f"experiments.{name}"
-        exp_seeds = spec.get("seeds", seeds)  # a scale may give an experiment fewer (or other) seeds
-        _check_seeds(exp_seeds, f"scales.*.experiments.{name}.seeds")
+        seeds_of = _seeds_of(spec.get("seeds", seeds), f"scales.*.experiments.{name}.seeds")
         bad = sorted(set(spec["modalities"]) - set(modality_table.NAMES))
         if bad:
             raise ValueError(f"{where}.modalities: unknown setting(s) {bad}; known: {list(modality_table.NAMES)}")
@@ -121,17 +120,22 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
         too_big = [k for k in spec["k"] if k > copies]
         if too_big:
             raise ValueError(f"{where}.k: {too_big} exceed the {copies} augmented copies stored per demo at this scale")
-        members = []
+        members, named = [], set()
         for train_set in spec["train_sets"]:
             varied = bool(catalog.train_sets[train_set])
             for k in dict.fromkeys(spec["k"] if varied else [0]):
                 for modalities in spec["modalities"]:
                     for head in exp_heads:
                         run_head = "" if head == default_head else head
-                        for seed in exp_seeds:
+                        named.add(f"{train_set}/k{k}/{modalities}")
+                        for seed in seeds_of(train_set, k, modalities):
                             run = (Run(train_set, k, modalities, seed, run_head) if k > 0
                                    else Run(CANONICAL_SET, 0, modalities, seed, run_head))  # fmt: skip
                             members.append(Member(name, train_set, k, modalities, seed, run, head))
+        stray = sorted(set(spec.get("seeds", {})) - named - {"default"}) if isinstance(spec.get("seeds"), Mapping) else []
+        if stray:
+            raise ValueError(f"scales.*.experiments.{name}.seeds: {stray} name no member of the experiment; its "
+                             f"members: {sorted(named)}")  # fmt: skip
         if any(m.run.train_set == CANONICAL_SET for m in members) and catalog.train_sets.get(CANONICAL_SET) != ():
             raise ValueError(f"{where}: k = 0 needs variations.train_sets.{CANONICAL_SET}: [] (the canonical data)")
         out[name] = Experiment(name, spec["title"], spec["caption"], tuple(members), conditions, dict(spec["plot"]),
@@ -146,7 +150,7 @@ def _apply_override(name: str, spec: Mapping, override: Mapping, defaults: Mappi
     for field, value in override.items():
         where = f"scales.*.experiments.{name}.{field}"
         listed = list(spec.get(field) or defaults.get(field, []))
-        if isinstance(value, Mapping):  # {without: [...]}
+        if isinstance(value, Mapping) and field != "seeds":  # {without: [...]}
             if field not in NAME_LISTS or set(value) != {"without"}:
                 raise ValueError(f"{where}: {dict(value)} is not a list; only {list(NAME_LISTS)} may be "
                                  f"narrowed, as {{without: [names]}}")  # fmt: skip
@@ -161,6 +165,20 @@ def _apply_override(name: str, spec: Mapping, override: Mapping, defaults: Mappi
                         "the experiment's list instead", where, name, field, dropped)  # fmt: skip
         out[field] = value
     return out
+
+
+def _seeds_of(seeds: Sequence[int] | Mapping[str, Sequence[int]], where: str):
+    """The seeds of each member: ``seeds`` a list (every member), or a mapping from a member's name
+    ``{train_set}/k{k}/{modalities}`` (as the experiment declares it: ``base/k0/full`` for the
+    augmentations' k = 0) to its seeds, with ``default`` for the members not named."""
+    if not isinstance(seeds, Mapping):
+        _check_seeds(seeds, where)
+        return lambda train_set, k, modalities: list(seeds)
+    for key, listed in seeds.items():
+        _check_seeds(listed, f"{where}.{key}")
+    if "default" not in seeds:
+        raise ValueError(f"{where}: a mapping of member names to seeds needs a 'default' entry (the others' seeds)")
+    return lambda train_set, k, modalities: list(seeds.get(f"{train_set}/k{k}/{modalities}", seeds["default"]))
 
 
 def _check_seeds(seeds: Sequence[int], where: str) -> None:

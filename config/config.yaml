@@ -41,7 +41,8 @@ scales:
     eval_every: 1000            # rounds at 1000 and 1500 (20 rollouts: 20-40 s of one core; rounds every
                                 # 500 steps select an earlier, weaker checkpoint: laptop_avx2.md)
     rollout_episodes: 20
-    train_seeds: [0, 1]         # two seeds of the models behind every figure (error bars) ...
+    train_seeds: [0, 1, 2]      # the seeds of a model no finding needs more of; the experiments below
+                                # give the two models the separated findings compare six (power.md)
     eval_episodes: 20
     runtime_min: {train: 180, evaluate: 60}  # a training <= 10 min, a head ~30 at its budget, an evaluation ~3
     heads:                      # each head's budget from its learning curve (heads_keyboard.md)
@@ -51,11 +52,19 @@ scales:
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
                                 # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
-    experiments:                # 18 trainings, 18 evaluation jobs (laptop_amx_2026-12.md: why this grid;
-                                # 1 h 35 cold on 2 AVX2 cores, fp32: measurements/demo_sources.md)
-      train_sets: {train_sets: {without: [visual_noise, base_visual_noise]}}
-      augmentations: {k: [0, 3, 6]}
-      modality_ablation: {modalities: {without: [no_prop, vision_only]}}  # ... and of Fig. 6
+    experiments:                # 31 trainings, 31 evaluation jobs: the design of docs/measurements/power.md
+                                # (`scripts/power.py`): none/k0/full and base/k6/full, which findings 1-4
+                                # separate, 6 seeds (a t-interval over seeds: t 2.57); the others 3
+                                # (t 4.30), No Touch 2 (no finding it decides holds yet: issue 50)
+      canonical: {seeds: [0, 1, 2, 3, 4, 5]}
+      train_sets:
+        train_sets: {without: [visual_noise, base_visual_noise]}
+        seeds: {default: [0, 1, 2], none/k0/full: [0, 1, 2, 3, 4, 5], base/k6/full: [0, 1, 2, 3, 4, 5]}
+      augmentations: {k: [0, 3, 6], seeds: {default: [0, 1, 2, 3, 4, 5], base/k3/full: [0, 1, 2]}}
+      modality_ablation:        # ... and of Fig. 6
+        modalities: {without: [no_prop, vision_only]}
+        seeds: {default: [0, 1, 2], none/k0/full: [0, 1, 2, 3, 4, 5], base/k6/full: [0, 1, 2, 3, 4, 5],
+                none/k0/no_touch: [0, 1], base/k6/no_touch: [0, 1]}
       policy_heads: {in_all: false, seeds: [0, 1, 2]}  # its own target, `snakemake --cores 2 policy_heads`:
                                 # 12 head trainings + seed 2's 2 BC-MLP runs after the default run:
                                 # seeds 0, 1 1 h 33 min on 2 AVX2 cores (Zen 3, fp32); all three

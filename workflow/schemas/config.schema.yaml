@@ -182,16 +182,21 @@ $defs:
             heads: {$ref: "#/$defs/narrowed_names"}
             in_all: {type: boolean}
             seeds:
-              description: this experiment's seeds at this scale (default train_seeds)
-              type: array
-              items: {type: integer, minimum: 0}
-              minItems: 1
+              description: >-
+                this experiment's seeds at this scale (default train_seeds): a list for every member,
+                or {default: [...], <train_set>/k<k>/<modalities>: [...]} for seeds by member
+              oneOf:
+                - {$ref: "#/$defs/seed_list"}
+                - type: object
+                  required: [default]
+                  additionalProperties: {$ref: "#/$defs/seed_list"}
       demonstrator_episodes: {type: integer, minimum: 1}
       n_train_demos: {type: integer, minimum: 1}
       n_valid_demos: {type: integer, minimum: 0}
       copies: {type: integer, minimum: 0}
       shards: {type: integer, minimum: 1}
   names: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}
+  seed_list: {type: array, items: {type: integer, minimum: 0}, minItems: 1}
   narrowed_names:
     description: "a list replacing the experiment's, or {without: [names]}: the experiment's list less these"
     oneOf:
