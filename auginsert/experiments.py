@@ -132,7 +132,8 @@ def resolve(section: Mapping, overrides: Mapping, catalog: Catalog, copies: int,
                             run = (Run(train_set, k, modalities, seed, run_head) if k > 0
                                    else Run(CANONICAL_SET, 0, modalities, seed, run_head))  # fmt: skip
                             members.append(Member(name, train_set, k, modalities, seed, run, head))
-        stray = sorted(set(spec.get("seeds", {})) - named - {"default"}) if isinstance(spec.get("seeds"), Mapping) else []
+        by_member = spec.get("seeds") if isinstance(spec.get("seeds"), Mapping) else {}
+        stray = sorted(set(by_member) - named - {"default"})
         if stray:
             raise ValueError(f"scales.*.experiments.{name}.seeds: {stray} name no member of the experiment; its "
                              f"members: {sorted(named)}")  # fmt: skip

@@ -195,9 +195,17 @@ def pct_change(condition: SeedValues, canonical: SeedValues) -> SeedValues:
     return SeedValues(values, variances, condition.n_episodes + canonical.n_episodes, collapsed)
 
 
-def predict(effect: float, sd: float, within: float, n_seeds: int, episode_ratio: float = 1.0,
-            test: str = "above", draws: int = 4000, rng: np.random.Generator | None = None,
-            other_seeds: int | None = None) -> tuple[float, float]:
+def predict(
+    effect: float,
+    sd: float,
+    within: float,
+    n_seeds: int,
+    episode_ratio: float = 1.0,
+    test: str = "above",
+    draws: int = 4000,
+    rng: np.random.Generator | None = None,
+    other_seeds: int | None = None,
+) -> tuple[float, float]:
     """(median margin, probability the verdict holds) of a per-seed statistic at another design.
 
     The statistic was measured with per-seed standard deviation ``sd`` and mean binomial variance

@@ -3,7 +3,7 @@
     .venv/bin/python scripts/compare_findings.py A/findings.csv B/findings.csv [--names scripted keyboard]
 
 Reads ``results/aggregate/findings.csv`` of two runs (e.g. two demo sources) and prints one row
-per finding: for each run, whether it holds, its effect and its 2 SE margin (as
+per finding: for each run, whether it holds, its effect and its margin (95 % half-width, as
 ``auginsert.aggregate.findings`` computed them) and what the run measured (``ours``).
 """
 
@@ -17,7 +17,7 @@ import pandas as pd
 def table(runs: dict[str, pd.DataFrame]) -> str:
     """Markdown: a row per finding (in the first run's order), verdict / effect / margin per run."""
     names = list(runs)
-    head = "| finding | " + " | ".join(f"{n}: holds (effect, 2 SE) | {n}: measured" for n in names) + " |"
+    head = "| finding | " + " | ".join(f"{n}: holds (effect, margin) | {n}: measured" for n in names) + " |"
     lines = [head, "|---" * (1 + 2 * len(names)) + "|"]
     indexed = {n: df.set_index("finding") for n, df in runs.items()}
     for finding in runs[names[0]]["finding"]:

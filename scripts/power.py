@@ -20,6 +20,7 @@ so their effects and seed spreads (2 seeds) say what longer training does.
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import pathlib
@@ -56,8 +57,17 @@ def pooled(paths) -> pd.DataFrame:
 
 
 NONE, BASE, K3 = "none/k0/full", "base/k6/full", "base/k3/full"
-MODELS = (NONE, BASE, K3, "visual/k6/full", "noise/k6/full", "none/k0/no_vision", "base/k6/no_vision",
-          "none/k0/no_touch", "base/k6/no_touch")  # the default run's 9 models (18 trainings at 2 seeds)
+MODELS = (
+    NONE,
+    BASE,
+    K3,
+    "visual/k6/full",
+    "noise/k6/full",
+    "none/k0/no_vision",
+    "base/k6/no_vision",
+    "none/k0/no_touch",
+    "base/k6/no_touch",
+)  # the default run's 9 models (18 trainings at 2 seeds)
 
 
 def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ...], SeedValues]]:
@@ -65,7 +75,8 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     that hold with base augmentation (No Touch worst, the sixth, does not: issue 50's)."""
     out = []
     none = _models(success, "canonical", modalities="full")[("none", 0, "full")]
-    out.append(("1 canonical high", "canonical - 0.8", "above", (NONE,), success_values(none, [CANONICAL]).shift(0.8)))
+    canonical = success_values(none, [CANONICAL])
+    out.append(("1 canonical high", "canonical - 0.8", "above", (NONE,), canonical.shift(0.8)))
     factors = {f: success_values(none, [f]) for f in SINGLE}
     runner = min((f for f in SINGLE if f != "grasp_pose"), key=lambda f: factors[f].value)
     out.append(("2 grasp hardest", f"{runner} - grasp_pose", "above", (NONE,),
@@ -87,7 +98,7 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     out.append(("4 grasp rises with k", f"lead on {runner}'s rise", "above", (BASE, NONE),
                 rises["grasp_pose"] - rises[runner]))  # fmt: skip
     ordered = sorted(ks)
-    for a, b in zip(ordered, ordered[1:]):
+    for a, b in itertools.pairwise(ordered):
         out.append(("4 grasp rises with k", f"grasp k{b} - k{a} (must not fall)", "not_below", (name[b], name[a]),
                     est[(b, "grasp_pose")] - est[(a, "grasp_pose")]))  # fmt: skip
     for (train_set, k, modalities), rows in _models(success, "modality_ablation").items():
@@ -116,6 +127,39 @@ def designs(hi: int, lo: int, episodes: int) -> dict[str, int]:
     """Seeds per model: ``hi`` for the two models the separated findings compare (none and base k6),
     ``lo`` for the others."""
     return {m: hi if m in (NONE, BASE) else lo for m in MODELS}
+
+
+def config_design(
+    scale: str = "laptop", path: pathlib.Path = ROOT / "config/config.yaml"
+) -> tuple[dict[str, int], int]:
+    """(seeds per model, episodes) of a scale of the config: the trainings its experiments resolve to."""
+    import yaml
+
+    from auginsert.slices import Slices
+
+    config = {**yaml.safe_load(path.read_text()), "scale": scale}
+    slices = Slices(config)
+    seeds: dict[str, set] = {}
+    for name in slices.in_all:
+        for run in slices.experiments[name].runs:
+            if not run.head:
+                seeds.setdefault(f"{run.train_set}/k{run.k}/{run.modalities}", set()).add(run.seed)
+    return {m: len(seeds.get(m, ())) for m in MODELS}, int(slices.sizes["eval_episodes"])
+
+
+def component_table(variance: pd.DataFrame, design: tuple[dict[str, int], int]) -> pd.DataFrame:
+    """Per component at one design: the seeds of the models it compares, median margin, probability."""
+    seeds, e = design
+    rng = np.random.default_rng(20262027)
+    rows = []
+    for c in variance.itertuples():
+        a, *b = c.models.split(" vs ")
+        other = seeds[b[0]] if b else None
+        margin, p = predict(c.effect, c.sd, c.within_sd**2, seeds[a], e / 20, c.test, rng=rng, other_seeds=other)
+        rows.append({"finding": c.finding, "component": c.component, "test": c.test,
+                     "seeds": f"{seeds[a]}" + (f" vs {other}" if b else ""), "effect": c.effect,
+                     "predicted_margin": margin, "probability": p})  # fmt: skip
+    return pd.DataFrame(rows)
 
 
 DESIGNS = {  # name -> (seeds per model, episodes)
@@ -197,7 +241,7 @@ def pairing_table(episodes: pd.DataFrame) -> pd.DataFrame:
     rows = []
     for name, (a, b, conditions) in {**PAIRS, "every pair of models, every condition": (None, None, None)}.items():
         models = sorted(episodes["model"].unique())
-        pairs = [(a, b)] if a else [(x, y) for i, x in enumerate(models) for y in models[i + 1:]]
+        pairs = [(a, b)] if a else [(x, y) for i, x in enumerate(models) for y in models[i + 1 :]]
         corr, ratio = [], []
         for x, y in pairs:
             left = episodes[episodes["model"] == x]
@@ -211,7 +255,8 @@ def pairing_table(episodes: pd.DataFrame) -> pd.DataFrame:
                     corr.append(np.corrcoef(ya, yb)[0, 1])
                 if ya.var() + yb.var() > 0:
                     ratio.append((ya - yb).var() / (ya.var() + yb.var()))
-        rows.append({"pair": name, "cells": len(ratio), "outcome_correlation": float(np.mean(corr)) if corr else math.nan,
+        rows.append({"pair": name, "cells": len(ratio),
+                     "outcome_correlation": float(np.mean(corr)) if corr else math.nan,
                      "paired_over_independent_variance": float(np.mean(ratio)) if ratio else math.nan})  # fmt: skip
     return pd.DataFrame(rows)
 
@@ -236,8 +281,12 @@ def markdown(frame: pd.DataFrame) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", nargs="+", type=pathlib.Path, default=list(RUNS_1500.values()))
-    parser.add_argument("--episodes-of", type=pathlib.Path, default=SHARED / "evaluate",
-                        help="a run's evaluate/ folder (per-episode tables) for the pairing table")
+    parser.add_argument(
+        "--episodes-of",
+        type=pathlib.Path,
+        default=SHARED / "evaluate",
+        help="a run's evaluate/ folder (per-episode tables) for the pairing table",
+    )
     parser.add_argument("--json", type=pathlib.Path, help="also write every table here")
     args = parser.parse_args()
     success = pooled(args.runs)
@@ -255,10 +304,13 @@ def main() -> None:
     steps = steps_table()
     print("\n## Effect and per-seed sd by training steps (AVX2 fp32 run, 2 seeds, nested trainings)\n")
     print(markdown(steps))
-    table = design_table(variance)
+    laptop = config_design()
+    table = design_table(variance, {"config/config.yaml laptop": laptop, **DESIGNS})
     probabilities = table[[c for c in table.columns if not c.endswith("margins")]]
     print("\n## Designs: hours on 2 AVX2 cores (fp32) and the probability each finding holds on a fresh run\n")
     print(markdown(probabilities))
+    print(f"\n## config/config.yaml's laptop design ({laptop[1]} episodes), per component\n")
+    print(markdown(component_table(variance, laptop)))
     print("\n## The designs' median margins, per component (variance table order)\n")
     print(markdown(table[["design", *[c for c in table.columns if c.endswith("margins")]]]))
     print("\nt quantiles: " + ", ".join(f"S={s}: {fmt(quantile(s), 2)}" for s in SEEDS))

@@ -44,7 +44,7 @@ def findings_markdown(findings: pd.DataFrame) -> str:
             return "-" if pd.isna(value) else f"{value:.3g}"
         return str(value).replace("|", "/").replace("\n", " ")
 
-    lines = ["| finding | paper | ours | holds | effect | margin (2 SE) |", "|---|---|---|---|---|---|"]
+    lines = ["| finding | paper | ours | holds | effect | margin (95 %) |", "|---|---|---|---|---|---|"]
     for row in findings.itertuples(index=False):
         cells = [cell(row.finding), cell(row.paper), cell(row.ours), f"**{row.holds}**"]
         lines.append("| " + " | ".join(cells + [cell(row.effect), cell(row.margin)]) + " |")
@@ -86,8 +86,8 @@ def heads_results(args) -> None:
     (args.docs / "RUN_policy_heads.md").write_text(
         f"# The run behind the README's policy-head results\n\n{args.run}; copied {datetime.date.today()} from "
         f"`{args.results}`, made at commit `{_commit(args.results)}`, by `scripts/readme_results.py --heads`.\n\n"
-        "Each head against BC-MLP on the same training set, condition and episodes (seed means; gap and 2 SE "
-        "as `auginsert.aggregate.findings` estimates them; `python -m auginsert.aggregate.heads "
+        "Each head against BC-MLP on the same training set, condition and episodes (seed means; gap and its 95 % "
+        "half-width from `auginsert.stats`, a t-interval over seeds; `python -m auginsert.aggregate.heads "
         "results/aggregate/policy_heads/success.csv`):\n\n" + to_markdown(table) + "\n"
     )
     args.readme.write_text(readme)

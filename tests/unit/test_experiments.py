@@ -84,3 +84,26 @@ def test_an_experiment_may_have_its_own_seeds_at_a_scale():
     assert experiments.Run("none", 0, "no_touch", 1) not in runs and experiments.Run("none", 0, "full", 1) in runs
     with pytest.raises(ValueError, match=r"scales.\*.experiments.canonical.seeds: \[3, 3\] repeats seed"):
         _resolve(overrides={"canonical": {"seeds": [3, 3]}})
+
+
+def test_seeds_by_member_give_some_models_more_seeds_and_share_the_runs():
+    seeds = {"default": [0, 1, 2], "none/k0/full": [0, 1, 2, 3, 4, 5], "base/k6/full": [0, 1, 2, 3, 4, 5]}
+    exps = _resolve(overrides={"train_sets": {"seeds": seeds}, "augmentations": {"k": [0, 3, 6]}})
+    by_member = {}
+    for m in exps["train_sets"].members:
+        by_member.setdefault(f"{m.train_set}/k{m.k}", []).append(m.seed)
+    assert by_member["none/k0"] == by_member["base/k6"] == [0, 1, 2, 3, 4, 5]
+    assert by_member["visual/k6"] == by_member["noise/k6"] == [0, 1, 2]
+    k0 = [m.seed for m in exps["augmentations"].members if m.k == 0]
+    assert k0 == [0, 1]  # the experiment's own seeds (train_seeds here); the runs are shared
+    runs = experiments.all_runs(exps)
+    assert experiments.Run("none", 0, "full", 5) in runs and experiments.Run("visual", 6, "full", 5) not in runs
+
+
+def test_seeds_by_member_name_every_member_and_a_default():
+    with pytest.raises(ValueError, match=r"seeds: \['base/k3/full'\] name no member"):
+        _resolve(overrides={"train_sets": {"seeds": {"default": [0], "base/k3/full": [0, 1]}}})
+    with pytest.raises(ValueError, match="needs a 'default' entry"):
+        _resolve(overrides={"train_sets": {"seeds": {"none/k0/full": [0, 1]}}})
+    with pytest.raises(ValueError, match=r"train_sets.seeds.default: \[0, 0\] repeats seed"):
+        _resolve(overrides={"train_sets": {"seeds": {"default": [0, 0]}}})

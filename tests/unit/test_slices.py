@@ -266,7 +266,8 @@ def test_the_benchmark_puts_each_policy_beside_the_named_models():
         "scripted_reference (privileged)",
         "robomimic_bc",
     }
-    assert sum(m["head"] == "perceiver_bc base k6" for m in members) == len(CONFIG["scales"]["laptop"]["train_seeds"])
+    seeds = CONFIG["scales"]["laptop"]["experiments"]["modality_ablation"]["seeds"]  # the beside experiment's
+    assert sum(m["head"] == "perceiver_bc base k6" for m in members) == len(seeds.get("base/k6/full", seeds["default"]))
     ref = heads["scripted_reference (privileged)"]
     assert ref["tables"] == laptop.benchmark_tables("scripted_reference") and ref["modalities"] == "no_vision"
     assert ref["tables"][0] == "results/evaluate/benchmark/scripted_reference/canonical.csv"

@@ -8,17 +8,12 @@ import pandas as pd
 import pytest
 
 from auginsert.aggregate import summary_table
-from auginsert.aggregate.findings import (
-    COLUMNS,
-    binomial_variance,
-    estimate_pct_change,
-    findings_table,
-    mean_over_seeds,
-    to_markdown,
-)
+from auginsert.aggregate.findings import COLUMNS, findings_table, pct_change_values, to_markdown
+from auginsert.stats import binomial_variance, quantile
 
 FACTORS = ("grasp_pose", "peg_hole_shape", "body_shape", "scene_appearance", "camera_pose", "sensor_noise")
 PANELS = (("none", 0), ("base", 6))
+SEEDS = 6  # seeds of a model whose counts are the same on every seed (the laptop design's, power.md)
 
 
 def _counts(canonical=19, grasp=2, others=16, all_variations=2, **override):
@@ -31,7 +26,7 @@ def _table(models, n=20):
     """success.csv rows of ``models``: (experiment, train_set, k, modalities) -> condition -> successes."""
     rows = []
     for (experiment, train_set, k, modalities), counts in models.items():
-        n_seeds = max((len(c) for c in counts.values() if isinstance(c, tuple)), default=2)
+        n_seeds = max((len(c) for c in counts.values() if isinstance(c, tuple)), default=SEEDS)
         for seed in range(n_seeds):
             for condition, c in counts.items():
                 s = c[seed] if isinstance(c, tuple) else c
@@ -45,7 +40,7 @@ def _table(models, n=20):
 
 
 def _paper_like():
-    """Two seeds of every model, 20 episodes each, with every finding held by a wide margin."""
+    """Six seeds of every model, 20 episodes each, with every finding held by a wide margin."""
     models = {("canonical", "none", 0, "full"): _counts()}
     for train_set, k, grasp in (("none", 0, 2), ("visual", 6, 2), ("noise", 6, 1), ("visual_noise", 6, 3),
                                 ("base", 6, 15), ("base_visual_noise", 6, 18)):  # fmt: skip
@@ -67,9 +62,9 @@ def test_paper_like_results_hold_every_finding():
     table = findings_table(_table(_paper_like()))
     assert list(table.columns) == list(COLUMNS)
     assert list(table["holds"]) == ["yes"] * 6, to_markdown(table)
-    # canonical 19/20 on both seeds: no seed spread, so 2 SE is the binomial part of the 2-seed mean
+    # canonical 19/20 on every seed: no seed spread, so the t-interval's variance is the binomial floor
     assert table.loc[0, "effect"] == pytest.approx(0.15)
-    assert table.loc[0, "margin"] == pytest.approx(2 * math.sqrt(binomial_variance(19, 20) / 2))
+    assert table.loc[0, "margin"] == pytest.approx(quantile(SEEDS) * math.sqrt(binomial_variance(19, 20) / SEEDS))
     assert table.loc[2, "effect"] == pytest.approx(100 * (15 - 2) / 19)  # base's gain on none, % points
     assert "base_visual_noise" not in table.loc[2, "ours"]  # it holds grasp variations too: not compared
 
@@ -91,15 +86,19 @@ def test_each_finding_fails_when_its_pattern_is_broken(finding, model, counts):
     assert holds[finding].startswith("no") and holds[:finding] + holds[finding + 1 :] == ["yes"] * 5, holds
 
 
-def test_the_mean_over_seeds_floors_the_seed_spread_at_the_binomial_noise():
-    assert mean_over_seeds([0.5], [0.01]) == pytest.approx((0.5, 0.1))  # one seed: the binomial part only
-    assert mean_over_seeds([0.5, 0.5], [0.01, 0.01]) == pytest.approx((0.5, math.sqrt(0.01 / 2)))
-    assert mean_over_seeds([0.2, 0.6], [0.01, 0.01]) == pytest.approx((0.4, math.sqrt(0.08 / 2)))  # s^2 ddof 1
-    assert binomial_variance(0, 20) > 0 and binomial_variance(20, 20) > 0  # 0/20 is not exact
+def test_two_seeds_cannot_hold_a_claim_that_twenty_can():
+    # canonical 19/20 and 17/20 alternating: the same per-seed spread and the same mean (0.90) with
+    # 2 or 20 seeds; t with 1 degree of freedom is 12.7, with 19 it is 2.09
+    model = ("canonical", "none", 0, "full")
+    two = findings_table(_table({**_paper_like(), model: _counts(canonical=(19, 17))}))
+    twenty = findings_table(_table({**_paper_like(), model: _counts(canonical=(19, 17) * 10)}))
+    assert two.loc[0, "effect"] == pytest.approx(0.1) == twenty.loc[0, "effect"]
+    assert two.loc[0, "holds"].startswith("within noise (by 0.10") and two.loc[0, "margin"] > 0.5
+    assert twenty.loc[0, "holds"] == "yes" and twenty.loc[0, "margin"] < 0.05
 
 
 def test_seed_spread_that_swamps_a_difference_leaves_it_within_noise():
-    # grasp 0/20 and 14/20 on the two seeds, camera pose 16/20 on both: pooled as 40 episodes the 0.45
+    # grasp 0/20 and 14/20 on two seeds, camera pose 16/20 on both: pooled as 40 episodes the 0.45
     # gap would be separated (2 SE ~0.20), but the seeds disagree by 0.70 about grasp
     models = {**_paper_like(), ("canonical", "none", 0, "full"): _counts(grasp=(0, 14), others=19, camera_pose=16)}
     row = findings_table(_table(models)).loc[1]
@@ -107,16 +106,18 @@ def test_seed_spread_that_swamps_a_difference_leaves_it_within_noise():
     assert pooled < 0.45
     assert row["holds"].startswith("within noise (by 0.45")
     assert row["effect"] == pytest.approx(0.45)
-    assert row["margin"] == pytest.approx(2 * math.sqrt(0.245 / 2 + binomial_variance(16, 20) / 2))
+    # per seed camera - grasp is 0.80 and 0.10 (one model: paired): s^2 = 0.245 over the binomial floor
+    assert row["margin"] == pytest.approx(quantile(2) * math.sqrt(0.245 / 2))
 
 
 def test_a_percent_change_carries_the_noise_of_its_canonical_rate():
     rows = _table({("canonical", "none", 0, "full"): {"canonical": (10,), "grasp_pose": (8,)}})
-    est = estimate_pct_change(rows, ["grasp_pose"])
+    values = pct_change_values(rows, ["grasp_pose"])
     delta = 200 * math.sqrt(binomial_variance(8, 20) + 0.8**2 * binomial_variance(10, 20))  # (100 / c) = 200
-    assert est.value == pytest.approx(-20.0) and est.se == pytest.approx(delta)
-    assert est.se == pytest.approx(28.3, abs=0.1)  # grasp's noise alone: 100 SE(g) / c = 22.0
+    assert values.value == pytest.approx(-20.0) and math.sqrt(values.variances.iloc[0]) == pytest.approx(delta)
+    assert delta == pytest.approx(28.3, abs=0.1)  # grasp's noise alone: 100 SE(g) / c = 22.0
     assert 200 * math.sqrt(binomial_variance(8, 20)) == pytest.approx(22.0, abs=0.1)
+    assert values.interval().margin == pytest.approx(1.959964 * delta, rel=1e-5)  # one seed: the normal quantile
 
 
 def test_a_seed_without_canonical_success_makes_the_percent_change_undefined():
@@ -124,8 +125,8 @@ def test_a_seed_without_canonical_success_makes_the_percent_change_undefined():
     # a 0 % change, the best of the sets
     collapsed = _counts(canonical=(20, 0), grasp=(20, 0))
     models = {**_paper_like(), ("train_sets", "visual", 6, "full"): collapsed}
-    est = estimate_pct_change(_table({("e", "visual", 6, "full"): collapsed}), ["grasp_pose"])
-    assert math.isnan(est.value) and est.collapsed == (1,)
+    values = pct_change_values(_table({("e", "visual", 6, "full"): collapsed}), ["grasp_pose"])
+    assert math.isnan(values.value) and values.collapsed == (1,)
     row = findings_table(_table(models)).loc[2]
     assert row["holds"] == "undefined (canonical success 0: visual seed 1)" and "visual n/a" in row["ours"]
 

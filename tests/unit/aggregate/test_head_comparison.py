@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 
 from auginsert.aggregate import heads
-from auginsert.aggregate.findings import binomial_variance
+from auginsert.stats import binomial_variance, quantile
 
 
 def _rows(head, condition, successes, limits, n=20):
@@ -13,12 +13,19 @@ def _rows(head, condition, successes, limits, n=20):
             for seed, (s, f) in enumerate(zip(successes, limits, strict=True))]  # fmt: skip
 
 
+def _four(*pair):
+    """Four seeds: the pair twice."""
+    return pair * 2
+
+
 def test_a_head_is_better_worse_or_within_noise_of_the_baseline():
     success = pd.DataFrame([
-        *_rows("perceiver_bc", "canonical", (19, 20), (1, 0)), *_rows("perceiver_bc", "grasp_pose", (6, 8), (2, 2)),
-        *_rows("perceiver_act", "canonical", (18, 20), (0, 0)), *_rows("perceiver_act", "grasp_pose", (16, 18), (0, 1)),
-        *_rows("perceiver_diffusion", "canonical", (4, 6), (15, 14)),
-        *_rows("perceiver_diffusion", "grasp_pose", (7, 9), (3, 2)),
+        *_rows("perceiver_bc", "canonical", _four(19, 20), _four(1, 0)),
+        *_rows("perceiver_bc", "grasp_pose", _four(6, 8), _four(2, 2)),
+        *_rows("perceiver_act", "canonical", _four(18, 20), _four(0, 0)),
+        *_rows("perceiver_act", "grasp_pose", _four(16, 18), _four(0, 1)),
+        *_rows("perceiver_diffusion", "canonical", _four(4, 6), _four(15, 14)),
+        *_rows("perceiver_diffusion", "grasp_pose", _four(7, 9), _four(3, 2)),
         {**_rows("perceiver_bc", "canonical", (0,), (0,))[0], "experiment": "canonical"},  # another experiment's
     ])  # fmt: skip
     table = heads.compare(success).set_index(["head", "condition"])
@@ -26,9 +33,11 @@ def test_a_head_is_better_worse_or_within_noise_of_the_baseline():
     act = table.loc[("perceiver_act", "grasp_pose")]
     assert act.success == pytest.approx(0.85) and act.baseline_success == pytest.approx(0.35)
     assert act.verdict == "better" and act.gap == pytest.approx(0.5)
-    # two seeds that agree: the SE is floored at the binomial variance of each seed's 20 episodes
-    floor = (binomial_variance(16, 20) + binomial_variance(18, 20)) / 4
-    assert act.margin == pytest.approx(2 * (floor + (binomial_variance(6, 20) + binomial_variance(8, 20)) / 4) ** 0.5)
+    # paired seed by seed, the differences (+0.5 on every seed) do not spread: the t-interval's
+    # variance is floored at the binomial variance of both heads' 20 episodes per seed
+    floor = (binomial_variance(16, 20) + binomial_variance(18, 20) + binomial_variance(6, 20)
+             + binomial_variance(8, 20)) / 2  # fmt: skip
+    assert act.margin == pytest.approx(quantile(4) * (floor / 4) ** 0.5)
     diffusion = table.loc[("perceiver_diffusion", "canonical")]
     assert diffusion.verdict == "worse" and diffusion.limit_verdict == "more"
     assert table.loc[("perceiver_diffusion", "grasp_pose"), "verdict"] == "within noise"
