@@ -66,7 +66,7 @@ scales:
         seeds: {default: [0, 1, 2], none/k0/full: [0, 1, 2, 3, 4, 5], base/k6/full: [0, 1, 2, 3, 4, 5],
                 none/k0/no_touch: [0, 1], base/k6/no_touch: [0, 1]}
       policy_heads: {in_all: false, seeds: [0, 1, 2]}  # its own target, `snakemake --cores 2 policy_heads`:
-                                # 12 head trainings + seed 2's 2 BC-MLP runs after the default run:
+                                # 12 head trainings after the default run (its BC-MLP seeds 0-2):
                                 # seeds 0, 1 1 h 33 min on 2 AVX2 cores (Zen 3, fp32); all three
                                 # ~2 h 30 there, projected from those jobs (heads_keyboard.md)
   paper:

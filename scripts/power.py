@@ -29,7 +29,7 @@ import numpy as np
 import pandas as pd
 
 from auginsert.aggregate.findings import CANONICAL, _models, pct_change_values, success_values
-from auginsert.stats import SeedValues, predict, quantile
+from auginsert.stats import SeedValues, difference, predict, quantile
 from auginsert.utils.numbers import fmt
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -70,9 +70,11 @@ MODELS = (
 )  # the default run's 9 models (18 trainings at 2 seeds)
 
 
-def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ...], SeedValues]]:
-    """(finding, component, test, the models it compares, per-seed values) of the five findings
-    that hold with base augmentation (No Touch worst, the sixth, does not: issue 50's)."""
+def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ...], SeedValues | tuple]]:
+    """(finding, component, test, the models it compares, its per-seed values) of the five findings
+    that hold with base augmentation (No Touch worst, the sixth, does not: issue 50's). A pair
+    (a, b) of two models' values stands for a - b, judged as the findings judge it
+    (:func:`auginsert.stats.difference`: paired with the same seeds, else Welch)."""
     out = []
     none = _models(success, "canonical", modalities="full")[("none", 0, "full")]
     canonical = success_values(none, [CANONICAL])
@@ -84,10 +86,10 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     sets = {key[0]: rows for key, rows in _models(success, "train_sets", modalities="full").items()}
     pct = {s: pct_change_values(rows, ["grasp_pose"]) for s, rows in sets.items()}
     out.append(("3 base shrinks grasp drop", "base - none (grasp % change)", "above", (BASE, NONE),
-                pct["base"] - pct["none"]))  # fmt: skip
+                (pct["base"], pct["none"])))  # fmt: skip
     for s in ("visual", "noise"):
         out.append(("3 base shrinks grasp drop", f"{s} - none (must not be above)", "not_above",
-                    (f"{s}/k6/full", NONE), pct[s] - pct["none"]))  # fmt: skip
+                    (f"{s}/k6/full", NONE), (pct[s], pct["none"])))  # fmt: skip
     ks = {key[1]: rows for key, rows in _models(success, "augmentations", modalities="full").items()}
     name = {0: NONE, 3: K3, 6: BASE}
     est = {(k, f): success_values(rows, [f]) for k, rows in ks.items() for f in SINGLE}
@@ -100,20 +102,30 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     ordered = sorted(ks)
     for a, b in itertools.pairwise(ordered):
         out.append(("4 grasp rises with k", f"grasp k{b} - k{a} (must not fall)", "not_below", (name[b], name[a]),
-                    est[(b, "grasp_pose")] - est[(a, "grasp_pose")]))  # fmt: skip
+                    (est[(b, "grasp_pose")], est[(a, "grasp_pose")])))  # fmt: skip
     for (train_set, k, modalities), rows in _models(success, "modality_ablation").items():
         if modalities != "full":
             continue
         nv = _models(success, "modality_ablation", train_set=train_set, modalities="no_vision")
-        diff = pct_change_values(next(iter(nv.values())), NON_CANONICAL) - pct_change_values(rows, NON_CANONICAL)
+        diff = (pct_change_values(next(iter(nv.values())), NON_CANONICAL), pct_change_values(rows, NON_CANONICAL))
         out.append(("6 no vision comparable", f"{train_set}: no_vision - full (mean % change)", "not_below",
                     (f"{train_set}/k{k}/no_vision", f"{train_set}/k{k}/full"), diff))  # fmt: skip
     return out
 
 
+def _per_seed(item: SeedValues | tuple) -> SeedValues:
+    """A component's per-seed values (a pair: seed by seed, as the pooled draws share their seeds)."""
+    return item[0] - item[1] if isinstance(item, tuple) else item
+
+
+def _interval(item: SeedValues | tuple):
+    return difference(*item) if isinstance(item, tuple) else item.interval()
+
+
 def variance_table(success: pd.DataFrame) -> pd.DataFrame:
     rows = []
-    for finding, component, test, models, values in components(success):
+    for finding, component, test, models, item in components(success):
+        values = _per_seed(item)
         sd = float(values.values.std(ddof=1))
         within = float(values.variances.mean())
         rows.append({"finding": finding, "component": component, "test": test, "models": " vs ".join(models),
@@ -197,7 +209,8 @@ def design_table(variance: pd.DataFrame, chosen=DESIGNS) -> pd.DataFrame:
 def steps_table(paths=RUNS_STEPS) -> pd.DataFrame:
     rows = []
     for steps, path in paths.items():
-        for finding, component, _, _, values in components(load(path)):
+        for finding, component, _, _, item in components(load(path)):
+            values = _per_seed(item)
             rows.append({"finding": finding, "component": component, "steps": steps, "effect": values.value,
                          "sd": float(values.values.std(ddof=1))})  # fmt: skip
     table = pd.DataFrame(rows)
@@ -269,6 +282,20 @@ def hours(seeds_by_model: dict[str, int], episodes: int, steps: int, conditions:
     return job_seconds / FILL / 3600
 
 
+def measured_table(predicted: pd.DataFrame, success: pd.DataFrame) -> pd.DataFrame:
+    """The predicted components beside what a run of the design measured: effect, margin, verdict."""
+    rows = []
+    for (finding, component, test, _, item), p in zip(components(success), predicted.itertuples(), strict=True):
+        interval = _interval(item)
+        held = {"above": interval.above(0), "not_below": not interval.below(0),
+                "not_above": not interval.above(0)}[test]  # fmt: skip
+        rows.append({"finding": finding, "component": component, "test": test, "predicted_effect": p.effect,
+                     "predicted_margin": p.predicted_margin, "probability": p.probability,
+                     "measured_effect": interval.value, "measured_margin": interval.margin,
+                     "seeds": interval.n_seeds, "holds": "yes" if held else "no"})  # fmt: skip
+    return pd.DataFrame(rows)
+
+
 def markdown(frame: pd.DataFrame) -> str:
     frame = frame.reset_index() if not isinstance(frame.index, pd.RangeIndex) else frame
     cols = [" ".join(map(str, c)).strip() if isinstance(c, tuple) else str(c) for c in frame.columns]
@@ -288,6 +315,9 @@ def main() -> None:
         help="a run's evaluate/ folder (per-episode tables) for the pairing table",
     )
     parser.add_argument("--json", type=pathlib.Path, help="also write every table here")
+    parser.add_argument("--measured", nargs="*", type=pathlib.Path, default=[],
+                        help="success.csv of runs of the config's laptop design: their components beside "
+                             "the prediction")  # fmt: skip
     args = parser.parse_args()
     success = pooled(args.runs)
     variance = variance_table(success)
@@ -310,7 +340,11 @@ def main() -> None:
     print("\n## Designs: hours on 2 AVX2 cores (fp32) and the probability each finding holds on a fresh run\n")
     print(markdown(probabilities))
     print(f"\n## config/config.yaml's laptop design ({laptop[1]} episodes), per component\n")
-    print(markdown(component_table(variance, laptop)))
+    predicted = component_table(variance, laptop)
+    print(markdown(predicted))
+    for path in args.measured:
+        print(f"\n## Predicted and measured: {path}\n")
+        print(markdown(measured_table(predicted, load(path))))
     print("\n## The designs' median margins, per component (variance table order)\n")
     print(markdown(table[["design", *[c for c in table.columns if c.endswith("margins")]]]))
     print("\nt quantiles: " + ", ".join(f"S={s}: {fmt(quantile(s), 2)}" for s in SEEDS))

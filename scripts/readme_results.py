@@ -6,8 +6,10 @@ Copies ``RESULTS_DIR/figures/<experiment>.png`` of the four paper figures and
 ``RESULTS_DIR/aggregate/{findings,summary,success}.csv`` to ``docs/results/``, writes
 ``docs/results/RUN.md`` (the commit checked out where the run was made, the date, the run's
 description) and replaces the
-README's block between ``<!-- findings:begin -->`` and ``<!-- findings:end -->`` with the findings
-table, so the pictures, the table and ``results/`` cannot drift apart. Refuses (exit 1, nothing
+README's blocks between ``<!-- findings:begin -->`` and ``<!-- findings:end -->`` (the findings
+table) and between ``<!-- figures:begin -->`` and ``<!-- figures:end -->`` (the paper against this
+run, every number from its ``summary.csv``), so the pictures, the tables and ``results/`` cannot
+drift apart. Refuses (exit 1, nothing
 written) when a file is missing: a partial run is not the default run's result.
 
     .venv/bin/python scripts/readme_results.py RESULTS_DIR --heads [--run "..."]
@@ -34,6 +36,80 @@ FIGURES = ("canonical", "train_sets", "augmentations", "modality_ablation")
 TABLES = ("findings", "summary", "success")
 BEGIN, END = "<!-- findings:begin -->", "<!-- findings:end -->"
 HEADS_BEGIN, HEADS_END = "<!-- heads:begin -->", "<!-- heads:end -->"
+FIGURES_BEGIN, FIGURES_END = "<!-- figures:begin -->", "<!-- figures:end -->"
+SINGLE = ("body_shape", "camera_pose", "grasp_pose", "peg_hole_shape", "scene_appearance", "sensor_noise")
+PAPER = {
+    "canonical": "Fig. 3: without augmentation canonical success is high (0.987) and Grasp Pose is by far the "
+    "hardest factor (0.087)",
+    "train_sets": "Fig. 4: base augmentation (grasp + peg/hole + body) greatly reduces the Grasp Pose drop; visual "
+    "or noise augmentation alone does not",
+    "augmentations": "Fig. 5: success under Grasp Pose rises with the augmented copies per demo, the most of all "
+    "factors",
+    "modality_ablation": "Fig. 6: of the single-modality removals No Touch drops the most in most conditions; No "
+    "Vision's % changes are comparable to the full model's",
+}
+
+
+def figures_markdown(summary: pd.DataFrame) -> str:
+    """The README's paper-against-this-run table, every number of this run's from its summary.csv
+    (seed means; a model's seeds as the experiment has them)."""
+    from auginsert.figures import LABELS
+    from auginsert.utils.numbers import fmt
+
+    def rows(experiment, **match):
+        picked = summary[summary["experiment"] == experiment]
+        for column, value in match.items():
+            picked = picked[picked[column] == value]
+        return picked.set_index("condition")
+
+    def pct(value):
+        return f"{fmt(value, 0, sign=True)} %"
+
+    def seeds(frame):
+        return "/".join(str(n) for n in sorted(set(frame["n_seeds"]), reverse=True))
+
+    cells = {}
+    none = rows("canonical", train_set="none", modalities="full")
+    others = sorted((f for f in SINGLE if f != "grasp_pose"), key=lambda f: none.loc[f, "success_mean"])
+    cells["canonical"] = (f"canonical {fmt(none.loc['canonical', 'success_mean'])}, Grasp Pose "
+                          f"{fmt(none.loc['grasp_pose', 'success_mean'])}, {LABELS.get(others[0], others[0])} "
+                          f"{fmt(none.loc[others[0], 'success_mean'])}, the other single factors "
+                          f"{fmt(none.loc[others[1], 'success_mean'])}-{fmt(none.loc[others[-1], 'success_mean'])} "
+                          f"({seeds(none)} seeds)")  # fmt: skip
+    sets = {t: rows("train_sets", train_set=t, modalities="full") for t in ("none", "base", "visual", "noise")}
+    cells["train_sets"] = (f"Grasp Pose {pct(sets['none'].loc['grasp_pose', 'pct_change_mean'])} without "
+                           f"augmentation, {pct(sets['base'].loc['grasp_pose', 'pct_change_mean'])} with base; "
+                           f"visual {pct(sets['visual'].loc['grasp_pose', 'pct_change_mean'])}, noise "
+                           f"{pct(sets['noise'].loc['grasp_pose', 'pct_change_mean'])} "
+                           f"({'/'.join(seeds(f) for f in sets.values())} seeds)")  # fmt: skip
+    aug = summary[(summary["experiment"] == "augmentations") & (summary["modalities"] == "full")]
+    ks = sorted(set(aug["k"]))
+    by_k = {k: aug[aug["k"] == k].set_index("condition") for k in ks}
+    rise = {f: by_k[ks[-1]].loc[f, "success_mean"] - by_k[ks[0]].loc[f, "success_mean"] for f in SINGLE}
+    runner = max((f for f in SINGLE if f != "grasp_pose"), key=lambda f: rise[f])
+    cells["augmentations"] = (
+        f"Grasp Pose {' / '.join(fmt(by_k[k].loc['grasp_pose', 'success_mean']) for k in ks)} at k = "
+        f"{' / '.join(map(str, ks))} ({'/'.join(seeds(by_k[k]) for k in ks)} seeds), a rise of "
+        f"{fmt(rise['grasp_pose'], sign=True)}; the next single factor's, {LABELS.get(runner, runner)}: "
+        f"{fmt(rise[runner], sign=True)}; All Variations "
+        f"{' / '.join(fmt(by_k[k].loc['all_variations', 'success_mean']) for k in ks)}"
+    )
+    parts = []
+    for train_set in ("base", "none"):
+        mods = {m: rows("modality_ablation", train_set=train_set, modalities=m).drop(index="canonical")
+                for m in ("full", "no_vision", "no_touch")}  # fmt: skip
+        mean = {m: frame["pct_change_mean"].mean() for m, frame in mods.items()}
+        lowest = sum(mods["no_touch"].loc[c, "pct_change_mean"] < mods["no_vision"].loc[c, "pct_change_mean"]
+                     for c in mods["full"].index)  # fmt: skip
+        parts.append(f"{train_set}: mean % change over the non-canonical conditions full {pct(mean['full'])}, "
+                     f"No Vision {pct(mean['no_vision'])}, No Touch {pct(mean['no_touch'])} (below No Vision in "
+                     f"{lowest} of {len(mods['full'])})")  # fmt: skip
+    cells["modality_ablation"] = "; ".join(parts)
+    lines = ["| | the paper | this run (seeds per model as shown, 20 episodes per condition and seed) |",
+             "|---|---|---|"]  # fmt: skip
+    for name, paper in PAPER.items():
+        lines.append(f"| ![{paper.split(':')[0]}](docs/results/{name}.png) | {paper} | {cells[name]} |")
+    return "\n".join(lines)
 
 
 def findings_markdown(findings: pd.DataFrame) -> str:
@@ -111,7 +187,9 @@ def main() -> None:
     if missing:
         sys.exit(f"not a finished run, missing: {', '.join(missing)}")
     findings = pd.read_csv(args.results / "aggregate/findings.csv")
+    summary = pd.read_csv(args.results / "aggregate/summary.csv", keep_default_na=False, na_values=[""])
     readme = replace_block(args.readme.read_text(), findings_markdown(findings))  # checked before writing
+    readme = replace_block(readme, figures_markdown(summary), FIGURES_BEGIN, FIGURES_END)
     args.docs.mkdir(parents=True, exist_ok=True)
     for source in sources:
         shutil.copyfile(source, args.docs / source.name)

@@ -68,6 +68,7 @@ def test_the_readmes_generated_blocks_are_the_files_they_cite():
 
     import pandas as pd
 
+    from auginsert import aggregate
     from auginsert.aggregate import findings as findings_module
     from auginsert.aggregate import heads
     from auginsert.figures import LABELS
@@ -82,6 +83,12 @@ def test_the_readmes_generated_blocks_are_the_files_they_cite():
     success = pd.read_csv(results / "success.csv", keep_default_na=False, na_values=[""])
     recomputed = findings_module.findings_table(success)
     assert list(recomputed.ours) == list(findings.ours) and list(recomputed.holds) == list(findings.holds)
+
+    summary = pd.read_csv(results / "summary.csv", keep_default_na=False, na_values=[""])
+    figures = readme_results.figures_markdown(summary)
+    assert _block(readme, readme_results.FIGURES_BEGIN, readme_results.FIGURES_END) == figures
+    recomputed_summary = aggregate.summary_table(success).reset_index(drop=True)
+    pd.testing.assert_frame_equal(summary, recomputed_summary, check_dtype=False, rtol=1e-5)
 
     heads_success = pd.read_csv(results / "policy_heads_success.csv", keep_default_na=False, na_values=[""])
     wide = heads.to_markdown_wide(heads.compare(heads_success), LABELS)
