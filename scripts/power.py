@@ -34,9 +34,9 @@ from auginsert.utils.numbers import fmt
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared/runs/zen5_bf16_default_1e6ca5e"
-RUNS_1500 = {"avx2 fp32 (README run)": ROOT / "docs/results/success.csv",
+RUNS_1500 = {"avx2 fp32 (the README run before)": ROOT / "docs/measurements/keyboard_1500_avx2_2seeds_success.csv",
              "zen5 bf16": SHARED / "aggregate/success.csv"}  # fmt: skip
-RUNS_STEPS = {1500: ROOT / "docs/results/success.csv",
+RUNS_STEPS = {1500: ROOT / "docs/measurements/keyboard_1500_avx2_2seeds_success.csv",
               2000: ROOT / "docs/measurements/demo_sources_keyboard_2000_success.csv",
               3000: ROOT / "docs/measurements/demo_sources_keyboard_3000_success.csv"}  # fmt: skip
 SINGLE = ("body_shape", "camera_pose", "grasp_pose", "peg_hole_shape", "scene_appearance", "sensor_noise")
