@@ -68,43 +68,55 @@ def figures_markdown(summary: pd.DataFrame) -> str:
     def seeds(frame):
         return "/".join(str(n) for n in sorted(set(frame["n_seeds"]), reverse=True))
 
+    def canonical():
+        none = rows("canonical", train_set="none", modalities="full")
+        others = sorted((f for f in SINGLE if f != "grasp_pose"), key=lambda f: none.loc[f, "success_mean"])
+        return (f"canonical {fmt(none.loc['canonical', 'success_mean'])}, Grasp Pose "
+                f"{fmt(none.loc['grasp_pose', 'success_mean'])}, {LABELS.get(others[0], others[0])} "
+                f"{fmt(none.loc[others[0], 'success_mean'])}, the other single factors "
+                f"{fmt(none.loc[others[1], 'success_mean'])}-{fmt(none.loc[others[-1], 'success_mean'])} "
+                f"({seeds(none)} seeds)")  # fmt: skip
+
+    def train_sets():
+        sets = {t: rows("train_sets", train_set=t, modalities="full") for t in ("none", "base", "visual", "noise")}
+        return (f"Grasp Pose {pct(sets['none'].loc['grasp_pose', 'pct_change_mean'])} without augmentation, "
+                f"{pct(sets['base'].loc['grasp_pose', 'pct_change_mean'])} with base; visual "
+                f"{pct(sets['visual'].loc['grasp_pose', 'pct_change_mean'])}, noise "
+                f"{pct(sets['noise'].loc['grasp_pose', 'pct_change_mean'])} "
+                f"({'/'.join(seeds(f) for f in sets.values())} seeds)")  # fmt: skip
+
+    def augmentations():
+        aug = summary[(summary["experiment"] == "augmentations") & (summary["modalities"] == "full")]
+        ks = sorted(set(aug["k"]))
+        by_k = {k: aug[aug["k"] == k].set_index("condition") for k in ks}
+        rise = {f: by_k[ks[-1]].loc[f, "success_mean"] - by_k[ks[0]].loc[f, "success_mean"] for f in SINGLE}
+        runner = max((f for f in SINGLE if f != "grasp_pose"), key=lambda f: rise[f])
+        return (f"Grasp Pose {' / '.join(fmt(by_k[k].loc['grasp_pose', 'success_mean']) for k in ks)} at k = "
+                f"{' / '.join(map(str, ks))} ({'/'.join(seeds(by_k[k]) for k in ks)} seeds), a rise of "
+                f"{fmt(rise['grasp_pose'], sign=True)}; the next single factor's, {LABELS.get(runner, runner)}: "
+                f"{fmt(rise[runner], sign=True)}; All Variations "
+                f"{' / '.join(fmt(by_k[k].loc['all_variations', 'success_mean']) for k in ks)}")  # fmt: skip
+
+    def modality_ablation():
+        parts = []
+        for train_set in ("base", "none"):
+            mods = {m: rows("modality_ablation", train_set=train_set, modalities=m).drop(index="canonical")
+                    for m in ("full", "no_vision", "no_touch")}  # fmt: skip
+            mean = {m: frame["pct_change_mean"].mean() for m, frame in mods.items()}
+            lowest = sum(mods["no_touch"].loc[c, "pct_change_mean"] < mods["no_vision"].loc[c, "pct_change_mean"]
+                         for c in mods["full"].index)  # fmt: skip
+            parts.append(f"{train_set}: mean % change over the non-canonical conditions full {pct(mean['full'])}, "
+                         f"No Vision {pct(mean['no_vision'])}, No Touch {pct(mean['no_touch'])} (below No Vision "
+                         f"in {lowest} of {len(mods['full'])})")  # fmt: skip
+        return "; ".join(parts)
+
     cells = {}
-    none = rows("canonical", train_set="none", modalities="full")
-    others = sorted((f for f in SINGLE if f != "grasp_pose"), key=lambda f: none.loc[f, "success_mean"])
-    cells["canonical"] = (f"canonical {fmt(none.loc['canonical', 'success_mean'])}, Grasp Pose "
-                          f"{fmt(none.loc['grasp_pose', 'success_mean'])}, {LABELS.get(others[0], others[0])} "
-                          f"{fmt(none.loc[others[0], 'success_mean'])}, the other single factors "
-                          f"{fmt(none.loc[others[1], 'success_mean'])}-{fmt(none.loc[others[-1], 'success_mean'])} "
-                          f"({seeds(none)} seeds)")  # fmt: skip
-    sets = {t: rows("train_sets", train_set=t, modalities="full") for t in ("none", "base", "visual", "noise")}
-    cells["train_sets"] = (f"Grasp Pose {pct(sets['none'].loc['grasp_pose', 'pct_change_mean'])} without "
-                           f"augmentation, {pct(sets['base'].loc['grasp_pose', 'pct_change_mean'])} with base; "
-                           f"visual {pct(sets['visual'].loc['grasp_pose', 'pct_change_mean'])}, noise "
-                           f"{pct(sets['noise'].loc['grasp_pose', 'pct_change_mean'])} "
-                           f"({'/'.join(seeds(f) for f in sets.values())} seeds)")  # fmt: skip
-    aug = summary[(summary["experiment"] == "augmentations") & (summary["modalities"] == "full")]
-    ks = sorted(set(aug["k"]))
-    by_k = {k: aug[aug["k"] == k].set_index("condition") for k in ks}
-    rise = {f: by_k[ks[-1]].loc[f, "success_mean"] - by_k[ks[0]].loc[f, "success_mean"] for f in SINGLE}
-    runner = max((f for f in SINGLE if f != "grasp_pose"), key=lambda f: rise[f])
-    cells["augmentations"] = (
-        f"Grasp Pose {' / '.join(fmt(by_k[k].loc['grasp_pose', 'success_mean']) for k in ks)} at k = "
-        f"{' / '.join(map(str, ks))} ({'/'.join(seeds(by_k[k]) for k in ks)} seeds), a rise of "
-        f"{fmt(rise['grasp_pose'], sign=True)}; the next single factor's, {LABELS.get(runner, runner)}: "
-        f"{fmt(rise[runner], sign=True)}; All Variations "
-        f"{' / '.join(fmt(by_k[k].loc['all_variations', 'success_mean']) for k in ks)}"
-    )
-    parts = []
-    for train_set in ("base", "none"):
-        mods = {m: rows("modality_ablation", train_set=train_set, modalities=m).drop(index="canonical")
-                for m in ("full", "no_vision", "no_touch")}  # fmt: skip
-        mean = {m: frame["pct_change_mean"].mean() for m, frame in mods.items()}
-        lowest = sum(mods["no_touch"].loc[c, "pct_change_mean"] < mods["no_vision"].loc[c, "pct_change_mean"]
-                     for c in mods["full"].index)  # fmt: skip
-        parts.append(f"{train_set}: mean % change over the non-canonical conditions full {pct(mean['full'])}, "
-                     f"No Vision {pct(mean['no_vision'])}, No Touch {pct(mean['no_touch'])} (below No Vision in "
-                     f"{lowest} of {len(mods['full'])})")  # fmt: skip
-    cells["modality_ablation"] = "; ".join(parts)
+    for name, cell in (("canonical", canonical), ("train_sets", train_sets), ("augmentations", augmentations),
+                       ("modality_ablation", modality_ablation)):  # fmt: skip
+        try:
+            cells[name] = cell()
+        except (KeyError, IndexError, ValueError):  # a model or condition this run's grid left out
+            cells[name] = "(a model it needs is not in this run)"
     lines = ["| | the paper | this run (seeds per model as shown, 20 episodes per condition and seed) |",
              "|---|---|---|"]  # fmt: skip
     for name, paper in PAPER.items():
