@@ -83,13 +83,33 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     runner = min((f for f in SINGLE if f != "grasp_pose"), key=lambda f: factors[f].value)
     out.append(("2 grasp hardest", f"{runner} - grasp_pose", "above", (NONE,),
                 factors[runner] - factors["grasp_pose"]))  # fmt: skip
+    present = set(success["experiment"])
     sets = {key[0]: rows for key, rows in _models(success, "train_sets", modalities="full").items()}
     pct = {s: pct_change_values(rows, ["grasp_pose"]) for s, rows in sets.items()}
+    out += _train_sets(pct) if "train_sets" in present else []
+    out += _augmentations(success) if "augmentations" in present else []
+    for (train_set, k, modalities), rows in _models(success, "modality_ablation").items():
+        if modalities != "full":
+            continue
+        nv = _models(success, "modality_ablation", train_set=train_set, modalities="no_vision")
+        diff = (pct_change_values(next(iter(nv.values())), NON_CANONICAL), pct_change_values(rows, NON_CANONICAL))
+        out.append(("6 no vision comparable", f"{train_set}: no_vision - full (mean % change)", "not_below",
+                    (f"{train_set}/k{k}/no_vision", f"{train_set}/k{k}/full"), diff))  # fmt: skip
+    return out
+
+
+def _train_sets(pct: dict) -> list:
+    out = []
     out.append(("3 base shrinks grasp drop", "base - none (grasp % change)", "above", (BASE, NONE),
                 (pct["base"], pct["none"])))  # fmt: skip
     for s in ("visual", "noise"):
         out.append(("3 base shrinks grasp drop", f"{s} - none (must not be above)", "not_above",
                     (f"{s}/k6/full", NONE), (pct[s], pct["none"])))  # fmt: skip
+    return out
+
+
+def _augmentations(success: pd.DataFrame) -> list:
+    out = []
     ks = {key[1]: rows for key, rows in _models(success, "augmentations", modalities="full").items()}
     name = {0: NONE, 3: K3, 6: BASE}
     est = {(k, f): success_values(rows, [f]) for k, rows in ks.items() for f in SINGLE}
@@ -103,13 +123,6 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     for a, b in itertools.pairwise(ordered):
         out.append(("4 grasp rises with k", f"grasp k{b} - k{a} (must not fall)", "not_below", (name[b], name[a]),
                     (est[(b, "grasp_pose")], est[(a, "grasp_pose")])))  # fmt: skip
-    for (train_set, k, modalities), rows in _models(success, "modality_ablation").items():
-        if modalities != "full":
-            continue
-        nv = _models(success, "modality_ablation", train_set=train_set, modalities="no_vision")
-        diff = (pct_change_values(next(iter(nv.values())), NON_CANONICAL), pct_change_values(rows, NON_CANONICAL))
-        out.append(("6 no vision comparable", f"{train_set}: no_vision - full (mean % change)", "not_below",
-                    (f"{train_set}/k{k}/no_vision", f"{train_set}/k{k}/full"), diff))  # fmt: skip
     return out
 
 
@@ -285,7 +298,9 @@ def hours(seeds_by_model: dict[str, int], episodes: int, steps: int, conditions:
 def measured_table(predicted: pd.DataFrame, success: pd.DataFrame) -> pd.DataFrame:
     """The predicted components beside what a run of the design measured: effect, margin, verdict."""
     rows = []
-    for (finding, component, test, _, item), p in zip(components(success), predicted.itertuples(), strict=True):
+    by_name = {(p.finding, p.component.split(" on ")[0]): p for p in predicted.itertuples()}
+    for finding, component, test, _, item in components(success):
+        p = by_name[(finding, component.split(" on ")[0])]
         interval = _interval(item)
         held = {"above": interval.above(0), "not_below": not interval.below(0),
                 "not_above": not interval.above(0)}[test]  # fmt: skip
