@@ -125,10 +125,14 @@ class SeedValues:
         n = len(self.values)
         if self.collapsed or n == 0:
             return Interval(math.nan, math.nan, math.nan, math.nan, n)
-        within = float(self.variances.mean())
-        between = float(self.values.var(ddof=1)) if n >= 2 else 0.0
-        se = math.sqrt(max(between, within) / n)
+        se = math.sqrt(self.variance_of_mean())
         return Interval(float(self.values.mean()), quantile(n, level) * se, se, max(n - 1, 0), n)
+
+    def variance_of_mean(self) -> float:
+        """SE^2 of the mean over seeds: max(between-seed variance, mean binomial variance) / S."""
+        n = len(self.values)
+        between = float(self.values.var(ddof=1)) if n >= 2 else 0.0
+        return max(between, float(self.variances.mean())) / n
 
     def __sub__(self, other: SeedValues) -> SeedValues:
         """Seed-by-seed difference over the seeds both have (see :func:`difference` for the rule)."""
@@ -151,11 +155,7 @@ def difference(a: SeedValues, b: SeedValues, level: float = LEVEL) -> Interval:
         return (a - b).interval(level)
     if a.collapsed or b.collapsed:
         return Interval(math.nan, math.nan, math.nan, math.nan, min(len(a.values), len(b.values)))
-    parts = []
-    for side in (a, b):
-        n = len(side.values)
-        between = float(side.values.var(ddof=1)) if n >= 2 else 0.0
-        parts.append((max(between, float(side.variances.mean())) / n, n))
+    parts = [(side.variance_of_mean(), len(side.values)) for side in (a, b)]
     se2 = sum(p for p, _ in parts)
     denominator = sum(p**2 / (n - 1) for p, n in parts if n >= 2)
     df = se2**2 / denominator if denominator > 0 and all(n >= 2 for _, n in parts) else 0.0

@@ -148,7 +148,7 @@ def variance_table(success: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def designs(hi: int, lo: int, episodes: int) -> dict[str, int]:
+def designs(hi: int, lo: int) -> dict[str, int]:
     """Seeds per model: ``hi`` for the two models the separated findings compare (none and base k6),
     ``lo`` for the others."""
     return {m: hi if m in (NONE, BASE) else lo for m in MODELS}
@@ -188,9 +188,9 @@ def component_table(variance: pd.DataFrame, design: tuple[dict[str, int], int]) 
 
 
 DESIGNS = {  # name -> (seeds per model, episodes)
-    "today: 2 seeds, 20 episodes": (designs(2, 2, 20), 20),
-    **{f"uniform {s} seeds, {e} episodes": (designs(s, s, e), e) for s in (3, 4, 5, 6) for e in (20, 40)},
-    **{f"none, base k6 {hi}; others {lo}; {e} episodes": (designs(hi, lo, e), e)
+    "today: 2 seeds, 20 episodes": (designs(2, 2), 20),
+    **{f"uniform {s} seeds, {e} episodes": (designs(s, s), e) for s in (3, 4, 5, 6) for e in (20, 40)},
+    **{f"none, base k6 {hi}; others {lo}; {e} episodes": (designs(hi, lo), e)
        for hi, lo, e in ((5, 3, 20), (6, 3, 20), (6, 2, 30), (5, 2, 40), (6, 3, 30), (8, 3, 20))},
 }  # fmt: skip
 

@@ -62,10 +62,8 @@ from collections.abc import Sequence
 
 import pandas as pd
 
-from auginsert.stats import Interval, SeedValues, binomial_variance, difference, mean_of, pct_change, rates
+from auginsert.stats import Interval, SeedValues, difference, mean_of, pct_change, rates
 from auginsert.utils.numbers import fmt
-
-__all__ = ["binomial_variance", "findings_table", "success_values", "pct_change_values", "to_markdown"]
 
 COLUMNS = ("finding", "paper", "ours", "holds", "effect", "margin")
 NEEDED = ("experiment", "train_set", "k", "modalities", "seed", "condition", "n_episodes", "successes")

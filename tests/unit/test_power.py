@@ -30,7 +30,7 @@ def test_the_design_is_read_from_the_config_and_predicts_more_with_more_seeds():
     table = power.design_table(variance, {"config": (seeds, episodes), **dict(list(power.DESIGNS.items())[:1])})
     config, two = table.iloc[0], table.iloc[1]
     assert two["design"].startswith("today") and two["1 canonical high"] < 0.05 < 0.5 < config["1 canonical high"]
-    assert power.hours(seeds, episodes, 1500) > power.hours(power.designs(2, 2, 20), 20, 1500)
+    assert power.hours(seeds, episodes, 1500) > power.hours(power.designs(2, 2), 20, 1500)
 
 
 def test_a_run_of_the_design_is_set_beside_the_prediction():
