@@ -20,7 +20,8 @@ TINT = {True: np.array([0, 200, 0]), False: np.array([220, 0, 0])}
 FRONT_CAMERA = {"distance": 0.45, "azimuth": 180.0, "elevation": -20.0}
 
 
-def _front_camera() -> mujoco.MjvCamera:
+def front_camera() -> mujoco.MjvCamera:
+    """The free camera of the clips' front view (``FRONT_CAMERA``, looking at the insertion point)."""
     cam = mujoco.MjvCamera()
     cam.lookat[:] = const.INSERTION_POINT
     cam.distance, cam.azimuth, cam.elevation = (FRONT_CAMERA[k] for k in ("distance", "azimuth", "elevation"))
@@ -43,7 +44,7 @@ def record(policy, entries: Sequence[Mapping], plan: Sequence, out_dir: pathlib.
     for i, (values, initial) in enumerate(plan):
         varset.apply(env, values)
         obs = env.reset(initial)
-        renderer, cam = mujoco.Renderer(env.mj_model, *FRONT_SIZE), _front_camera()
+        renderer, cam = mujoco.Renderer(env.mj_model, *FRONT_SIZE), front_camera()
 
         def front(renderer=renderer, cam=cam) -> np.ndarray:
             renderer.update_scene(env.mj_data, cam)
