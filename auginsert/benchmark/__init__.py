@@ -17,9 +17,17 @@ The policy has
   array of floats in [-1, 1]: the world-frame delta of the peg arm's target, 3 mm per unit
   (in the canonical pose world +y pushes the peg into the hole, x and z move it across the
   mouth), one action per 50 ms of simulation (20 Hz).
-* ``reset(episode)`` (optional): called before an episode's first action.
-* ``modalities`` / ``privileged`` (optional attributes): defaults for what it is given, the
-  command line's ``--modalities`` / ``--privileged`` win.
+* ``reset(episode)`` or ``reset(episode, seed)`` (optional): called before an episode's first
+  action; a ``reset`` that takes ``seed`` gets :func:`policy_seed` (evaluation seed, condition,
+  episode), the same whatever the batch.
+* ``modalities`` (optional attribute): the keys it is given by default (``--modalities`` wins);
+  ``privileged``: a policy that says True is refused unless the caller declares it too
+  (``--privileged``, ``privileged: true`` in a config entry: one rule for both).
+
+The batch: one row per env; a finished env starts the next pending episode in its row and B
+shrinks at a condition's tail, so a policy whose state is one per batch runs with ``envs`` 1.
+An action beyond [-1, 1] is clipped as the env clips and counted (``out_of_range: refuse``: an
+error); every call is bounded by ``timeout_s`` (:class:`PolicyTimeoutError`).
 
 Observations (:mod:`auginsert.env.insertion`, the same arrays our models see; which keys:
 :func:`auginsert.modalities.input_keys` of the modality setting, e.g. ``full``: all four):
@@ -39,9 +47,10 @@ and ``state_ft`` (B, 12), the noise-free wrench (:data:`auginsert.rollout.PRIVIL
 An episode starts in contact (the paper's start, under the condition's sampled variation) and ends
 at success (the peg in, the authors' rule), a force or torque limit (100 N / 6 N m, from step 10
 on) or 200 steps; the policy is not told which. Bad input is named: a factory that does not
-import or fails, an action of the wrong shape, dtype or range (:class:`PolicyError`, the run
-stops); a row of NaN or inf ends that episode as failed with ``failure`` = ``invalid_action`` and
-the others go on; a policy that raises is named with its traceback in the log.
+import or fails, an action of the wrong shape or dtype, a return that is not an array, a call
+past the timeout (:class:`PolicyError`, the run stops); a row of NaN or inf ends that episode as
+failed with ``failure`` = ``invalid_action`` and the others go on; a policy that raises is named
+with its traceback in the log.
 
 A policy the workflow trains with someone else's code (a config entry's ``train``: robomimic's
 BC in :mod:`auginsert.benchmark.robomimic`) comes from a **trainer**, also named
@@ -60,15 +69,21 @@ one-page table) and ``benchmark.png`` / ``.pdf`` (success and F/T-limit endings 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import importlib
+import inspect
 import json
 import logging
 import math
 import pathlib
+import shutil
+import signal
+import threading
 import time
 import traceback
-from collections.abc import Callable, Mapping, Sequence
+import zlib
+from collections.abc import Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
@@ -78,8 +93,43 @@ RANGE_TOLERANCE = 1e-6  # |action| up to 1 + this is accepted (float round-off);
 EXPERIMENT = "benchmark"
 
 
+OUT_OF_RANGE = ("clip", "refuse")  # an action beyond [-1, 1]: clipped as the env clips and counted, or an error
+COUNTS = ("invalid_action_rows", "clipped_action_rows")  # per condition: sidecar, gaps.csv, summary.md
+
+
 class PolicyError(RuntimeError):
     """A policy that cannot be built, or returned something the protocol does not allow."""
+
+
+class PolicyTimeoutError(PolicyError):
+    """A policy call that did not return within the timeout."""
+
+
+def policy_seed(seed: int, condition: str, episode: int) -> int:
+    """The seed a policy's ``reset(episode, seed=...)`` gets: from the evaluation seed, the condition
+    and the episode only, so a stochastic policy is reproducible whatever the batch and the order."""
+    sequence = np.random.SeedSequence([seed, zlib.crc32(condition.encode()), episode])
+    return int(sequence.generate_state(1, np.uint32)[0])
+
+
+@contextlib.contextmanager
+def _deadline(seconds: float | None, what: str) -> Iterator[None]:
+    """Raise :class:`PolicyTimeoutError` in this thread if the block runs past ``seconds`` (SIGALRM: the
+    main thread only; elsewhere, or with None, no limit)."""
+    if not seconds or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def expire(signum, frame):
+        raise PolicyTimeoutError(f"{what} did not return within {seconds:g} s (--timeout-s)")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds, 1.0)  # again every second: a raise inside a __del__ is lost
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
 
 
 def load_factory(spec: str) -> Callable:
@@ -149,42 +199,71 @@ def build(spec: str, kwargs: Mapping | None = None):
 
 class ProtocolPolicy:
     """A protocol policy as the rollout engine calls it (``act(batch, episodes, steps)``): only its
-    keys, ``reset`` before each episode, every returned batch checked.
+    keys, ``reset`` before each episode (with its :func:`policy_seed` where ``reset`` takes a
+    ``seed``), every call under the timeout, every returned batch checked and counted.
 
     Args:
         policy: the object the factory built.
         name: its name in errors and tables.
         keys: the observation keys it is given.
         privileged: also give it :data:`auginsert.rollout.PRIVILEGED_KEYS`.
+        out_of_range: ``clip`` (an action beyond [-1, 1] is clipped, as the env clips, and counted)
+            or ``refuse`` (a :class:`PolicyError`).
+        timeout_s: the longest a call may take (:class:`PolicyTimeoutError`); None: no limit.
+        seed: the evaluation seed, of which each episode's policy seed is derived.
     """
 
-    def __init__(self, policy, name: str, keys: Sequence[str], privileged: bool = False) -> None:
+    def __init__(self, policy, name: str, keys: Sequence[str], privileged: bool = False, out_of_range: str = "clip",
+                 timeout_s: float | None = None, seed: int = 0) -> None:  # fmt: skip
         from auginsert.rollout import PRIVILEGED_KEYS
 
+        if out_of_range not in OUT_OF_RANGE:
+            raise ValueError(f"benchmark: out_of_range must be one of {OUT_OF_RANGE}, not {out_of_range!r}")
         self.policy, self.name = policy, name
         self.keys = tuple(keys) + (PRIVILEGED_KEYS if privileged else ())
-        self.invalid_rows = 0
+        self.out_of_range, self.timeout_s, self.seed = out_of_range, timeout_s, seed
+        self.condition = ""  # the condition being rolled (set by the caller): part of the policy seed
+        self.counts = dict.fromkeys(COUNTS, 0)
+        reset = getattr(policy, "reset", None)
+        self._reset = reset
+        self._reset_seeded = reset is not None and _accepts(reset, "seed")
+
+    @property
+    def invalid_rows(self) -> int:
+        return self.counts["invalid_action_rows"]
 
     def act(self, batch: Mapping[str, np.ndarray], episodes: Sequence[int], steps: Sequence[int]) -> np.ndarray:
-        reset = getattr(self.policy, "reset", None)
         for episode, step in zip(episodes, steps, strict=True):
-            if step == 0 and reset is not None:
-                self._call(reset, int(episode))
+            if step == 0 and self._reset is not None:
+                if self._reset_seeded:
+                    self._call(self._reset, int(episode), seed=policy_seed(self.seed, self.condition, int(episode)))
+                else:
+                    self._call(self._reset, int(episode))
         obs = {k: batch[k] for k in self.keys}
         actions = self._call(self.policy.act, obs, [int(e) for e in episodes])
         return self.check(actions, len(episodes))
 
-    def _call(self, fn: Callable, *args):
+    def _call(self, fn: Callable, *args, **kwargs):
+        what = f"policy {self.name!r}: {getattr(fn, '__name__', 'call')}()"
         try:
-            return fn(*args)
+            with _deadline(self.timeout_s, what):
+                return fn(*args, **kwargs)
+        except PolicyError:
+            raise
         except Exception as err:
             log.error("policy %s raised in %s\n%s", self.name, fn.__name__, traceback.format_exc())
             raise PolicyError(f"policy {self.name!r} raised in {fn.__name__}(): {type(err).__name__}: {err}") from err
 
     def check(self, actions, batch: int) -> np.ndarray:
         """``actions`` as a (batch, 3) float64 array, or a :class:`PolicyError` naming what is wrong;
-        non-finite rows are kept (the engine ends their episodes as ``invalid_action``)."""
-        array = np.asarray(actions)
+        non-finite rows are kept (the engine ends their episodes as ``invalid_action``), rows beyond
+        [-1, 1] clipped and counted (``out_of_range: clip``)."""
+        try:
+            array = np.asarray(actions)
+        except Exception as err:  # e.g. a CUDA tensor: numpy cannot read it
+            raise PolicyError(f"policy {self.name!r}: act() returned a {type(actions).__module__}."
+                              f"{type(actions).__name__} that is not an array ({type(err).__name__}: {err}); "
+                              "return a numpy array (a torch tensor: .cpu().numpy())") from err  # fmt: skip
         if array.dtype.kind not in "fiu":
             raise PolicyError(f"policy {self.name!r}: actions of dtype {array.dtype}, expected floats")
         if array.shape != (batch, ACTION_DIM):
@@ -193,14 +272,26 @@ class ProtocolPolicy:
         array = array.astype(np.float64)
         finite = np.isfinite(array).all(axis=1)
         if (~finite).any():
-            self.invalid_rows += int((~finite).sum())
+            self.counts["invalid_action_rows"] += int((~finite).sum())
             log.warning("policy %s: %d action row(s) not finite; their episodes end as invalid_action",
                         self.name, int((~finite).sum()))  # fmt: skip
-        worst = float(np.abs(array[finite]).max()) if finite.any() else 0.0
-        if worst > 1.0 + RANGE_TOLERANCE:
-            raise PolicyError(f"policy {self.name!r}: an action of magnitude {worst:.4g}; actions are in [-1, 1] "
-                              "(3 mm per unit)")  # fmt: skip
+        beyond = finite & (np.abs(np.where(np.isfinite(array), array, 0.0)) > 1.0 + RANGE_TOLERANCE).any(axis=1)
+        if beyond.any():
+            worst = float(np.abs(array[beyond]).max())
+            if self.out_of_range == "refuse":
+                raise PolicyError(f"policy {self.name!r}: an action of magnitude {worst:.4g}; actions are in [-1, 1] "
+                                  "(3 mm per unit; out_of_range: refuse)")  # fmt: skip
+            self.counts["clipped_action_rows"] += int(beyond.sum())
+            array[finite] = np.clip(array[finite], -1.0, 1.0)
         return array
+
+
+def _accepts(fn: Callable, name: str) -> bool:
+    try:
+        params = inspect.signature(fn).parameters
+    except (TypeError, ValueError):
+        return False
+    return name in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
 
 
 @dataclasses.dataclass(frozen=True)
@@ -211,17 +302,26 @@ class BenchmarkConfig:
     kwargs: Mapping = dataclasses.field(default_factory=dict)
     name: str = ""  # default: the factory's name
     modalities: str = ""  # default: the policy's attribute, else full
-    privileged: bool | None = None  # default: the policy's attribute, else False
+    privileged: bool = False  # declared by the caller; a policy whose attribute says so needs it
     conditions: tuple[str, ...] = ()  # default: every evaluation condition of the catalog
     episodes: int = 50
     seed: int = 20262027  # the evaluation seed of every model of the workflow
     envs: int = 10
     workers: int = 0
+    out_of_range: str = "clip"  # an action beyond [-1, 1]: clip (as the env does) and count, or refuse
+    timeout_s: float | None = 60.0  # the longest one call of the policy may take
+    videos: int = 0  # the first episodes of each condition as GIFs (auginsert.evaluate.video), under videos/
+    video_every: int = 2
 
 
 def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite: bool = False) -> dict:
     """Roll ``cfg.policy`` over every condition of ``variations`` (the config's section); write the
-    outputs of the module docstring under ``out``. Returns the gap rows by condition."""
+    outputs of the module docstring under ``out``. Returns the gap rows by condition.
+
+    The tables are written to ``<out>.partial`` and moved to ``out`` only when every condition is
+    done, so a run that fails leaves no ``out`` for a rerun to refuse; the rerun keeps the
+    conditions the failed run finished with the same policy and settings (their sidecars say so)
+    and rolls the rest."""
     from auginsert import figures
     from auginsert.variations.catalog import load_catalog
 
@@ -235,9 +335,10 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
         raise ValueError(f"benchmark: unknown condition(s) {unknown}; configured: {catalog.eval_conditions}")
     if "canonical" not in names:
         names = ["canonical", *names]  # every gap is to canonical
-    tables = [out / f"{c}.csv" for c in names]
+    staging = out.with_name(out.name + ".partial")
+    tables = [staging / f"{c}.csv" for c in names]
     start = time.perf_counter()
-    who = evaluate_tables(cfg, [catalog.condition(c) for c in names], tables)
+    who = evaluate_tables(cfg, [catalog.condition(c) for c in names], tables, reuse=True)
     member = {
         "experiment": EXPERIMENT,
         "train_set": who["name"],
@@ -248,18 +349,44 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
         "tables": tables,
         "model": f"policy:{who['name']}",
     }
-    gaps = summarize([member], out / "success.csv", out / "summary.csv", out / "gaps.csv")
-    (out / "summary.md").write_text(summary_markdown(cfg, who["label"], gaps, time.perf_counter() - start))
-    figures.run(out / "summary.csv", {"x": "condition", "y": "success", "more_y": ["limit_failure"]},
-                f"Benchmark: {who['label']}", out / "benchmark.png", out / "benchmark.pdf")  # fmt: skip
+    gaps = summarize([member], staging / "success.csv", staging / "summary.csv", staging / "gaps.csv")
+    (staging / "summary.md").write_text(summary_markdown(cfg, who["label"], gaps, time.perf_counter() - start))
+    figures.run(staging / "summary.csv", {"x": "condition", "y": "success", "more_y": ["limit_failure"]},
+                f"Benchmark: {who['label']}", staging / "benchmark.png", staging / "benchmark.pdf")  # fmt: skip
+    if out.exists():  # empty of tables, or --overwrite
+        shutil.rmtree(out)
+    staging.rename(out)
     return {row.condition: row._asdict() for row in gaps.itertuples(index=False)}
 
 
-def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence[pathlib.Path]) -> dict:
+def _settings(cfg: BenchmarkConfig, name: str, setting: str, privileged: bool) -> dict:
+    """What a table's rows depend on (its sidecar's ``benchmark`` entry, which a resumed run matches)."""
+    return json.loads(json.dumps({**dataclasses.asdict(cfg), "name": name, "modalities": setting,
+                                  "privileged": privileged, "kwargs": dict(cfg.kwargs)}))  # fmt: skip
+
+
+def _kept(table: pathlib.Path, settings: Mapping) -> bool:
+    """Whether ``table`` was written by an earlier run of the same policy and settings (any conditions)."""
+    sidecar = table.with_suffix(".json")
+    if not (table.exists() and sidecar.exists()):
+        return False
+    try:
+        earlier = json.loads(sidecar.read_text()).get("benchmark", {})
+    except json.JSONDecodeError:
+        return False
+    ignore = ("conditions", "videos", "video_every", "timeout_s")
+    return {k: v for k, v in earlier.items() if k not in ignore} == {
+        k: v for k, v in settings.items() if k not in ignore
+    }
+
+
+def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence[pathlib.Path],
+                    reuse: bool = False) -> dict:  # fmt: skip
     """Build the policy, roll it over each condition's planned episodes (those of every model of
     the workflow: :func:`auginsert.rollout.plan_episodes` with ``cfg.seed``) and write each
-    condition's evaluation table and sidecar to ``tables`` (same order). Returns who it was:
-    ``name``, ``label`` (with ``(privileged)``), ``modalities``, ``privileged``."""
+    condition's evaluation table and sidecar to ``tables`` (same order); with ``reuse``, a table
+    an earlier run of the same policy and settings wrote is kept. Returns who it was: ``name``,
+    ``label`` (with ``(privileged)``), ``modalities``, ``privileged``."""
     from auginsert import modalities
     from auginsert.config import EvaluateConfig
     from auginsert.evaluate import episode_rows, plan_checked, rates, write_table
@@ -270,41 +397,59 @@ def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence
         raise ValueError(f"benchmark: episodes must be >= 1, not {cfg.episodes}")
     if len(conditions) != len(tables):
         raise ValueError(f"benchmark: {len(conditions)} conditions for {len(tables)} tables")
+    if cfg.videos and cfg.privileged:
+        raise ValueError("benchmark: videos of a privileged policy are not recorded (the clips' env has no state keys)")
     policy = build(cfg.policy, cfg.kwargs)
     name = cfg.name or cfg.policy.rpartition(":")[2]
     setting = cfg.modalities or getattr(policy, "modalities", "full")
     if setting not in modalities.NAMES:
         raise ValueError(f"benchmark: modalities {setting!r} unknown; known: {list(modalities.NAMES)}")
-    privileged = bool(getattr(policy, "privileged", False) if cfg.privileged is None else cfg.privileged)
+    privileged = bool(cfg.privileged)
+    if getattr(policy, "privileged", False) and not privileged:
+        raise PolicyError(f"policy {name!r} declares privileged = True (it reads the simulator's state): run it "
+                          "with --privileged, or privileged: true in its benchmark.policies entry")  # fmt: skip
     keys = modalities.input_keys(setting)
-    wrapped = ProtocolPolicy(policy, name, keys, privileged)
+    wrapped = ProtocolPolicy(policy, name, keys, privileged, cfg.out_of_range, cfg.timeout_s, cfg.seed)
     plans = [plan_checked(c, cfg.seed, cfg.episodes) for c in conditions]  # before any rollout
     label = f"{name} (privileged)" if privileged else name
     model_id = {"train_set": name, "k": 0, "modalities": setting, "seed": 0}
-    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(conditions),
+    settings = _settings(cfg, name, setting, privileged)
+    todo = [i for i, t in enumerate(tables) if not (reuse and _kept(pathlib.Path(t), settings))]
+    if len(todo) < len(tables):
+        kept = [conditions[i].name for i in range(len(tables)) if i not in todo]
+        log.info("benchmark %s: %d condition(s) kept from an earlier run of the same settings: %s", label,
+                 len(kept), kept)  # fmt: skip
+    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(todo),
              cfg.episodes, list(wrapped.keys))  # fmt: skip
+    if not todo:
+        return {"name": name, "label": label, "modalities": setting, "privileged": privileged}
     use_images = any(k.endswith("_rgb") for k in keys)
-    runner = RolloutRunner(list(conditions[0].entries), min(cfg.envs, cfg.episodes), cfg.workers, use_images,
+    runner = RolloutRunner(list(conditions[todo[0]].entries), min(cfg.envs, cfg.episodes), cfg.workers, use_images,
                            privileged=privileged)  # fmt: skip
     start = time.perf_counter()
     try:
-        for i, (c, plan, table) in enumerate(zip(conditions, plans, tables, strict=True)):
+        for n, i in enumerate(todo):
+            c, plan, table = conditions[i], plans[i], pathlib.Path(tables[i])
             ecfg = EvaluateConfig(condition=c.name, episodes=cfg.episodes, seed=cfg.seed, envs=cfg.envs,
                                   workers=cfg.workers, threads=1, precision="fp32")  # fmt: skip
             runner.use(list(c.entries))
-            invalid_before = wrapped.invalid_rows
+            wrapped.condition = c.name
+            before = dict(wrapped.counts)
             results = runner.run(wrapped, plan)
             rows = episode_rows(model_id, ecfg, plan, results)
             success_rate, strict_rate = rates(rows)
-            meta = {"config": dataclasses.asdict(ecfg), "model": model_id,
-                    "benchmark": {**dataclasses.asdict(cfg), "name": name, "modalities": setting,
-                                  "privileged": privileged, "kwargs": dict(cfg.kwargs)},
+            meta = {"config": dataclasses.asdict(ecfg), "model": model_id, "benchmark": settings,
                     "success_rate": success_rate, "strict_success_rate": strict_rate, "episodes": len(rows),
-                    "invalid_action_rows": wrapped.invalid_rows - invalid_before,
+                    **{k: wrapped.counts[k] - before[k] for k in COUNTS},
                     "provenance": provenance(seed=cfg.seed)}  # fmt: skip
-            pathlib.Path(table).parent.mkdir(parents=True, exist_ok=True)
-            write_table(c, rows, pathlib.Path(table), meta)
-            log.info("benchmark %s: %d / %d conditions, %s success %.2f (%.0f s)", label, i + 1, len(conditions),
+            table.parent.mkdir(parents=True, exist_ok=True)
+            write_table(c, rows, table, meta)
+            if cfg.videos:
+                from auginsert.evaluate.video import record as record_videos
+
+                record_videos(wrapped, list(c.entries), plan[: cfg.videos], table.parent / "videos" / c.name,
+                              cfg.video_every)  # fmt: skip
+            log.info("benchmark %s: %d / %d conditions, %s success %.2f (%.0f s)", label, n + 1, len(todo),
                      c.name, success_rate, time.perf_counter() - start)  # fmt: skip
     finally:
         runner.close()
@@ -319,10 +464,27 @@ def summarize(members: Sequence[Mapping], success_csv: pathlib.Path, summary_csv
     from auginsert import aggregate
 
     success = aggregate.success_table(members)
-    gaps = gap_table(success)
+    gaps = gap_table(success).merge(action_counts(members), on=["head", "condition"], how="left")
+    gaps[list(COUNTS)] = gaps[list(COUNTS)].fillna(0).astype(int)
     for frame, path in ((success, success_csv), (aggregate.summary_table(success), summary_csv), (gaps, gaps_csv)):
         aggregate.write_csv(frame, path)
     return gaps
+
+
+def action_counts(members: Sequence[Mapping]):
+    """Per ``head`` and condition: the action rows that were not finite and those clipped to [-1, 1],
+    summed over seeds, from the tables' sidecars (0 where a sidecar has none: a workflow model)."""
+    import pandas as pd
+
+    rows = []
+    for m in members:
+        for table in m["tables"]:
+            sidecar = pathlib.Path(table).with_suffix(".json")
+            meta = json.loads(sidecar.read_text()) if sidecar.exists() else {}
+            counts = {k: meta.get(k, 0) for k in COUNTS}
+            rows.append({"head": m["head"], "condition": pathlib.Path(table).stem, **counts})
+    frame = pd.DataFrame(rows, columns=["head", "condition", *COUNTS])
+    return frame.groupby(["head", "condition"], as_index=False, sort=False)[list(COUNTS)].sum()
 
 
 def gap_table(success):
@@ -368,11 +530,14 @@ def summary_markdown(cfg: BenchmarkConfig, label: str, gaps, seconds: float) -> 
              f"condition (evaluation seed {cfg.seed}: the episodes every model of the workflow meets), "
              f"{seconds:.0f} s.", "",
              "| condition | success | gap to canonical (95% +-) | verdict | strict success | F/T-limit endings | "
-             "peak force (N) |", "|---|---|---|---|---|---|---|"]  # fmt: skip
+             "peak force (N) | invalid / clipped action rows |", "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     for r in gaps.itertuples(index=False):
         gap = "-" if r.condition == "canonical" else f"{fmt(r.gap, sign=True)} ({fmt(r.margin)})"
         lines.append(f"| {r.condition} | {fmt(r.success)} | {gap} | {r.verdict or '-'} | {fmt(r.strict_success)} | "
-                     f"{fmt(r.limit_failure)} | {fmt(r.peak_force_n, 1)} |")  # fmt: skip
+                     f"{fmt(r.limit_failure)} | {fmt(r.peak_force_n, 1)} | "
+                     f"{r.invalid_action_rows} / {r.clipped_action_rows} |")  # fmt: skip
+    lines += ["", f"Actions beyond [-1, 1]: {cfg.out_of_range} (clip: as the env clips, counted above); a "
+              "non-finite row ends its episode as invalid_action."]  # fmt: skip
     return "\n".join(lines) + "\n"
 
 
@@ -381,9 +546,12 @@ __all__ = [
     "PolicyError",
     "ProtocolPolicy",
     "build",
+    "PolicyTimeoutError",
+    "action_counts",
     "evaluate_tables",
     "gap_table",
     "load_factory",
+    "policy_seed",
     "run",
     "summarize",
 ]

@@ -21,7 +21,8 @@ import sys
 
 import yaml
 
-from auginsert.benchmark import BenchmarkConfig, PolicyError, run
+from auginsert.benchmark import OUT_OF_RANGE, BenchmarkConfig, PolicyError, run
+from auginsert.rollout import RolloutError
 
 SINGLE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")  # read at import: set them before starting Python
 
@@ -33,11 +34,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--kwargs", default="{}", help="the factory's keyword arguments, as JSON")
     parser.add_argument("--name", default="", help="its name in the tables (default: the factory's)")
     parser.add_argument("--modalities", default="", help="the observation keys it gets (default: full)")
-    parser.add_argument("--privileged", action="store_true", default=None, help="also give it the simulator's state")
+    parser.add_argument(
+        "--privileged",
+        action="store_true",
+        help="also give it the simulator's state (required by a policy declaring privileged = True)",
+    )
     parser.add_argument("--conditions", nargs="+", default=["all"], help="'all' or evaluation conditions")
     parser.add_argument("--episodes", type=int, default=50)
     parser.add_argument("--envs", type=int, default=10, help="envs stepped in lockstep (the policy's batch)")
     parser.add_argument("--workers", type=int, default=0, help="processes holding the envs")
+    parser.add_argument(
+        "--out-of-range",
+        choices=OUT_OF_RANGE,
+        default="clip",
+        help="an action beyond [-1, 1]: clip it as the env does and count it, or stop with an error",
+    )
+    parser.add_argument("--timeout-s", type=float, default=60.0, help="the longest one policy call may take (0: none)")
+    parser.add_argument("--videos", type=int, default=0, help="the first N episodes of each condition as GIFs")
     parser.add_argument("--seed", type=int, help="episode seed (default: the workflow's evaluate.seed)")
     parser.add_argument("--config", type=pathlib.Path, default=pathlib.Path("config/config.yaml"),
                         help="its variations section gives the conditions")  # fmt: skip
@@ -66,11 +79,12 @@ def main(argv: list[str] | None = None) -> int:
         seed = args.seed if args.seed is not None else int(config["evaluate"]["seed"])
         cfg = BenchmarkConfig(policy=args.policy, kwargs=kwargs, name=args.name, modalities=args.modalities,
                               privileged=args.privileged, conditions=conditions, episodes=args.episodes,
-                              seed=seed, envs=args.envs, workers=args.workers)  # fmt: skip
+                              seed=seed, envs=args.envs, workers=args.workers, out_of_range=args.out_of_range,
+                              timeout_s=args.timeout_s or None, videos=args.videos)  # fmt: skip
         name = args.name or args.policy.rpartition(":")[2]
         out = args.out or pathlib.Path("results/benchmark") / name
         run(cfg, config["variations"], out, overwrite=args.overwrite)
-    except (PolicyError, ValueError, FileExistsError, json.JSONDecodeError) as err:
+    except (PolicyError, RolloutError, ValueError, FileExistsError, json.JSONDecodeError) as err:
         print(f"benchmark: {err}", file=sys.stderr)
         return 2
     print((out / "summary.md").read_text())

@@ -6,7 +6,7 @@
 * :func:`workflow_checkpoint`: a checkpoint this workflow trained, through the protocol (its
   benchmark tables are its evaluation tables: the same episodes, the same actions).
 
-``python -m auginsert.benchmark --policy auginsert.benchmark.examples:privileged_scripted``
+``python -m auginsert.benchmark --policy auginsert.benchmark.examples:privileged_scripted --privileged``
 """
 
 from __future__ import annotations

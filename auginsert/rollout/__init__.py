@@ -11,6 +11,7 @@ imported only when envs are made, so training without rollouts never needs it.
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import secrets
 import subprocess
@@ -43,6 +44,10 @@ INVALID_ACTION = "invalid_action"
 # reference that may see the state, e.g. auginsert.benchmark.examples.privileged_scripted): the peg
 # centre in the hole's frame (3,) m, the hole's world rotation (3, 3) and the noise-free wrench (12,).
 PRIVILEGED_KEYS = ("state_peg_in_hole", "state_hole_rot", "state_ft")
+
+
+class RolloutError(RuntimeError):
+    """A rollout worker process that died or stopped answering (its exit code in the message)."""
 
 
 def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) -> list[tuple[dict, InitialCondition]]:
@@ -169,12 +174,32 @@ class RolloutRunner:
         for s, a in calls.items():
             per_worker.setdefault(self._slots[s][0], []).append((s, a))
         for w, items in per_worker.items():
-            self._pipes[w].send((cmd, [(self._slots[s][1], *a) for s, a in items]))
+            self._send(w, (cmd, [(self._slots[s][1], *a) for s, a in items]))
         out = {}
         for w, items in per_worker.items():
-            for (s, _), result in zip(items, self._pipes[w].recv(), strict=True):
+            for (s, _), result in zip(items, self._recv(w), strict=True):
                 out[s] = result
         return out
+
+    def _send(self, w: int, message: object) -> None:
+        try:
+            self._pipes[w].send(message)
+        except OSError as err:
+            raise self._died(w, err) from err
+
+    def _recv(self, w: int) -> object:
+        try:
+            return self._pipes[w].recv()
+        except (EOFError, OSError) as err:
+            raise self._died(w, err) from err
+
+    def _died(self, w: int, err: BaseException) -> RolloutError:
+        proc = self._procs[w]
+        try:
+            code = proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            code = "none yet"
+        return RolloutError(f"rollout worker {w} (pid {proc.pid}) died: exit code {code} ({type(err).__name__})")
 
     def use(self, entries: Sequence[Mapping]) -> None:
         """Switch every env to another variation set (an evaluation job's next condition): the envs,
@@ -182,10 +207,10 @@ class RolloutRunner:
         if self.workers == 0:
             self._local.use(entries)
             return
-        for pipe in self._pipes:
-            pipe.send(("use", list(entries)))
-        for pipe in self._pipes:
-            pipe.recv()
+        for w in range(len(self._pipes)):
+            self._send(w, ("use", list(entries)))
+        for w in range(len(self._pipes)):
+            self._recv(w)
 
     def renderer(self) -> str:
         """The OpenGL renderer of the first env's process (for the job log: EGL may pick the NVIDIA
@@ -251,9 +276,14 @@ class RolloutRunner:
             self._local.close()
             return
         for pipe in self._pipes:
-            pipe.send(("close", None))
+            with contextlib.suppress(OSError):  # already gone (the error that brought us here named it)
+                pipe.send(("close", None))
         for proc in self._procs:
-            proc.wait(timeout=60)
+            try:
+                proc.wait(timeout=60)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
 
 
 def worker_main(argv: list[str]) -> None:

@@ -1,6 +1,7 @@
 """benchmark: a policy written outside the repo, on the evaluation's episodes and tables; every bad
 input named (the simulator runs for real, without cameras: the policies here see no image)."""
 
+import dataclasses
 import json
 import logging
 import pathlib
@@ -21,19 +22,44 @@ CONFIG = yaml.safe_load((ROOT / "config/config.yaml").read_text())
 OUTSIDE = """
 import numpy as np
 
-SEEN, RESETS = [], []
+import os
+import pathlib
+import signal
+import time
+
+SEEN, RESETS, SEEDS = [], [], []
+FLAKY = [True]  # "flaky": the second condition raises while this holds
 
 
 class Mine:
     def __init__(self, gain=1.0, mode="ok"):
         self.gain, self.mode = gain, mode
 
-    def reset(self, episode):
+    def reset(self, episode, seed=None):
         RESETS.append(episode)
+        SEEDS.append(seed)
 
     def act(self, observations, episodes):
         SEEN.append(sorted(observations))
         b = len(episodes)
+        if self.mode == "flaky" and FLAKY[0] and RESETS.count(0) > 1:
+            raise RuntimeError("flaky policy broke in the second condition")
+        if self.mode == "hang":
+            time.sleep(30)
+        if self.mode == "tensor":
+            import torch
+
+            return torch.zeros((b, 3), device="meta")  # numpy cannot read it, as a CUDA tensor
+        if self.mode == "kill_worker" and len(SEEN) == 3:
+            for pid in os.listdir("/proc"):
+                if pid.isdigit():
+                    try:
+                        cmd = pathlib.Path(f"/proc/{pid}/cmdline").read_bytes()
+                    except OSError:
+                        continue
+                    if b"auginsert.rollout.worker" in cmd:
+                        os.kill(int(pid), signal.SIGKILL)
+            time.sleep(0.5)
         if self.mode == "shape":
             return np.zeros((b, 2))
         if self.mode == "dtype":
@@ -51,6 +77,34 @@ class Mine:
 
 def make(**kwargs):
     return Mine(**kwargs)
+
+
+class Queued:
+    # one action queue for the whole batch, cleared by reset (as LeRobot's ACT and Diffusion keep
+    # theirs); each queued action is tagged with the episodes of the call that filled it
+
+    modalities = "no_vision"
+
+    def __init__(self):
+        self.queue, self.mixed = [], []
+
+    def reset(self, episode):
+        self.queue = []
+
+    def act(self, observations, episodes):
+        if not self.queue:
+            self.queue = [list(episodes)] * 4  # a chunk of 4 steps for the rows of this call
+        tags = self.queue.pop(0)
+        self.mixed.append(tags != list(episodes))
+        return np.tile([0.0, 1.0, 0.0], (len(episodes), 1))
+
+
+QUEUED = []
+
+
+def queued():
+    QUEUED.append(Queued())
+    return QUEUED[-1]
 
 
 def broken():
@@ -71,6 +125,9 @@ def outside(tmp_path, monkeypatch):
     module = importlib.import_module("my_lab.policies")
     module.SEEN.clear()
     module.RESETS.clear()
+    module.SEEDS.clear()
+    module.FLAKY[0] = True
+    module.QUEUED.clear()
     yield module
     import sys
 
@@ -108,6 +165,9 @@ def test_an_outside_policy_meets_the_evaluations_episodes_and_sees_only_its_keys
 def test_the_privileged_reference_sees_the_state_and_says_so(tmp_path):
     out = tmp_path / "ref"
     cfg = _cfg(policy="auginsert.benchmark.examples:privileged_scripted", modalities="", episodes=2)
+    with pytest.raises(benchmark.PolicyError, match="declares privileged = True .* --privileged"):
+        benchmark.run(cfg, CONFIG["variations"], out)  # one rule: the caller declares it, command and config alike
+    cfg = dataclasses.replace(cfg, privileged=True)
     result = benchmark.run(cfg, CONFIG["variations"], out)
     assert result["canonical"]["success"] == 1.0  # the demonstrator, on the truth
     success = pd.read_csv(out / "success.csv")
@@ -131,16 +191,72 @@ def test_a_nan_action_fails_its_episode_and_the_run_goes_on(outside, tmp_path, c
     ("dtype", "actions of dtype <U1, expected floats"),
     ("range", r"an action of magnitude 3; actions are in \[-1, 1\]"),
     ("raise", r"raised in act\(\): RuntimeError: my policy broke"),
+    ("tensor", r"act\(\) returned a torch.Tensor that is not an array .* \.cpu\(\)\.numpy\(\)"),
+    ("hang", r"policy 'make': act\(\) did not return within 1 s"),
 ])  # fmt: skip
-def test_a_wrong_action_or_a_raising_policy_is_named(outside, tmp_path, caplog, mode, message):
+def test_a_wrong_action_or_a_raising_or_hanging_policy_is_named(outside, tmp_path, caplog, mode, message):
     with (
         caplog.at_level(logging.ERROR, logger="auginsert.benchmark"),
         pytest.raises(benchmark.PolicyError, match=message),
     ):
-        benchmark.run(_cfg(kwargs={"mode": mode}), CONFIG["variations"], tmp_path / mode)
+        cfg = _cfg(kwargs={"mode": mode}, out_of_range="refuse", timeout_s=1.0 if mode == "hang" else 60.0)
+        benchmark.run(cfg, CONFIG["variations"], tmp_path / mode)
     if mode == "raise":
         assert "Traceback" in caplog.text and "my policy broke" in caplog.text
-    assert not list((tmp_path / mode).glob("*.csv"))  # no partial table
+    assert not (tmp_path / mode).exists()  # no result for a rerun to refuse
+
+
+def test_out_of_range_actions_are_clipped_and_counted(outside, tmp_path):
+    out = tmp_path / "clip"
+    benchmark.run(_cfg(kwargs={"mode": "range"}, episodes=2), CONFIG["variations"], out)
+    gaps = pd.read_csv(out / "gaps.csv")
+    meta = json.loads((out / "canonical.json").read_text())
+    steps = sum(int(r["steps"]) for r in evaluate.read_rows(out / "canonical.csv"))
+    assert meta["clipped_action_rows"] == steps == int(gaps.clipped_action_rows[0]) and steps > 0
+    assert int(gaps.invalid_action_rows[0]) == 0
+    assert f"| 0 / {steps} |" in (out / "summary.md").read_text()
+
+
+def test_a_failed_run_leaves_no_result_and_the_rerun_keeps_what_it_finished(outside, tmp_path, caplog):
+    out = tmp_path / "flaky"
+    cfg = _cfg(kwargs={"mode": "flaky"}, conditions=("canonical", "grasp_pose"), episodes=2)
+    with pytest.raises(benchmark.PolicyError, match="flaky policy broke"):
+        benchmark.run(cfg, CONFIG["variations"], out)
+    assert not out.exists() and (tmp_path / "flaky.partial" / "canonical.csv").exists()
+    first = (tmp_path / "flaky.partial" / "canonical.csv").read_bytes()
+    outside.FLAKY[0] = False
+    outside.RESETS.clear()
+    with caplog.at_level(logging.INFO, logger="auginsert.benchmark"):
+        benchmark.run(cfg, CONFIG["variations"], out)
+    assert "kept from an earlier run" in caplog.text and outside.RESETS == [0, 1]  # grasp_pose only
+    assert (out / "canonical.csv").read_bytes() == first and (out / "grasp_pose.csv").exists()
+    assert not (tmp_path / "flaky.partial").exists()
+
+
+def test_each_episode_gets_its_own_policy_seed_whatever_the_batch(outside, tmp_path):
+    for envs in (1, 3):
+        outside.SEEDS.clear()
+        benchmark.run(_cfg(envs=envs, episodes=3), CONFIG["variations"], tmp_path / f"b{envs}")
+        seeds = list(outside.SEEDS)
+        assert seeds == [benchmark.policy_seed(CONFIG["evaluate"]["seed"], "canonical", e) for e in range(3)]
+    assert len(set(seeds)) == 3
+
+
+def test_with_one_env_a_batch_level_action_queue_cannot_mix_episodes(outside, tmp_path):
+    """The batch: one row per env; a finished env starts the next pending episode in its row and B
+    shrinks at a condition's tail, so a policy whose state is one per batch runs with envs 1
+    (docs/benchmark.md): B = 1 on every call, and reset before each episode's first action."""
+    benchmark.run(_cfg(policy="my_lab.policies:queued", envs=1, episodes=3), CONFIG["variations"], tmp_path / "one")
+    policy = outside.QUEUED[-1]
+    assert len(policy.mixed) == sum(int(r["steps"]) for r in evaluate.read_rows(tmp_path / "one" / "canonical.csv"))
+    assert not any(policy.mixed)  # every queued action was filled by the episode it is used in
+
+
+def test_a_rollout_worker_that_dies_is_named(outside, tmp_path):
+    from auginsert.rollout import RolloutError
+
+    with pytest.raises(RolloutError, match=r"rollout worker 0 \(pid \d+\) died: exit code -9"):
+        benchmark.run(_cfg(kwargs={"mode": "kill_worker"}, workers=1), CONFIG["variations"], tmp_path / "w")
 
 
 @pytest.mark.parametrize("spec, message", [
