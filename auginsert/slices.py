@@ -131,11 +131,16 @@ class Slices:
         for name, entry in section["policies"].items():
             policy = {
                 "name": name,
-                "factory": entry["factory"],
+                "factory": entry.get("factory", ""),
                 "kwargs": dict(entry.get("kwargs") or {}),
                 "modalities": entry.get("modalities", "full"),
                 "privileged": bool(entry.get("privileged")),
             }
+            if entry.get("command"):  # only when set: the params of the factory entries stay as they were
+                policy["command"] = entry["command"]
+                if entry.get("train"):
+                    raise ValueError(f"benchmark.policies.{name}: a command-served policy cannot have train (the "
+                                     "trainer's checkpoint goes to a factory)")  # fmt: skip
             if policy["modalities"] not in modality_table.NAMES:
                 raise ValueError(f"benchmark.policies.{name}.modalities: unknown setting {policy['modalities']!r}; "
                                  f"known: {list(modality_table.NAMES)}")  # fmt: skip

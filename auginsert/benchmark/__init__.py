@@ -298,8 +298,9 @@ def _accepts(fn: Callable, name: str) -> bool:
 class BenchmarkConfig:
     """One benchmark run: the policy and the episodes it meets."""
 
-    policy: str  # package.module:factory
+    policy: str  # package.module:factory ("" with policy_cmd)
     kwargs: Mapping = dataclasses.field(default_factory=dict)
+    policy_cmd: str = ""  # instead of policy: a command serving it from its own process (auginsert.benchmark.remote)
     name: str = ""  # default: the factory's name
     modalities: str = ""  # default: the policy's attribute, else full
     privileged: bool = False  # declared by the caller; a policy whose attribute says so needs it
@@ -386,21 +387,37 @@ def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence
     the workflow: :func:`auginsert.rollout.plan_episodes` with ``cfg.seed``) and write each
     condition's evaluation table and sidecar to ``tables`` (same order); with ``reuse``, a table
     an earlier run of the same policy and settings wrote is kept. Returns who it was: ``name``,
-    ``label`` (with ``(privileged)``), ``modalities``, ``privileged``."""
-    from auginsert import modalities
-    from auginsert.config import EvaluateConfig
-    from auginsert.evaluate import episode_rows, plan_checked, rates, write_table
-    from auginsert.rollout import RolloutRunner
-    from auginsert.utils.provenance import provenance
-
+    ``label`` (with ``(privileged)``), ``modalities``, ``privileged``. With ``cfg.policy_cmd`` the
+    policy's process is started first and ended when this returns or fails."""
     if cfg.episodes < 1:
         raise ValueError(f"benchmark: episodes must be >= 1, not {cfg.episodes}")
     if len(conditions) != len(tables):
         raise ValueError(f"benchmark: {len(conditions)} conditions for {len(tables)} tables")
     if cfg.videos and cfg.privileged:
         raise ValueError("benchmark: videos of a privileged policy are not recorded (the clips' env has no state keys)")
-    policy = build(cfg.policy, cfg.kwargs)
-    name = cfg.name or cfg.policy.rpartition(":")[2]
+    if bool(cfg.policy) == bool(cfg.policy_cmd):
+        raise ValueError("benchmark: give a policy factory or a policy command (--policy or --policy-cmd), one of them")
+    if cfg.policy_cmd:
+        from auginsert.benchmark.remote import RemotePolicy
+
+        policy = RemotePolicy(cfg.policy_cmd, cfg.timeout_s)
+        try:
+            return _evaluate(cfg, policy, cfg.name or policy.name, conditions, tables, reuse)
+        finally:
+            policy.close()
+    return _evaluate(cfg, build(cfg.policy, cfg.kwargs), cfg.name or cfg.policy.rpartition(":")[2], conditions,
+                     tables, reuse)  # fmt: skip
+
+
+def _evaluate(cfg: BenchmarkConfig, policy, name: str, conditions: Sequence, tables: Sequence[pathlib.Path],
+              reuse: bool) -> dict:  # fmt: skip
+    """:func:`evaluate_tables` once the policy is built."""
+    from auginsert import modalities
+    from auginsert.config import EvaluateConfig
+    from auginsert.evaluate import episode_rows, plan_checked, rates, write_table
+    from auginsert.rollout import RolloutRunner
+    from auginsert.utils.provenance import provenance
+
     setting = cfg.modalities or getattr(policy, "modalities", "full")
     if setting not in modalities.NAMES:
         raise ValueError(f"benchmark: modalities {setting!r} unknown; known: {list(modalities.NAMES)}")
@@ -409,7 +426,8 @@ def evaluate_tables(cfg: BenchmarkConfig, conditions: Sequence, tables: Sequence
         raise PolicyError(f"policy {name!r} declares privileged = True (it reads the simulator's state): run it "
                           "with --privileged, or privileged: true in its benchmark.policies entry")  # fmt: skip
     keys = modalities.input_keys(setting)
-    wrapped = ProtocolPolicy(policy, name, keys, privileged, cfg.out_of_range, cfg.timeout_s, cfg.seed)
+    timeout = None if cfg.policy_cmd else cfg.timeout_s  # a remote policy's replies carry their own
+    wrapped = ProtocolPolicy(policy, name, keys, privileged, cfg.out_of_range, timeout, cfg.seed)
     plans = [plan_checked(c, cfg.seed, cfg.episodes) for c in conditions]  # before any rollout
     label = f"{name} (privileged)" if privileged else name
     model_id = {"train_set": name, "k": 0, "modalities": setting, "seed": 0}

@@ -1,13 +1,19 @@
 """Benchmark a policy on the held-out conditions (the protocol: ``auginsert.benchmark``'s docstring).
 
-    python -m auginsert.benchmark --policy mypkg.policies:make_policy [--kwargs '{"checkpoint": "x.pt"}']
-        [--name mine] [--modalities full] [--privileged] [--conditions all | canonical grasp_pose ...]
-        [--episodes 50] [--envs 10] [--workers 0] [--config config/config.yaml] [--out results/benchmark/NAME]
+    python -m auginsert.benchmark (--policy mypkg.policies:make_policy | --policy-cmd "COMMAND")
+        [--kwargs '{"checkpoint": "x.pt"}'] [--name mine] [--modalities full] [--privileged]
+        [--conditions all | canonical grasp_pose ...] [--episodes 50] [--envs 10] [--workers 0]
+        [--out-of-range clip|refuse] [--timeout-s 60] [--videos 0] [--config config/config.yaml]
+        [--out results/benchmark/NAME]
 
-Writes the evaluation tables, success/summary/gaps CSVs, ``summary.md`` and ``benchmark.png`` under
-``--out`` (refused if it already holds tables, unless ``--overwrite``); logs a line per finished
-condition and, within a condition, one a minute. Exit status 2 with one line naming the problem
-for bad input (a policy that does not import, a wrong action, an unknown condition).
+``--policy-cmd`` runs a policy in its own process and environment (``policy_server.py``, numpy
+and the standard library only; docs/benchmark.md). Writes the evaluation tables,
+success/summary/gaps CSVs, ``summary.md`` and ``benchmark.png`` under ``--out`` (refused if it
+already holds tables, unless ``--overwrite``; a failed run leaves its finished conditions in
+``<out>.partial``, which the rerun keeps); logs a line per finished condition and, within a
+condition, one a minute. Exit status 2 with one line naming the problem for bad input (a policy
+that does not import, a wrong action, an unknown condition, a policy that hangs past the timeout
+or whose process ends, a rollout worker that died).
 """
 
 from __future__ import annotations
@@ -30,7 +36,11 @@ SINGLE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")  # read at import: s
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m auginsert.benchmark", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
-    parser.add_argument("--policy", required=True, help="package.module:factory")
+    which = parser.add_mutually_exclusive_group(required=True)
+    which.add_argument("--policy", default="", help="package.module:factory")
+    which.add_argument(
+        "--policy-cmd", default="", help="a shell command serving the policy from its own process (policy_server.py)"
+    )
     parser.add_argument("--kwargs", default="{}", help="the factory's keyword arguments, as JSON")
     parser.add_argument("--name", default="", help="its name in the tables (default: the factory's)")
     parser.add_argument("--modalities", default="", help="the observation keys it gets (default: full)")
@@ -77,11 +87,12 @@ def main(argv: list[str] | None = None) -> int:
         config = yaml.safe_load(args.config.read_text())
         conditions = () if args.conditions == ["all"] else tuple(args.conditions)
         seed = args.seed if args.seed is not None else int(config["evaluate"]["seed"])
-        cfg = BenchmarkConfig(policy=args.policy, kwargs=kwargs, name=args.name, modalities=args.modalities,
+        cfg = BenchmarkConfig(policy=args.policy, policy_cmd=args.policy_cmd, kwargs=kwargs, name=args.name,
+                              modalities=args.modalities,
                               privileged=args.privileged, conditions=conditions, episodes=args.episodes,
                               seed=seed, envs=args.envs, workers=args.workers, out_of_range=args.out_of_range,
                               timeout_s=args.timeout_s or None, videos=args.videos)  # fmt: skip
-        name = args.name or args.policy.rpartition(":")[2]
+        name = args.name or (args.policy.rpartition(":")[2] if args.policy else "remote")
         out = args.out or pathlib.Path("results/benchmark") / name
         run(cfg, config["variations"], out, overwrite=args.overwrite)
     except (PolicyError, RolloutError, ValueError, FileExistsError, json.JSONDecodeError) as err:

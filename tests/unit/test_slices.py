@@ -289,3 +289,13 @@ def test_the_benchmark_puts_each_policy_beside_the_named_models():
 def test_benchmark_errors_name_the_key(edit, message):
     with pytest.raises(ValueError, match=message):
         _slices("laptop", edit)
+
+
+def test_a_benchmark_policy_can_be_a_command_serving_it_from_its_own_process():
+    command = "python policy_server.py --policy my_lab:make"
+    s = _slices("laptop", lambda c: c["benchmark"]["policies"].update(mine={"command": command, "modalities": "full"}))
+    assert s.benchmark_policy("mine")["policy"]["command"] == command
+    assert "command" not in s.benchmark_policy("scripted_reference")["policy"]  # a factory entry's params unchanged
+    with pytest.raises(ValueError, match="benchmark.policies.mine: a command-served policy cannot have train"):
+        _slices("laptop", lambda c: c["benchmark"]["policies"].update(
+            mine={"command": command, "train": {"trainer": "a.b:c", "train_set": "base"}}))  # fmt: skip

@@ -88,9 +88,14 @@ properties:
         additionalProperties:
           type: object
           additionalProperties: false
-          required: [factory]
+          oneOf: [{required: [factory]}, {required: [command]}]
           properties:
             factory: {type: string, pattern: "^[A-Za-z_][A-Za-z0-9_.]*:[A-Za-z_][A-Za-z0-9_.]*$"}
+            command:
+              description: instead of factory, a shell command serving the policy from its own process and
+                environment (auginsert/benchmark/policy_server.py)
+              type: string
+              minLength: 1
             kwargs: {type: object}
             modalities: {type: string}
             privileged: {type: boolean}

@@ -20,7 +20,8 @@ if smk.input.get("record"):  # trained by train_benchmark: its checkpoint
 cfg = EvaluateConfig.from_dict(next(iter(slices.values()))["cfg"])  # episodes, seed, envs: the same for every condition
 conditions = [Condition.from_factors(s["variations"]["factors"], name) for name, s in slices.items()]
 tables_by_name = {pathlib.Path(t).stem: pathlib.Path(t) for t in smk.output.tables}
-bcfg = benchmark.BenchmarkConfig(policy=policy["factory"], kwargs=kwargs, name=policy["name"],
+bcfg = benchmark.BenchmarkConfig(policy=policy["factory"], policy_cmd=policy.get("command", ""), kwargs=kwargs,
+                                 name=policy["name"],
                                  modalities=policy["modalities"], privileged=policy["privileged"],
                                  conditions=tuple(slices), episodes=cfg.episodes, seed=cfg.seed, envs=cfg.envs,
                                  workers=cfg.workers)  # fmt: skip
