@@ -1,14 +1,20 @@
 # The three commands of the README, plus helpers.
-.PHONY: setup run test report readme-results bench gallery lint
+.PHONY: setup setup-lerobot run test test-lerobot report readme-results bench gallery lint
 
 setup:  ## system packages + .venv with everything pinned
 	bash scripts/setup.sh
+
+setup-lerobot:  ## opt-in: .venv-lerobot (Python >= 3.12, lerobot[dataset] 0.6.1) for the LeRobot export and policies
+	bash scripts/setup_lerobot.sh
 
 run:  ## the whole workflow at the default (laptop) scale
 	.venv/bin/snakemake --cores 2
 
 test:  ## the test suite (CPU)
 	.venv/bin/pytest -q
+
+test-lerobot:  ## opt-in: the LeRobot export read back by LeRobot's own loader (needs make setup-lerobot)
+	.venv/bin/pytest -q -m lerobot tests/lerobot
 
 report:  ## the results view: figures, learning curves, findings and tables in one HTML file (REPORT_TARGETS="all policy_heads" adds an experiment outside all)
 	.venv/bin/snakemake --report report.html $(REPORT_TARGETS)

@@ -14,8 +14,9 @@
 #   results/aggregate/{experiment}/success.csv, summary.csv; results/aggregate/success.csv, summary.csv
 #   results/figures/{experiment}.png, .pdf
 #   results/figures/learning_curves/{train_set}/k{k}/{modalities}/seed{seed}.png   per training run
+#   results/export/lerobot/{train_set}/   a dataset as a LeRobotDataset v3.0 (opt-in target lerobot)
 # Targets: all (default: every figure), one per experiment (e.g. `snakemake --cores 2 modality_ablation`),
-# and the stages: demos, augment, train, evaluate, aggregate, figures.
+# the stages: demos, augment, train, evaluate, aggregate, figures; and lerobot (opt-in exports).
 # Logs: logs/<stage>/<rule>.log. Scale: --config scale=smoke|laptop|paper (default laptop).
 
 
@@ -33,6 +34,7 @@ include: "workflow/rules/train.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/aggregate.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/export.smk"
 
 
 rule all:

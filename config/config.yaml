@@ -297,3 +297,11 @@ variations:
     noise: [sensor_noise]
     visual_noise: [scene_appearance, camera_pose, sensor_noise]
     base_visual_noise: [grasp_pose, peg_hole_shape, body_shape, scene_appearance, camera_pose, sensor_noise]
+
+# Opt-in exports (not part of all): `snakemake --cores 2 lerobot` writes each listed training set's
+# dataset as a LeRobotDataset v3.0 under results/export/lerobot/<set>/, with LeRobot's own writer in
+# its own environment (make setup-lerobot; docs/lerobot.md).
+export:
+  lerobot:
+    python: .venv-lerobot/bin/python   # the LeRobot environment's interpreter (Python >= 3.12)
+    train_sets: [base]

@@ -87,6 +87,8 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
+from auginsert.benchmark.errors import PolicyError, PolicyTimeoutError
+
 log = logging.getLogger(__name__)
 ACTION_DIM = 3
 RANGE_TOLERANCE = 1e-6  # |action| up to 1 + this is accepted (float round-off); the env clips to [-1, 1]
@@ -95,14 +97,6 @@ EXPERIMENT = "benchmark"
 
 OUT_OF_RANGE = ("clip", "refuse")  # an action beyond [-1, 1]: clipped as the env clips and counted, or an error
 COUNTS = ("invalid_action_rows", "clipped_action_rows")  # per condition: sidecar, gaps.csv, summary.md
-
-
-class PolicyError(RuntimeError):
-    """A policy that cannot be built, or returned something the protocol does not allow."""
-
-
-class PolicyTimeoutError(PolicyError):
-    """A policy call that did not return within the timeout."""
 
 
 def policy_seed(seed: int, condition: str, episode: int) -> int:

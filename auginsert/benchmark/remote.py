@@ -20,7 +20,7 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from auginsert.benchmark import PolicyError, PolicyTimeoutError
+from auginsert.benchmark.errors import PolicyError, PolicyTimeoutError
 from auginsert.benchmark.policy_server import ADDRESS_ENV, PROTOCOL, TOKEN_ENV, recv_message, send_message
 
 STARTUP_TIMEOUT_S = 300.0  # importing torch and loading weights in the policy's environment

@@ -117,6 +117,19 @@ properties:
           experiment: {type: string}
           train_sets: {$ref: "#/$defs/names"}
           modalities: {$ref: "#/$defs/names"}
+  export:
+    description: opt-in exports (target lerobot); not part of all
+    type: object
+    additionalProperties: false
+    default: {lerobot: {python: .venv-lerobot/bin/python, train_sets: [base]}}
+    properties:
+      lerobot:
+        type: object
+        additionalProperties: false
+        required: [python, train_sets]
+        properties:
+          python: {type: string, minLength: 1}
+          train_sets: {$ref: "#/$defs/names"}
   variations:
     type: object
     additionalProperties: false
