@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The opt-in LeRobot environment: .venv-lerobot with lerobot[dataset] 0.6.1 (Python >= 3.12, torch < 2.12:
+# The opt-in LeRobot environment: .venv-lerobot with lerobot[dataset,training] 0.6.1 (Python >= 3.12, torch < 2.12:
 # it cannot share .venv, which is Python 3.11 / torch 2.13) and h5py, from pinned versions. Used by the
 # export_lerobot rule (auginsert/export/lerobot_dataset.py), lerobot-train and a LeRobot policy served to the
 # benchmark (auginsert/benchmark/policy_server.py). About 1 min and 5.4 GB (LeRobot pulls torch's CUDA
@@ -41,5 +41,5 @@ fi
 echo "setup-lerobot: $PY ($("$PY" --version))"
 [ -x .venv-lerobot/bin/python ] || "$PY" -m venv .venv-lerobot
 .venv-lerobot/bin/python -m pip install -q --upgrade pip
-.venv-lerobot/bin/python -m pip install -q -c requirements/lerobot-lock.txt 'lerobot[dataset]==0.6.1' h5py
+.venv-lerobot/bin/python -m pip install -q -c requirements/lerobot-lock.txt 'lerobot[dataset,training]==0.6.1' h5py
 .venv-lerobot/bin/python -c "import lerobot, h5py; from lerobot.datasets.lerobot_dataset import LeRobotDataset; print('lerobot', lerobot.__version__, '| h5py', h5py.__version__)"
