@@ -290,3 +290,13 @@ def test_privileged_keys_are_only_the_declared_ones():
     wrapped = benchmark.ProtocolPolicy(object(), "x", ("proprio",), privileged=True)
     assert wrapped.keys == ("proprio", *PRIVILEGED_KEYS)
     assert np.array_equal(wrapped.check([[0.5, -1.0, 1.0]], 1), [[0.5, -1.0, 1.0]])
+
+
+def test_videos_are_the_evaluations_clips(tmp_path):
+    out = tmp_path / "still"
+    cfg = _cfg(policy="auginsert.benchmark.examples:hold_still", episodes=1, envs=1, videos=1, video_every=50)
+    benchmark.run(cfg, CONFIG["variations"], out)
+    gif = out / "videos" / "canonical" / "episode000.gif"
+    assert gif.exists() and gif.read_bytes()[:6] == b"GIF89a"
+    with pytest.raises(ValueError, match="videos of a privileged policy"):
+        benchmark.run(dataclasses.replace(cfg, privileged=True), CONFIG["variations"], tmp_path / "ref")
