@@ -129,15 +129,14 @@ class RemotePolicy:
                 recv_message(self.sock)
             self.sock.close()
             self.sock = None
-        if self.proc.poll() is None:
-            for sig in (None, signal.SIGTERM, signal.SIGKILL):
-                if sig is not None:
-                    with contextlib.suppress(ProcessLookupError):
-                        os.killpg(self.proc.pid, sig)
-                try:
-                    self.proc.wait(timeout=CLOSE_GRACE_S)
-                    break
-                except subprocess.TimeoutExpired:
-                    continue
-        with contextlib.suppress(ProcessLookupError):  # anything the command left in its group
+        for sig in (None, signal.SIGTERM):
+            if self.proc.poll() is not None:
+                break
+            if sig is not None:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(self.proc.pid, sig)
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                self.proc.wait(timeout=CLOSE_GRACE_S)
+        with contextlib.suppress(ProcessLookupError):  # anything the command left in its group, or itself
             os.killpg(self.proc.pid, signal.SIGKILL)
+        self.proc.wait()  # SIGKILL cannot be ignored: gone, and reaped

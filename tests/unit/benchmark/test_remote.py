@@ -8,6 +8,7 @@ import pathlib
 import shlex
 import sys
 import textwrap
+import time
 
 import pytest
 import yaml
@@ -72,13 +73,22 @@ def _cfg(**over):
     return benchmark.BenchmarkConfig(**{**base, **over})
 
 
-def _gone(pid_file: pathlib.Path) -> bool:
+def _gone(pid_file: pathlib.Path, wait_s: float = 10.0) -> bool:
+    """Whether the policy's process has ended (a zombie has; the kernel may take a moment under load
+    to finish a SIGKILLed child of the killed shell)."""
     pid = int(pid_file.read_text().split()[0])
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return True
-    return pathlib.Path(f"/proc/{pid}/stat").read_text().split()[2] == "Z"  # a zombie is gone too
+    deadline = time.monotonic() + wait_s
+    while True:
+        try:
+            os.kill(pid, 0)
+            state = pathlib.Path(f"/proc/{pid}/stat").read_text().split()[2]
+        except (ProcessLookupError, FileNotFoundError):
+            return True
+        if state == "Z":
+            return True
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.1)
 
 
 def test_a_policy_in_its_own_process_gives_the_in_process_tables(lab, tmp_path, monkeypatch):
