@@ -431,7 +431,7 @@ def _evaluate(cfg: BenchmarkConfig, policy, name: str, conditions: Sequence, tab
         kept = [conditions[i].name for i in range(len(tables)) if i not in todo]
         log.info("benchmark %s: %d condition(s) kept from an earlier run of the same settings: %s", label,
                  len(kept), kept)  # fmt: skip
-    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, cfg.policy, len(todo),
+    log.info("benchmark %s: %s, %d conditions x %d episodes, keys %s", label, _what(cfg), len(todo),
              cfg.episodes, list(wrapped.keys))  # fmt: skip
     if not todo:
         return {"name": name, "label": label, "modalities": setting, "privileged": privileged}
@@ -533,12 +533,19 @@ def _verdict(condition: str, beyond: bool, gap: float) -> str:
     return ("drop" if gap < 0 else "rise") if beyond else "within noise"
 
 
+def _what(cfg: BenchmarkConfig) -> str:
+    """The policy as the summary and the log name it: its factory and kwargs, or its command."""
+    if cfg.policy_cmd:
+        return f"served by `{cfg.policy_cmd}`"
+    return f"`{cfg.policy}` with {json.dumps(dict(cfg.kwargs), sort_keys=True)}"
+
+
 def summary_markdown(cfg: BenchmarkConfig, label: str, gaps, seconds: float) -> str:
     """The one-page summary: what ran and the table."""
     from auginsert.utils.numbers import fmt
 
     lines = [f"# Benchmark: {label}", "",
-             f"`{cfg.policy}` with {json.dumps(dict(cfg.kwargs), sort_keys=True)}, {cfg.episodes} episodes per "
+             f"{_what(cfg)}, {cfg.episodes} episodes per "
              f"condition (evaluation seed {cfg.seed}: the episodes every model of the workflow meets), "
              f"{seconds:.0f} s.", "",
              "| condition | success | gap to canonical (95% +-) | verdict | strict success | F/T-limit endings | "
