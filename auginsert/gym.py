@@ -173,14 +173,10 @@ class PegInHoleEnv(gymnasium.Env):
         return self._observation(obs, info), float(success), terminated, truncated, out
 
     def _observation(self, obs: Mapping, info: Mapping | None) -> dict[str, np.ndarray]:
+        from auginsert.rollout import privileged_state
+
         out = {k: obs[k] for k in self.keys}
-        if self.privileged:
-            env = self.sim
-            ft = env.wrench() if info is None else info["ft"]
-            out |= {"state_peg_in_hole": np.asarray(env.peg_in_hole(), np.float64),
-                    "state_hole_rot": np.asarray(env.object_rotation("hole"), np.float64),
-                    "state_ft": np.asarray(ft, np.float64)}  # fmt: skip
-        return out
+        return {**out, **privileged_state(self.sim, info)} if self.privileged else out
 
     def render(self) -> np.ndarray | None:
         """The front view (240, 320, 3) uint8 when ``render_mode="rgb_array"``, else None."""

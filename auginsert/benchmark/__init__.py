@@ -72,7 +72,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import importlib
-import inspect
 import json
 import logging
 import math
@@ -88,6 +87,7 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 import numpy as np
 
 from auginsert.benchmark.errors import PolicyError, PolicyTimeoutError
+from auginsert.benchmark.policy_server import accepts
 
 log = logging.getLogger(__name__)
 ACTION_DIM = 3
@@ -220,11 +220,7 @@ class ProtocolPolicy:
         self.counts = dict.fromkeys(COUNTS, 0)
         reset = getattr(policy, "reset", None)
         self._reset = reset
-        self._reset_seeded = reset is not None and _accepts(reset, "seed")
-
-    @property
-    def invalid_rows(self) -> int:
-        return self.counts["invalid_action_rows"]
+        self._reset_seeded = reset is not None and accepts(reset, "seed")
 
     def act(self, batch: Mapping[str, np.ndarray], episodes: Sequence[int], steps: Sequence[int]) -> np.ndarray:
         for episode, step in zip(episodes, steps, strict=True):
@@ -278,14 +274,6 @@ class ProtocolPolicy:
             self.counts["clipped_action_rows"] += int(beyond.sum())
             array[finite] = np.clip(array[finite], -1.0, 1.0)
         return array
-
-
-def _accepts(fn: Callable, name: str) -> bool:
-    try:
-        params = inspect.signature(fn).parameters
-    except (TypeError, ValueError):
-        return False
-    return name in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
 
 
 @dataclasses.dataclass(frozen=True)

@@ -78,12 +78,13 @@ def recv_message(sock: socket.socket) -> tuple[dict, dict[str, np.ndarray]]:
     return header, arrays
 
 
-def _takes_seed(fn) -> bool:
+def accepts(fn, name: str) -> bool:
+    """Whether ``fn`` takes a keyword argument ``name`` (by name or ``**kwargs``)."""
     try:
         params = inspect.signature(fn).parameters
     except (TypeError, ValueError):
         return False
-    return "seed" in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
+    return name in params or any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values())
 
 
 def serve(policy, name: str = "", address: str | None = None, token: str | None = None) -> None:
@@ -95,7 +96,7 @@ def serve(policy, name: str = "", address: str | None = None, token: str | None 
     host, _, port = address.rpartition(":")
     sock = socket.create_connection((host, int(port)))
     reset = getattr(policy, "reset", None)
-    seeded = reset is not None and _takes_seed(reset)
+    seeded = reset is not None and accepts(reset, "seed")
     hello = {"op": "hello", "token": token, "protocol": PROTOCOL, "name": name or type(policy).__name__,
              "modalities": getattr(policy, "modalities", None),
              "privileged": bool(getattr(policy, "privileged", False))}  # fmt: skip

@@ -50,6 +50,14 @@ class RolloutError(RuntimeError):
     """A rollout worker process that died or stopped answering (its exit code in the message)."""
 
 
+def privileged_state(env, info: Mapping | None) -> dict[str, np.ndarray]:
+    """The :data:`PRIVILEGED_KEYS` of ``env`` now (``info``: the last step's, None right after reset)."""
+    ft = env.wrench() if info is None else info["ft"]
+    return {"state_peg_in_hole": np.asarray(env.peg_in_hole(), np.float64),
+            "state_hole_rot": np.asarray(env.object_rotation("hole"), np.float64),
+            "state_ft": np.asarray(ft, np.float64)}  # fmt: skip
+
+
 def plan_episodes(varset: VariationSet, seed: int, stage: str, episodes: int) -> list[tuple[dict, InitialCondition]]:
     """(variation values, initial condition) of every episode, independent of scheduling."""
     from auginsert.env import InitialCondition
@@ -94,13 +102,7 @@ class _EnvGroup:
         return self._with_state(slot, obs, info), done, {key: info[key] for key in EPISODE_INFO}
 
     def _with_state(self, slot: int, obs: dict, info: dict | None) -> dict:
-        if not self.privileged:
-            return obs
-        env = self.envs[slot]
-        ft = env.wrench() if info is None else info["ft"]
-        return {**obs, "state_peg_in_hole": np.asarray(env.peg_in_hole(), np.float64),
-                "state_hole_rot": np.asarray(env.object_rotation("hole"), np.float64),
-                "state_ft": np.asarray(ft, np.float64)}  # fmt: skip
+        return {**obs, **privileged_state(self.envs[slot], info)} if self.privileged else obs
 
     def renderer(self, slot: int) -> str:
         """Which OpenGL implementation renders this process's cameras (``MUJOCO_GL``, vendor, renderer)."""
