@@ -95,7 +95,7 @@ demos:
   # noisy views, submovements, search, pauses; failed attempts discarded); scripted: the demonstrator
   # that acts on the simulator's truth (docs/demos_augment.md: the two compared); import: an
   # external robomimic-format file (import_path), e.g. keyboard demos from
-  # `python -m auginsert.demos.teleop`. Demos are in the canonical env.
+  # `auginsert teleop`. Demos are in the canonical env.
   source: keyboard
   labels: key      # key: the commands sent; eef_delta: the authors' measured motion / 3 mm
   import_path: null

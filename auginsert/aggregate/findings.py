@@ -1,6 +1,6 @@
 """The paper's qualitative findings (§VI, Figs. 3-6), judged on the per-seed success table (``success.csv``).
 
-    python -m auginsert.aggregate.findings results/aggregate/success.csv   # prints a Markdown table
+    auginsert findings results/aggregate/success.csv   # prints a Markdown table
 
 One row per finding with ``finding``, ``paper`` (the paper's words it tests, abridged; each check
 quotes them in full), ``ours`` (the numbers it is judged on), ``holds`` and ``effect`` / ``margin``:
@@ -54,10 +54,8 @@ The findings (each check's docstring quotes the paper):
 
 from __future__ import annotations
 
-import argparse
 import itertools
 import math
-import pathlib
 from collections.abc import Sequence
 
 import pandas as pd
@@ -353,13 +351,9 @@ def _cell(value: object) -> str:
     return str(value).replace("|", "/")
 
 
-def main() -> None:
-    """Print the findings of a success CSV as Markdown."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("success", type=pathlib.Path, help="a success.csv written by the aggregate stage")
-    args = parser.parse_args()
-    print(to_markdown(findings_table(pd.read_csv(args.success, keep_default_na=False, na_values=[""]))))
+if __name__ == "__main__":  # python -m auginsert.aggregate.findings: the console command's verb
+    import sys
 
+    from auginsert.cli import main
 
-if __name__ == "__main__":
-    main()
+    sys.exit(main(["findings", *sys.argv[1:]]))

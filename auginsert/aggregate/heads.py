@@ -1,6 +1,6 @@
 """Each policy head against the baseline head, per training set and condition, with the findings' margins.
 
-    python -m auginsert.aggregate.heads results/aggregate/policy_heads/success.csv   # Markdown table
+    auginsert heads results/aggregate/policy_heads/success.csv   # Markdown table
 
 Judged on the per-seed success table of an experiment with a ``head`` column (``policy_heads``):
 for every (training set, head other than the baseline, condition), the head's seed-mean success
@@ -14,9 +14,6 @@ Imports neither torch nor MuJoCo.
 """
 
 from __future__ import annotations
-
-import argparse
-import pathlib
 
 import pandas as pd
 
@@ -106,15 +103,9 @@ def to_markdown_wide(table: pd.DataFrame, labels: dict | None = None) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("success", type=pathlib.Path, help="an experiment's success.csv with a head column")
-    parser.add_argument("--baseline", default=BASELINE)
-    parser.add_argument("--experiment", default="policy_heads")
-    args = parser.parse_args()
-    success = pd.read_csv(args.success, keep_default_na=False, na_values=[""])
-    print(to_markdown(compare(success, args.baseline, args.experiment)))
+if __name__ == "__main__":  # python -m auginsert.aggregate.heads: the console command's verb
+    import sys
 
+    from auginsert.cli import main
 
-if __name__ == "__main__":
-    main()
+    sys.exit(main(["heads", *sys.argv[1:]]))

@@ -1,6 +1,6 @@
 """The aggregate stage on what has been evaluated so far: the tables and findings of a partial run.
 
-    python -m auginsert.aggregate.progress [--config config/config.yaml] [--results results]
+    auginsert progress [--config config/config.yaml] [--results results]
         [--scale laptop] [--out results/aggregate_so_far]
 
 While a long ``snakemake`` run is under way (or after a run of a few targets), this resolves the
@@ -13,11 +13,8 @@ training runs still missing; a finding whose models are missing reads ``not run`
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 from collections.abc import Mapping
-
-import yaml
 
 from auginsert import experiments
 from auginsert.aggregate import success_table, summary_table, write_csv
@@ -67,21 +64,9 @@ def run(config: Mapping, results: pathlib.Path, out: pathlib.Path, scale: str | 
     return to_markdown(findings), missing
 
 
-def main() -> None:
-    """Print the findings of the evaluated members and the runs still missing."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--config", type=pathlib.Path, default=pathlib.Path("config/config.yaml"))
-    parser.add_argument("--results", type=pathlib.Path, default=pathlib.Path("results"))
-    parser.add_argument("--scale", default=None, help="default: the config's scale")
-    parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("results/aggregate_so_far"))
-    args = parser.parse_args()
-    config = yaml.safe_load(args.config.read_text())
-    markdown, missing = run(config, args.results, args.out, args.scale)
-    print(markdown)
-    print(f"\nwritten to {args.out}/; training runs with an evaluation table missing ({len(missing)}):")
-    for r in missing:
-        print(f"  {r.path}")
+if __name__ == "__main__":  # python -m auginsert.aggregate.progress: the console command's verb
+    import sys
 
+    from auginsert.cli import main
 
-if __name__ == "__main__":
-    main()
+    sys.exit(main(["progress", *sys.argv[1:]]))

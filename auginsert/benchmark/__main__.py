@@ -33,8 +33,8 @@ from auginsert.rollout import RolloutError
 SINGLE_THREAD = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")  # read at import: set them before starting Python
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m auginsert.benchmark", description=__doc__,
+def main(argv: list[str] | None = None, prog: str = "python -m auginsert.benchmark") -> int:
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     which = parser.add_mutually_exclusive_group(required=True)
     which.add_argument("--policy", default="", help="package.module:factory")

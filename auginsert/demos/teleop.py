@@ -1,6 +1,6 @@
 """Keyboard teleoperation of the peg arm (the paper's procedure, facts §4.1), same file format.
 
-    .venv/bin/python -m auginsert.demos.teleop results/demos/human.hdf5 --demos 57 [--view authors] [--no-ft]
+    auginsert teleop results/demos/human.hdf5 --demos 57 [--view authors] [--no-ft]
 
 Keys, world axes (the authors' map): ``w``/``s`` = -x/+x, ``a``/``d`` = -y/+y (the insertion
 axis), ``f``/``r`` = -z/+z; ``p`` = pause, ``q`` = discard the episode, ``space`` = next episode
@@ -10,7 +10,7 @@ queue up), no key is a zero action. An episode waits for its first move key, so 
 horizon only counts the operator's time. A success is saved; a force / torque limit or the horizon
 ends the episode unsaved. Either way the window shows why before the next reset.
 
-This module is the command line. :class:`TeleopSession` (``auginsert.demos.teleop_session``) holds
+``auginsert teleop`` is its command line. :class:`TeleopSession` (``auginsert.demos.teleop_session``) holds
 all the logic and takes key sets, so it runs headless in tests; the window
 (``auginsert.demos.teleop_window``, GLFW) draws it. Imports go one way: this module -> the window
 -> the session. The file it writes is used with ``demos: {source: import, import_path: ...}``.
@@ -18,7 +18,6 @@ all the logic and takes key sets, so it runs headless in tests; the window
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 
 from auginsert.demos.teleop_session import (
@@ -34,31 +33,37 @@ from auginsert.demos.teleop_session import (
 )
 
 # the session's names, importable from here as before (tests, users' scripts)
-__all__ = ["DISCARD", "MOVES", "NEXT", "PAUSE", "QUIT", "EpisodeEnd", "KeyState", "TeleopSession", "action_of", "main"]
+__all__ = [
+    "DISCARD",
+    "MOVES",
+    "NEXT",
+    "PAUSE",
+    "QUIT",
+    "EpisodeEnd",
+    "KeyState",
+    "TeleopSession",
+    "action_of",
+    "collect",
+]
 
 
-def main() -> None:  # pragma: no cover - interactive (tests/unit/demos/test_teleop_window.py drives it)
-    """Collect demos at the keyboard."""
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("out", type=pathlib.Path)
-    parser.add_argument("--demos", type=int, default=57, help="stop after this many kept demos")
-    parser.add_argument("--valid", type=int, default=7, help="demos in mask/valid")
-    parser.add_argument("--seed", type=int, default=20242025, help="base seed of the initial conditions")
-    parser.add_argument("--view", choices=["close", "authors"], default="close",
-                        help="close: views at ~3 px/mm; authors: their overhead + front views, 640 px")  # fmt: skip
-    parser.add_argument("--no-ft", action="store_true", help="hide the force / torque bars (as the authors' window)")
-    args = parser.parse_args()
+def collect(out: pathlib.Path, demos: int, valid: int, seed: int, view: str = "close",
+            show_ft: bool = True) -> tuple[int, int]:  # fmt: skip  # pragma: no cover - interactive
+    """Collect up to ``demos`` kept demos at the keyboard and write them to ``out`` (``valid`` of
+    them in ``mask/valid``); nothing is written when none is kept. Returns (kept, discarded)."""
     from auginsert.demos.teleop_window import LAYOUTS, run_window
     from auginsert.env import make_env
 
-    session = TeleopSession(make_env(seed=args.seed), args.seed)
-    run_window(session, args.demos, LAYOUTS[args.view], show_ft=not args.no_ft)
-    if not session.episodes:
-        print(f"no demo kept ({session.discarded} discarded): nothing written")
-        return
-    session.save(args.out, min(args.valid, len(session.episodes) - 1))
-    print(f"wrote {len(session.episodes)} demos to {args.out} ({session.discarded} discarded)")
+    session = TeleopSession(make_env(seed=seed), seed)
+    run_window(session, demos, LAYOUTS[view], show_ft=show_ft)
+    if session.episodes:
+        session.save(out, min(valid, len(session.episodes) - 1))
+    return len(session.episodes), session.discarded
 
 
-if __name__ == "__main__":  # pragma: no cover
-    main()
+if __name__ == "__main__":  # pragma: no cover - python -m auginsert.demos.teleop: the console command's verb
+    import sys
+
+    from auginsert.cli import main
+
+    sys.exit(main(["teleop", *sys.argv[1:]]))
