@@ -1,11 +1,14 @@
 # The three commands of the README, plus helpers.
-.PHONY: setup setup-lerobot run test test-lerobot report readme-results bench gallery lint
+.PHONY: setup setup-lerobot smoke run test test-lerobot report readme-results bench gallery lint
 
 setup:  ## system packages + .venv with everything pinned
 	bash scripts/setup.sh
 
 setup-lerobot:  ## opt-in: .venv-lerobot (Python >= 3.12, lerobot[dataset] 0.6.1) for the LeRobot export and policies
 	bash scripts/setup_lerobot.sh
+
+smoke:  ## the whole workflow at the smoke scale: every stage and figure in minutes (first contact, CI)
+	.venv/bin/snakemake --cores 2 --config scale=smoke
 
 run:  ## the whole workflow at the default (laptop) scale
 	.venv/bin/snakemake --cores 2

@@ -1,42 +1,50 @@
-"""Copy a finished run's figures and findings into docs/results/ and the README's findings block.
+"""Copy a finished run's figures and tables into docs/results/ and write the README's run blocks.
 
-    .venv/bin/python scripts/readme_results.py [RESULTS_DIR] [--run "what run this was"]
+    .venv/bin/python scripts/readme_results.py [RESULTS_DIR] [--run "what else to say"] [--cpu "..."]
 
 Copies ``RESULTS_DIR/figures/<experiment>.png`` of the four paper figures and
 ``RESULTS_DIR/aggregate/{findings,summary,success}.csv`` to ``docs/results/``, writes
-``docs/results/RUN.md`` (the commit checked out where the run was made, the date, the run's
-description) and replaces the
-README's blocks between ``<!-- findings:begin -->`` and ``<!-- findings:end -->`` (the findings
-table) and between ``<!-- figures:begin -->`` and ``<!-- figures:end -->`` (the paper against this
-run, every number from its ``summary.csv``), so the pictures, the tables and ``results/`` cannot
-drift apart. Refuses (exit 1, nothing
-written) when a file is missing: a partial run is not the default run's result.
+``docs/results/run.json`` and ``RUN.md`` (commit, trainings, evaluation jobs, precision, wall time,
+read from what the run wrote: :func:`run_facts`) and replaces the README's generated blocks, each
+between ``<!-- <name>:begin -->`` and ``<!-- <name>:end -->``: ``run`` (that sentence), ``figures``
+(the paper against this run, every number from its ``summary.csv``), ``findings`` (the findings
+table) and ``scales`` (the scales table, from ``config/config.yaml``). ``tests/test_docs.py``
+regenerates every block from these files and fails when the README differs, so the pictures, the
+tables and ``results/`` cannot drift apart. Refuses (exit 1, nothing written) when a file is
+missing: a partial run is not the default run's result.
 
     .venv/bin/python scripts/readme_results.py RESULTS_DIR --heads [--run "..."]
 
 does the same for the ``policy_heads`` experiment (its own target at the laptop scale): its figure
 and ``aggregate/policy_heads/{success,summary}.csv`` to ``docs/results/policy_heads*``, the run's
-description to ``docs/results/RUN_policy_heads.md`` and the head-against-BC-MLP table
-(:mod:`auginsert.aggregate.heads`) between ``<!-- heads:begin -->`` and ``<!-- heads:end -->``.
+description and the head-against-BC-MLP tables (:mod:`auginsert.aggregate.heads`) to
+``docs/results/RUN_policy_heads.md``, which the README links.
 """
 
 from __future__ import annotations
 
 import argparse
 import datetime
+import json
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
 
 import pandas as pd
+import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "config/config.yaml"
 FIGURES = ("canonical", "train_sets", "augmentations", "modality_ablation")
 TABLES = ("findings", "summary", "success")
 BEGIN, END = "<!-- findings:begin -->", "<!-- findings:end -->"
-HEADS_BEGIN, HEADS_END = "<!-- heads:begin -->", "<!-- heads:end -->"
 FIGURES_BEGIN, FIGURES_END = "<!-- figures:begin -->", "<!-- figures:end -->"
+RUN_BEGIN, RUN_END = "<!-- run:begin -->", "<!-- run:end -->"
+SCALES_BEGIN, SCALES_END = "<!-- scales:begin -->", "<!-- scales:end -->"
+EVALUATIONS = "evaluate/*/k*/*/seed*/*.csv"  # the default model's tables, one folder per evaluation job
+LOG_TIME = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$", re.M)
 SINGLE = ("body_shape", "camera_pose", "grasp_pose", "peg_hole_shape", "scene_appearance", "sensor_noise")
 PAPER = {
     "canonical": "Fig. 3: without augmentation canonical success is high (0.987) and Grasp Pose is by far the "
@@ -117,8 +125,10 @@ def figures_markdown(summary: pd.DataFrame) -> str:
             cells[name] = cell()
         except (KeyError, IndexError, ValueError):  # a model or condition this run's grid left out
             cells[name] = "(a model it needs is not in this run)"
-    lines = ["| | the paper | this run (seeds per model as shown, 20 episodes per condition and seed) |",
-             "|---|---|---|"]  # fmt: skip
+    per_seed = sorted({round(n / k) for n, k in zip(summary["n_episodes"], summary["n_seeds"], strict=True)})
+    episodes = "/".join(str(n) for n in per_seed)
+    lines = [f"| | the paper | this run (seed means; seeds per model as shown, {episodes} episodes per condition and "
+             "seed) |", "|---|---|---|"]  # fmt: skip
     for name, paper in PAPER.items():
         lines.append(f"| ![{paper.split(':')[0]}](docs/results/{name}.png) | {paper} | {cells[name]} |")
     return "\n".join(lines)
@@ -136,6 +146,93 @@ def findings_markdown(findings: pd.DataFrame) -> str:
     for row in findings.itertuples(index=False):
         cells = [cell(row.finding), cell(row.paper), cell(row.ours), f"**{row.holds}**"]
         lines.append("| " + " | ".join(cells + [cell(row.effect), cell(row.margin)]) + " |")
+    return "\n".join(lines)
+
+
+def run_facts(results: pathlib.Path, cpu: str, description: str) -> dict:
+    """What the README says about a finished run, every value read from what the run wrote: the commit
+    (its checkpoints' provenance), the trainings and evaluation jobs (their folders), the precision
+    (the training logs' ``bf16=`` line) and the wall time (Snakemake's own log of the call, from its
+    start to its last job's end; ``calls``: how many ``snakemake`` calls made it)."""
+    workdir = results.resolve().parent
+    checkpoints = [p for p in sorted(results.glob("train/*/k*/*/seed*/checkpoint.pt")) if p.parts[-6] != "heads"]
+    if not checkpoints:
+        sys.exit(f"no training under {results / 'train'}")
+    commits = {json.loads(p.with_name(p.name + ".meta.json").read_text())["git_commit"] for p in checkpoints}
+    logs = sorted((workdir / ".snakemake/log").glob("*.snakemake.log"))
+    if not logs:
+        sys.exit(f"no Snakemake log under {workdir / '.snakemake/log'}: the run's wall time is unknown")
+    start = datetime.datetime.strptime(logs[0].name.split(".")[0], "%Y-%m-%dT%H%M%S")
+    ends = LOG_TIME.findall(logs[-1].read_text())
+    end = datetime.datetime.strptime(" ".join(ends[-1].split()), "%a %b %d %H:%M:%S %Y")
+    bf16 = {line.rsplit("bf16=", 1)[1][:4] for log in (workdir / "logs/train/train_policy").glob("*.log")
+            for line in log.read_text().splitlines() if " parameters, bf16=" in line}  # fmt: skip
+    return {
+        "commit": "/".join(sorted(c[:7] for c in commits)), "cpu": cpu, "description": description,
+        "precision": "/".join(sorted({"True": "bf16", "Fals": "fp32"}[b] for b in bf16)) or "unknown",
+        "trainings": len(checkpoints), "evaluation_jobs": len({p.parent for p in results.glob(EVALUATIONS)}),
+        "wall_s": int((end - start).total_seconds()), "calls": len(logs), "date": start.date().isoformat(),
+    }  # fmt: skip
+
+
+def run_markdown(run: dict) -> str:
+    """The README's sentence about the run behind its results (:func:`run_facts`)."""
+    hours, minutes = divmod(round(run["wall_s"] / 60), 60)
+    calls = "one call" if run["calls"] == 1 else f"{run['calls']} calls"
+    return (f"From the default run at commit `{run['commit']}` ({run['date']}): {run['trainings']} trainings and "
+            f"{run['evaluation_jobs']} evaluation jobs, {hours} h {minutes:02d} min wall time in {calls} of "
+            f"`snakemake --cores 2` on 2 cores of an {run['cpu']} in {run['precision']}; {run['description']} "
+            "([docs/results/RUN.md](docs/results/RUN.md)).")  # fmt: skip
+
+
+def scales_markdown(config: dict) -> str:
+    """The README's table of the three scales, every number from ``config`` (its runs counted by
+    :class:`auginsert.slices.Slices`, as the workflow plans them)."""
+    from auginsert import experiments
+    from auginsert.slices import Slices
+
+    names = list(config["scales"])
+    sizes = {s: config["scales"][s] for s in names}
+    plans = {s: Slices({**config, "scale": s}) for s in names}
+
+    def model(s):
+        from auginsert.models.registry import build_model, model_config
+
+        cfg = model_config(plans[s].model())
+        size = sum(p.numel() for p in build_model(plans[s].model()).parameters()) / 1e6
+        tied = ", tied" if cfg.tie_latent_blocks else ""
+        return (
+            f"width {cfg.dim}, {cfg.latents} latents, {cfg.latent_depth} latent blocks{tied}: {size:.1f} M parameters"
+        )
+
+    def lr(value):
+        mantissa, exponent = f"{value:.0e}".split("e")
+        return f"{mantissa}e{int(exponent)}"
+
+    def seeds(s):
+        per_model = {}
+        for r in plans[s].runs:
+            per_model.setdefault((r.train_set, r.k, r.modalities, r.head), set()).add(r.seed)
+        n = sorted({len(v) for v in per_model.values()})
+        return str(n[0]) if len(n) == 1 else f"{n[0]}-{n[-1]} (by model)"
+
+    def runs(s):
+        split = {flag: {n: e for n, e in plans[s].experiments.items() if e.in_all == flag} for flag in (True, False)}
+        inside = set(experiments.all_runs(split[True]))
+        return f"{len(inside)} / {len(set(experiments.all_runs(split[False])) - inside)}"
+
+    rows = {
+        "demos (train + valid)": lambda s: f"{sizes[s]['n_train_demos']} + {sizes[s]['n_valid_demos']}",
+        "augmented copies stored per demo": lambda s: str(sizes[s]["copies"]),
+        "model (Perceiver-IO)": model,
+        "steps x batch, lr": lambda s: f"{sizes[s]['train_steps']:,} x {sizes[s]['batch_size']}, {lr(sizes[s]['lr'])}",
+        "selection rollouts": lambda s: f"{sizes[s]['rollout_episodes']} every {sizes[s]['eval_every']:,} steps",
+        "seeds per model": seeds,
+        "held-out episodes per (model, condition)": lambda s: str(sizes[s]["eval_episodes"]),
+        "trainings in `all` / more in their own targets": runs,
+    }
+    lines = ["| | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
+    lines += [f"| {label} | " + " | ".join(cell(s) for s in names) + " |" for label, cell in rows.items()]
     return "\n".join(lines)
 
 
@@ -167,7 +264,6 @@ def heads_results(args) -> None:
         sys.exit(f"policy_heads not finished, missing: {', '.join(missing)}")
     success = pd.read_csv(args.results / "aggregate/policy_heads/success.csv", keep_default_na=False, na_values=[""])
     table = compare(success)
-    readme = replace_block(args.readme.read_text(), to_markdown_wide(table, LABELS), HEADS_BEGIN, HEADS_END)
     args.docs.mkdir(parents=True, exist_ok=True)
     for source, name in sources.items():
         shutil.copyfile(source, args.docs / name)
@@ -175,11 +271,11 @@ def heads_results(args) -> None:
         f"# The run behind the README's policy-head results\n\n{args.run}; copied {datetime.date.today()} from "
         f"`{args.results}`, made at commit `{_commit(args.results)}`, by `scripts/readme_results.py --heads`.\n\n"
         "Each head against BC-MLP on the same training set, condition and episodes (seed means; gap and its 95 % "
-        "half-width from `auginsert.stats`, a t-interval over seeds; `python -m auginsert.aggregate.heads "
-        "results/aggregate/policy_heads/success.csv`):\n\n" + to_markdown(table) + "\n"
+        "half-width from `auginsert.stats`, a t-interval over seeds; `auginsert heads "
+        "results/aggregate/policy_heads/success.csv`):\n\n" + to_markdown_wide(table, LABELS) + "\n\nThe same, one "
+        "row per condition, with each gap's 95 % half-width and verdict:\n\n" + to_markdown(table) + "\n"
     )
-    args.readme.write_text(readme)
-    print(f"copied {len(sources)} files to {args.docs} and the heads table into {args.readme}")
+    print(f"copied {len(sources)} files to {args.docs} and the heads tables into RUN_policy_heads.md")
 
 
 def main() -> None:
@@ -189,6 +285,7 @@ def main() -> None:
     parser.add_argument("--docs", type=pathlib.Path, default=ROOT / "docs/results")
     parser.add_argument("--readme", type=pathlib.Path, default=ROOT / "README.md")
     parser.add_argument("--heads", action="store_true", help="the policy_heads experiment instead")
+    parser.add_argument("--cpu", help="the CPU the run was made on, for a run whose sidecars do not record it")
     args = parser.parse_args()
     if args.heads:
         heads_results(args)
@@ -200,17 +297,36 @@ def main() -> None:
         sys.exit(f"not a finished run, missing: {', '.join(missing)}")
     findings = pd.read_csv(args.results / "aggregate/findings.csv")
     summary = pd.read_csv(args.results / "aggregate/summary.csv", keep_default_na=False, na_values=[""])
+    run = run_facts(args.results, run_cpu(args.results, args.cpu), args.run)
     readme = replace_block(args.readme.read_text(), findings_markdown(findings))  # checked before writing
     readme = replace_block(readme, figures_markdown(summary), FIGURES_BEGIN, FIGURES_END)
+    readme = replace_block(readme, run_markdown(run), RUN_BEGIN, RUN_END)
+    readme = replace_block(readme, scales_markdown(yaml.safe_load(CONFIG.read_text())), SCALES_BEGIN, SCALES_END)
     args.docs.mkdir(parents=True, exist_ok=True)
     for source in sources:
         shutil.copyfile(source, args.docs / source.name)
+    (args.docs / "run.json").write_text(json.dumps(run, indent=1) + "\n")
+    sentence = run_markdown(run).replace(" ([docs/results/RUN.md](docs/results/RUN.md))", "")
     (args.docs / "RUN.md").write_text(
-        f"# The run behind the README's results\n\n{args.run}; copied {datetime.date.today()} from "
-        f"`{args.results}`, made at commit `{_commit(args.results)}`, by `scripts/readme_results.py`.\n"
+        f"# The run behind the README's results\n\n{sentence}"
+        f"\n\nCopied {datetime.date.today()} from `{args.results}` by `scripts/readme_results.py`; the facts above "
+        "are `run.json`, read from what the run wrote.\n"
     )
     args.readme.write_text(readme)
-    print(f"copied {len(sources)} files to {args.docs} and the findings table into {args.readme}")
+    print(f"copied {len(sources)} files to {args.docs} and the run's blocks into {args.readme}")
+
+
+def run_cpu(results: pathlib.Path, given: str | None) -> str:
+    """The CPU the run's evaluations recorded (``provenance.cpu`` of their sidecars), else ``given``."""
+    recorded = {
+        json.loads(p.read_text()).get("provenance", {}).get("cpu") for p in results.glob("evaluate/*/k*/*/seed*/*.json")
+    }
+    recorded.discard(None)
+    if len(recorded) == 1:
+        return recorded.pop()
+    if given:
+        return given
+    sys.exit(f"the run's evaluations name {len(recorded)} CPUs ({sorted(recorded)}): say which with --cpu")
 
 
 if __name__ == "__main__":

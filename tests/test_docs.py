@@ -1,10 +1,13 @@
 """The user docs do not drift: every relative link and heading anchor in README.md, docs/ and
-config/README.md resolves (the file exists; the anchor is a heading of it, by GitHub's rule)."""
+config/README.md resolves (the file exists; the anchor is a heading of it, by GitHub's rule); the
+README's run numbers are the run's files'."""
 
+import json
 import pathlib
 import re
 
 import pytest
+import yaml
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PAGES = [ROOT / "README.md", ROOT / "config/README.md", *sorted((ROOT / "docs").rglob("*.md"))]
@@ -90,6 +93,38 @@ def test_the_readmes_generated_blocks_are_the_files_they_cite():
     recomputed_summary = aggregate.summary_table(success).reset_index(drop=True)
     pd.testing.assert_frame_equal(summary, recomputed_summary, check_dtype=False, rtol=1e-5)
 
+    run = json.loads((results / "run.json").read_text())
+    assert _block(readme, readme_results.RUN_BEGIN, readme_results.RUN_END) == readme_results.run_markdown(run)
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    assert _block(readme, readme_results.SCALES_BEGIN, readme_results.SCALES_END) == readme_results.scales_markdown(
+        config
+    )  # the scales table is the config's, its trainings counted as the workflow plans them
+
     heads_success = pd.read_csv(results / "policy_heads_success.csv", keep_default_na=False, na_values=[""])
-    wide = heads.to_markdown_wide(heads.compare(heads_success), LABELS)
-    assert _block(readme, readme_results.HEADS_BEGIN, readme_results.HEADS_END) == wide
+    page = (results / "RUN_policy_heads.md").read_text()
+    table = heads.compare(heads_success)
+    assert heads.to_markdown_wide(table, LABELS) in page and heads.to_markdown(table) in page
+
+
+# What a run measured, typed in prose: a success rate (0.93), a % change (-56 %) or a duration (1 h 45).
+RUN_NUMBER = re.compile(r"(?<![\w.])[-+]?0\.\d+\b|[-+]?\d+ ?%(?! interval)|\b\d+ h \d+|\b\d+ min\b")
+GENERATED = re.compile(r"<!-- (\w+):begin -->.*?<!-- \1:end -->", re.S)
+
+
+def test_the_readme_quotes_no_run_number_outside_its_generated_blocks():
+    """Every number the README quotes from a run sits in a block ``scripts/readme_results.py`` writes
+    from the run's files (checked above); the prose around them says what the numbers mean, not
+    the numbers again, so a new run cannot leave a stale one behind."""
+    text = GENERATED.sub("", FENCE.sub("", (ROOT / "README.md").read_text()))
+    text = re.sub(r"`[^`\n]*`|\]\([^)]*\)", "", text)  # inline code and link targets
+    assert RUN_NUMBER.findall(text) == []
+
+
+def test_the_run_number_pattern():
+    assert RUN_NUMBER.findall("canonical 0.93, -56 % with base, 1 h 45 min, 37 min") == [
+        "0.93",
+        "-56 %",
+        "1 h 45",
+        "37 min",
+    ]
+    assert RUN_NUMBER.findall("robosuite 1.5.2, a 95 % interval, 84x84, 2 cores, 6 seeds") == []

@@ -55,8 +55,22 @@ def resolve_device(setting: str, key: str) -> torch.device:
     return torch.device("cuda", torch.cuda.current_device())
 
 
+def cpu_name() -> str:
+    """This CPU as the measurement pages name it: model, family and its widest matrix ISA
+    (``AMD EPYC (family 26, avx512_bf16)``), from ``/proc/cpuinfo``; ``unknown`` without it."""
+    try:
+        info = pathlib.Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return "unknown"
+    fields = dict(line.split(":", 1) for line in info.split("\n\n", 1)[0].splitlines() if ":" in line)
+    fields = {k.strip(): v.strip() for k, v in fields.items()}
+    flags = set(fields.get("flags", "").split())
+    isa = next((f for f in ("amx_bf16", "avx512_bf16", "avx512f", "avx2") if f in flags), "no AVX2")
+    return f"{fields.get('model name', 'unknown')} (family {fields.get('cpu family', '?')}, {isa})"
+
+
 def cpu_bf16_supported() -> bool:
-    """AMX or AVX512-bf16 on this CPU (bf16 autocast then runs ~1.7x faster, performance facts)."""
+    """AMX or AVX512-bf16 on this CPU (bf16 autocast then runs ~1.7x faster than fp32 there)."""
     try:
         flags = pathlib.Path("/proc/cpuinfo").read_text()
     except OSError:
@@ -117,7 +131,7 @@ def describe(device: torch.device) -> str:
 
 def record(device: torch.device) -> dict:
     """The device as a run's provenance records it (checkpoint, evaluation sidecar)."""
-    out = {"device": str(device), "torch": torch.__version__}
+    out = {"device": str(device), "torch": torch.__version__, "cpu": cpu_name()}
     if device.type == "cuda":
         out |= {"gpu": torch.cuda.get_device_name(device), "cuda": torch.version.cuda}
     return out

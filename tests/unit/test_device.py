@@ -63,7 +63,12 @@ def test_to_cpu_keeps_cpu_tensors_and_a_state_dicts_metadata():
     assert out["model"]["weight"] is state["weight"]  # no copy on the CPU
     assert isinstance(out["model"], collections.OrderedDict) and out["model"]._metadata == state._metadata
     assert out["optimizer"]["groups"] == [{"lr": 1e-4}] and out is not nested
-    assert devices.record(torch.device("cpu")) == {"device": "cpu", "torch": torch.__version__}
+    assert devices.record(torch.device("cpu")) == {
+        "device": "cpu",
+        "torch": torch.__version__,
+        "cpu": devices.cpu_name(),
+    }
+    assert devices.cpu_name().split(" (family")[0] != "unknown"  # this CPU named as the pages name one
 
 
 @CUDA
