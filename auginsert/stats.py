@@ -1,6 +1,6 @@
 """stats: the one place a margin comes from (findings.csv, the heads table, the benchmark's gaps).
 
-Imports NumPy, pandas and SciPy only. docs/measurements/power.md measures what it assumes.
+Imports NumPy, pandas and SciPy only. docs/measurements/power/README.md measures what it assumes.
 
 The unit. A quantity is measured once per training seed: a success rate, a % change, or a
 difference of those between two conditions of one model or between two models. Every model meets

@@ -28,7 +28,7 @@ scales:
       augmentations: {k: [0, 1]}
       modality_ablation: {train_sets: {without: [base]}, k: [1], modalities: {without: [no_vision, no_prop, vision_only]}}
       policy_heads: {train_sets: {without: [base]}, k: [1]}  # every head of train.heads through the whole DAG
-  laptop:                       # every figure on 2 cores (docs/measurements/laptop_avx2.md: choices, time)
+  laptop:                       # every figure on 2 cores (docs/measurements/laptop_avx2/README.md: choices, time)
     demonstrator_episodes: 100
     n_train_demos: 50           # the paper's demo count (20 + 4 overfit: laptop_amx_2026-12.md); augment
     n_valid_demos: 7            # is cheap (~45 s per shard of 57 demos x 7 replays)
@@ -51,8 +51,8 @@ scales:
       # instead: perceiver_diffusion: {budget: {train_steps: 3000}}  # policy_heads ~3 h 10 fp32 (projected)
     model: {dim: 192, latent_depth: 2}  # the paper's Perceiver-IO at width 192 with 2 latent blocks:
                                 # 5x its training samples/s on an AVX2 core, base k6 held-out
-                                # success on par after 3000 x 64 (docs/measurements/laptop_avx2.md)
-    experiments:                # 31 trainings, 31 evaluation jobs: the design of docs/measurements/power.md
+                                # success on par after 3000 x 64 (docs/measurements/laptop_avx2/README.md)
+    experiments:                # 31 trainings, 31 evaluation jobs: the design of docs/measurements/power/README.md
                                 # (`scripts/power.py`): none/k0/full and base/k6/full, which findings 1-4
                                 # separate, 6 seeds (a t-interval over seeds: t 2.57); the others 3
                                 # (t 4.30), No Touch 2 (no finding it decides holds yet: issue 50)
@@ -117,7 +117,7 @@ train:
     perceiver_act:              # ACT: action-query decoder over the latents, CVAE, ensembled
       loss: l2                  # ACT's L1 fits the median of keyboard commands, 0: it stands still
       horizon: 16               # ~26 % of a median keyboard demo (ACT's: 20-25 %); 40: more F/T-limit
-      action_steps: 16          # endings, half the speed (docs/measurements/heads_keyboard.md)
+      action_steps: 16          # endings, half the speed (docs/measurements/heads_keyboard/README.md)
       mask_pad: true            # ACT's is_pad in the loss and the CVAE encoder (within noise of off)
   rollout_seed: 20252025        # the same selection episodes every round (authors' seed)
   rollout_envs: 16              # envs stepped in lockstep (the policy's rollout batch)
@@ -148,7 +148,7 @@ evaluate:
   device: auto       # where the policy's forward runs (auto, cpu, cuda); the envs stay on the CPU
   videos: 0          # episodes per (model, condition) recorded as GIFs and shown in the report
   job: model         # one job per model, every condition in it (its startup, ~25 s of imports, the
-                     # policy and the envs, paid once: docs/measurements/laptop_avx2.md), or one
+                     # policy and the envs, paid once: docs/measurements/laptop_avx2/README.md), or one
                      # per (model, condition): more jobs to spread over a cluster, same tables
 
 # The experiments behind the figures (paper Figs. 3-6). Each is the cross product of its training

@@ -9,7 +9,7 @@ seconds and the longest job; then the totals. The summed wall time of all jobs o
 wall time says how full the cores were kept.
 
 ``--project`` projects the run onto the machine of another run whose job-times table (this
-script's output, e.g. docs/measurements/demo_sources_keyboard_1500_job_times.md) is given: per
+script's output, e.g. docs/measurements/demo_sources/demo_sources_keyboard_1500_job_times.md) is given: per
 rule, the reference's summed wall seconds over this run's summed wall seconds of the same jobs
 (those whose name matches ``--shared`` for the rules of many models, all jobs of the others)
 scale this run's jobs of that rule; the sum over ``--fill`` busy cores is the projected wall time.

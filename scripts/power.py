@@ -1,7 +1,7 @@
 """Power analysis of the paper's findings: variance components from measured runs, margins and the
 probability each finding holds at other (seeds, episodes, steps) designs.
 
-    .venv/bin/python scripts/power.py                      # the tables of docs/measurements/power.md
+    .venv/bin/python scripts/power.py                      # the tables of docs/measurements/power/README.md
     .venv/bin/python scripts/power.py --runs A.csv B.csv   # other runs' success.csv (same grid)
 
 Each finding's verdict turns on one or more per-seed statistics (a component: a rate against a
@@ -13,7 +13,7 @@ at 20 episodes; ``tau`` = sqrt(max(sd^2 - within, 0)) is the training (seed) par
 (S seeds, E episodes) :func:`auginsert.stats.predict` gives the median 95 % margin and the
 probability the component's verdict holds on a fresh run; a finding's probability is the product
 of its components' (they are treated as independent). Steps: the 2000- and 3000-step runs continue
-the 1500-step AVX2 run's trainings (deterministic; docs/measurements/demo_sources.md sections 7-8),
+the 1500-step AVX2 run's trainings (deterministic; docs/measurements/demo_sources/README.md sections 7-8),
 so their effects and seed spreads (2 seeds) say what longer training does.
 """
 
@@ -34,15 +34,15 @@ from auginsert.utils.numbers import fmt
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / "shared/runs/zen5_bf16_default_1e6ca5e"
-RUNS_1500 = {"avx2 fp32 (the README run before)": ROOT / "docs/measurements/keyboard_1500_avx2_2seeds_success.csv",
-             "zen5 bf16": SHARED / "aggregate/success.csv"}  # fmt: skip
-RUNS_STEPS = {1500: ROOT / "docs/measurements/keyboard_1500_avx2_2seeds_success.csv",
-              2000: ROOT / "docs/measurements/demo_sources_keyboard_2000_success.csv",
-              3000: ROOT / "docs/measurements/demo_sources_keyboard_3000_success.csv"}  # fmt: skip
+AVX2_1500 = ROOT / "docs/measurements/power/keyboard_1500_avx2_2seeds_success.csv"
+RUNS_1500 = {"avx2 fp32 (the README run before)": AVX2_1500, "zen5 bf16": SHARED / "aggregate/success.csv"}
+RUNS_STEPS = {1500: AVX2_1500,
+              2000: ROOT / "docs/measurements/demo_sources/demo_sources_keyboard_2000_success.csv",
+              3000: ROOT / "docs/measurements/demo_sources/demo_sources_keyboard_3000_success.csv"}  # fmt: skip
 SINGLE = ("body_shape", "camera_pose", "grasp_pose", "peg_hole_shape", "scene_appearance", "sensor_noise")
 NON_CANONICAL = (*SINGLE, "all_variations")
 SEEDS = (2, 3, 4, 5, 6, 8, 10)
-# job seconds on 2 AVX2 cores, fp32 (docs/measurements/demo_sources_keyboard_1500_job_times.md)
+# job seconds on 2 AVX2 cores, fp32 (docs/measurements/demo_sources/demo_sources_keyboard_1500_job_times.md)
 TRAIN_S_1500, TRAIN_S_PER_STEP, EVAL_STARTUP_S, EVAL_S_PER_EPISODE, FIXED_S, FILL = 413, 0.27, 25, 0.73, 1350, 1.98
 
 

@@ -128,3 +128,49 @@ def test_the_run_number_pattern():
         "37 min",
     ]
     assert RUN_NUMBER.findall("robosuite 1.5.2, a 95 % interval, 84x84, 2 cores, 6 seeds") == []
+
+
+MEASUREMENTS = ROOT / "docs/measurements"
+QUESTIONS = sorted(p for p in MEASUREMENTS.iterdir() if p.is_dir())
+FILE_TOKEN = re.compile(r"[\w.{},*\-]+\.(?:csv|jsonl|json|png|yaml|md)")
+
+
+def _named(text: str) -> set[str]:
+    """The file names a text mentions, ``a_{x,y}.csv`` expanded, ``a_*.csv`` kept as a pattern."""
+
+    def expand(token: str) -> list[str]:
+        brace = re.search(r"\{([^{}]*)\}", token)
+        if not brace:
+            return [token]
+        return [
+            x for alt in brace.group(1).split(",") for x in expand(token[: brace.start()] + alt + token[brace.end() :])
+        ]
+
+    return {x for token in FILE_TOKEN.findall(text) for x in expand(token.split("/")[-1])}
+
+
+@pytest.mark.parametrize("question", QUESTIONS, ids=[p.name for p in QUESTIONS])
+def test_a_measurement_page_says_its_question_status_commit_cpu_and_command(question):
+    lines = (question / "README.md").read_text().splitlines()
+    assert lines[0].startswith("# ") and lines[2] == "| question | status | commit | CPU | command |", question.name
+    cells = [c.strip() for c in lines[4].strip("|").split("|")]
+    assert len(cells) == 5 and all(cells), f"{question.name}: an empty cell in {cells}"
+    assert cells[1].startswith(("current", "superseded", "retired")), f"{question.name}: status {cells[1]!r}"
+
+
+def test_the_log_lists_every_page_and_every_raw_table_is_cited():
+    import fnmatch
+
+    log = (MEASUREMENTS / "README.md").read_text()
+    assert [q.name for q in QUESTIONS if f"]({q.name}/README.md)" not in log] == []
+    assert [p.name for p in MEASUREMENTS.iterdir() if p.is_file() and p.name != "README.md"] == []  # no loose files
+    cited = set()
+    for page in [
+        ROOT / "README.md",
+        *ROOT.glob("docs/**/*.md"),
+        *ROOT.glob("scripts/*.py"),
+        *ROOT.glob("tests/**/*.py"),
+    ]:
+        cited |= _named(page.read_text())
+    raw = [p for q in QUESTIONS for p in q.iterdir() if p.name != "README.md"]
+    assert [str(p.relative_to(MEASUREMENTS)) for p in raw if not any(fnmatch.fnmatch(p.name, c) for c in cited)] == []

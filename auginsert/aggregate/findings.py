@@ -19,7 +19,7 @@ ids matched when both have the same seeds; Welch's t otherwise), and its 95 % in
 t-interval over seeds with S - 1 degrees of freedom, the between-seed variance floored at the
 binomial variance of the seeds' episodes. ``margin`` is that interval's half-width. A pattern
 is **separated** when the interval of its gap excludes 0; one that holds without separation is not
-called held. With 2 seeds t = 12.7: they hold little, by design (docs/measurements/power.md).
+called held. With 2 seeds t = 12.7: they hold little, by design (docs/measurements/power/README.md).
 Within a seed:
 
 * a success rate k / n: v = p (1 - p) / n with p = (k + 1) / (n + 2), so that 0 / 20 and 20 / 20

@@ -8,7 +8,7 @@ an action, so one forward gives a chunk (B, horizon, 3). Loss: L1 to the recorde
 past a replay's end repeat its last action; with ``mask_pad`` they are left out, as ACT's
 ``is_pad``), plus ``kl_weight`` x the KL of the CVAE. L1 fits each step's conditional median,
 which ACT's targets (joint positions) make harmless; keyboard commands are per axis 0 on ~85 %
-of the steps, so their median is 0 and an L1 head stops (docs/measurements/heads_keyboard.md):
+of the steps, so their median is 0 and an L1 head stops (docs/measurements/heads_keyboard/README.md):
 ``loss: l2`` fits the conditional mean instead, as BC-MLP's MSE. The CVAE's
 encoder (training only) is a transformer encoder over [CLS, proprio, the chunk's actions] whose CLS
 output gives the mean and log-variance of a ``latent``-d style variable; at inference the style is

@@ -30,7 +30,7 @@ Departures from the reference settings, for a 2-core CPU: U-Net widths ``down_di
 256) instead of (256, 512, 1024), step embedding 64 instead of 256. The field's default
 observation horizon is 1; the workflow's config sets the reference's 2 (``train.heads``), which
 raised selection success on three seeds although the F/T history already holds the last 32 steps
-(docs/measurements/heads_keyboard.md).
+(docs/measurements/heads_keyboard/README.md).
 """
 
 from __future__ import annotations

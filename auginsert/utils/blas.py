@@ -4,7 +4,7 @@ The simulation's linear algebra (robosuite's operational-space controller, the e
 runs on numpy's BLAS, whose results round differently with the number of threads that split a
 product, and a contact rollout turns a last-bit difference into another episode: the same ACT
 weights on 20 selection episodes succeeded in 11 with numpy's default (a thread per core) and in
-10 with one thread (docs/measurements/heads_keyboard.md). Snakemake sets ``OPENBLAS_NUM_THREADS``
+10 with one thread (docs/measurements/heads_keyboard/README.md). Snakemake sets ``OPENBLAS_NUM_THREADS``
 to a job's threads, a plain ``python`` process does not; these matrices are 6 x 7, so one thread
 costs nothing. Every :class:`auginsert.env.insertion.InsertionEnv` calls it when built (~3 ms), so
 every process that simulates (demos, augment, training's and evaluation's rollouts, rollout workers,

@@ -9,7 +9,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 SPEC = importlib.util.spec_from_file_location("power", ROOT / "scripts/power.py")
 power = importlib.util.module_from_spec(SPEC)
 SPEC.loader.exec_module(power)
-TWO_SEEDS = ROOT / "docs/measurements/keyboard_1500_avx2_2seeds_success.csv"
+TWO_SEEDS = ROOT / "docs/measurements/power/keyboard_1500_avx2_2seeds_success.csv"
 
 
 def test_the_variance_table_has_every_component_of_the_five_findings():
