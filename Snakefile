@@ -51,7 +51,7 @@ for _name in EXPERIMENTS:
         name:
             _name
         input:
-            SLICES.experiment_target(_name),
+            targets.experiment_target(PLAN, _name),
         localrule: True
 
 
@@ -62,7 +62,7 @@ rule benchmark:
     localrule: True
 
 
-# the stage targets (auginsert.slices.STAGES): demos, augment, train, evaluate, aggregate, figures
+# the stage targets (auginsert.plan.STAGES): demos, augment, train, evaluate, aggregate, figures
 for _stage in STAGES:
 
     rule:

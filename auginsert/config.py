@@ -1,6 +1,6 @@
 """Every stage's config: frozen dataclasses filled strictly from the resolved config slice of each rule.
 
-The workflow resolves the ``scale`` preset before a rule sees its slice (:mod:`auginsert.slices`),
+The workflow resolves the ``scale`` preset before a rule sees its params (:mod:`auginsert.plan.params`),
 so these hold plain values. ``from_dict`` rejects unknown keys and names the allowed ones;
 ``__post_init__`` checks ranges and says what is allowed, naming the config key. The closed choices
 shared by stages (precision, device, F/T std mode) are defined once here; this module imports

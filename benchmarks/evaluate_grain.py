@@ -5,7 +5,7 @@
     e.g. benchmarks/evaluate_grain.py results/grain none 0 full 0 --results /work/cold/results --per-condition
 
 Evaluates the workflow checkpoint ``DIR/train/<model>/checkpoint.pt`` under every evaluation
-condition of the scale (or ``--conditions``) with the slices the ``evaluate_policy`` rule gets:
+condition of the scale (or ``--conditions``) with the params the ``evaluate_policy`` rule gets:
 
 * ``model``: all conditions in this process (:func:`auginsert.evaluate.run_conditions`: imports,
   policy and envs once) into ``OUT_DIR/model/<condition>.csv``;
@@ -30,28 +30,29 @@ import time
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def slices(scale: str):
-    """The workflow's slices of ``config/config.yaml`` at ``scale`` (what its rules get)."""
+def resolved(scale: str):
+    """The workflow's plan of ``config/config.yaml`` at ``scale`` (what its rules get their params from)."""
     import yaml
 
-    from auginsert.slices import Slices
+    from auginsert import plan
 
-    return Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": scale})
+    return plan.resolve({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": scale})
 
 
 def evaluate(args: argparse.Namespace, conditions: list[str], out: pathlib.Path) -> None:
     """The conditions of one model in this process, as an ``evaluate.job: model`` job."""
     from auginsert import evaluate as stage
     from auginsert.config import EvaluateConfig
+    from auginsert.plan import params
     from auginsert.variations.catalog import Condition
 
-    s = slices(args.scale)
+    s = resolved(args.scale)
     device = s.config["evaluate"]["device"]
-    cfg = EvaluateConfig.from_dict({**s.evaluate(conditions[0]), "videos": 0, "device": device})
-    resolved = [Condition.from_factors(s.evaluate_variations(c)["factors"], c) for c in conditions]
-    model_id = s.model_id(args.train_set, args.k, args.modalities, args.seed)
+    cfg = EvaluateConfig.from_dict({**params.evaluate(s, conditions[0]), "videos": 0, "device": device})
+    factors = [Condition.from_factors(params.evaluate_variations(s, c)["factors"], c) for c in conditions]
+    model_id = params.model_id(args.train_set, args.k, args.modalities, args.seed)
     checkpoint = args.results / "train" / model_path(args) / "checkpoint.pt"
-    stage.run_conditions(cfg, checkpoint, resolved, model_id, [out / f"{c}.csv" for c in conditions])
+    stage.run_conditions(cfg, checkpoint, factors, model_id, [out / f"{c}.csv" for c in conditions])
 
 
 def model_path(args: argparse.Namespace) -> str:
@@ -77,7 +78,7 @@ def main() -> None:
         job_logging(args.into / f"{args.conditions[0]}.log")
         evaluate(args, args.conditions, args.into)
         return
-    conditions = args.conditions or list(slices(args.scale).conditions)
+    conditions = args.conditions or list(resolved(args.scale).conditions)
     common = [str(args.out), args.train_set, str(args.k), args.modalities, str(args.seed),
               "--results", str(args.results), "--scale", args.scale]  # fmt: skip
     walls = {}

@@ -98,10 +98,11 @@ def main() -> None:
     import torch
     import yaml
 
+    from auginsert import plan as workflow_plan
     from auginsert.evaluate import STAGE, episode_rows
     from auginsert.models.policy import load_policy, with_execution
+    from auginsert.plan import params
     from auginsert.rollout import RolloutRunner, plan_episodes
-    from auginsert.slices import Slices
     from auginsert.utils.logs import job_logging
     from auginsert.variations.base import VariationSet
     from auginsert.variations.catalog import Condition
@@ -149,11 +150,13 @@ def main() -> None:
 
         runs.append(("selection", train["entries"], plan, 0, blank, reproduces_selection))
     else:
-        slices = Slices({**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale})
+        resolved = workflow_plan.resolve(
+            {**yaml.safe_load((ROOT / "config/config.yaml").read_text()), "scale": args.scale}
+        )
         for name in args.conditions:
             meta = json.loads(sidecars[name].read_text())
             cfg, model_id = meta["config"], meta["model"]
-            condition = Condition.from_factors(slices.evaluate_variations(name)["factors"], name)
+            condition = Condition.from_factors(params.evaluate_variations(resolved, name)["factors"], name)
             plan = plan_episodes(condition.variation_set(), cfg["seed"], STAGE, cfg["episodes"])
             table = (tables / f"{name}.csv").read_text()
             envs = min(cfg["envs"], cfg["episodes"])  # one env batch for every condition, as evaluate's job

@@ -5,7 +5,7 @@
     e.g. benchmarks/train_lever.py results/levers/base_k6_full_lr3e-4 base 6 full lr=3.0e-4
          benchmarks/train_lever.py results/levers/act_mask base 6 full --head perceiver_act model.mask_pad=true
 
-Builds the run's ``TrainConfig`` from the workflow's own slices (``auginsert.slices``: what the
+Builds the run's ``TrainConfig`` from the workflow's own params (``auginsert.plan.params``: what the
 ``train_policy`` rule gets at the laptop scale of ``config/config.yaml``), applies the
 ``field=value`` overrides (YAML values, any ``TrainConfig`` field; ``model.FIELD=value`` one field
 of the model, ``optimizer.FIELD=value`` one of the optimizer; ``--head TYPE``: the run of that
@@ -40,22 +40,23 @@ from auginsert.utils.logs import job_logging
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def laptop_slices():
-    """The workflow's slices of ``config/config.yaml`` at the laptop scale (what its rules get)."""
-    from auginsert.slices import Slices
+def laptop_plan():
+    """The workflow's plan of ``config/config.yaml`` at the laptop scale (what its rules get their params from)."""
+    from auginsert import plan
 
     config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
-    return Slices({**config, "scale": "laptop"})
+    return plan.resolve({**config, "scale": "laptop"})
 
 
 def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str], head: str = "") -> tuple[dict, list]:
     """(TrainConfig dict, training entries) of one laptop run (of ``head``, an entry of
     ``train.heads``, or ``""``: ``train.model``), with ``field=value`` overrides."""
     from auginsert.config import TrainConfig
+    from auginsert.plan import params
 
-    slices = laptop_slices()
+    laptop = laptop_plan()
     # as the train_policy(_head) rule: its params, and the device the job reads from the config
-    cfg = {**slices.train(modalities, k, 0, head), "device": slices.config["train"]["device"]}
+    cfg = {**params.train(laptop, modalities, k, 0, head), "device": laptop.config["train"]["device"]}
     known = {f.name for f in dataclasses.fields(TrainConfig)}
     for item in overrides:
         field, _, value = item.partition("=")
@@ -68,7 +69,7 @@ def laptop_config(train_set: str, k: int, modalities: str, overrides: list[str],
             cfg[section] = {**cfg.get(section, {}), sub: _value(value)}
         else:
             cfg[field] = _value(value)
-    return cfg, slices.train_entries(train_set)
+    return cfg, params.train_entries(laptop, train_set)
 
 
 def _value(text: str):
@@ -87,13 +88,14 @@ def evaluate_checkpoint(out: pathlib.Path, model_id: dict, conditions: list[str]
     (``precision``: instead of ``evaluate.precision``)."""
     from auginsert import evaluate
     from auginsert.config import EvaluateConfig
+    from auginsert.plan import params as plan_params
     from auginsert.variations.catalog import Condition
 
-    slices = laptop_slices()
+    laptop = laptop_plan()
     for condition in conditions:
-        params = {**slices.evaluate(condition), "videos": 0, "device": slices.config["evaluate"]["device"],
+        params = {**plan_params.evaluate(laptop, condition), "videos": 0, "device": laptop.config["evaluate"]["device"],
                   **({"precision": precision} if precision else {})}  # fmt: skip
-        resolved = Condition.from_factors(slices.evaluate_variations(condition)["factors"], condition)
+        resolved = Condition.from_factors(plan_params.evaluate_variations(laptop, condition)["factors"], condition)
         table = out / "evaluate" / f"{condition}.csv"
         result = evaluate.run(EvaluateConfig.from_dict(params), out / "checkpoint.pt", resolved, model_id, table)
         print(f"evaluate {condition}: {result}", flush=True)

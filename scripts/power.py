@@ -160,16 +160,15 @@ def config_design(
     """(seeds per model, episodes) of a scale of the config: the trainings its experiments resolve to."""
     import yaml
 
-    from auginsert.slices import Slices
+    from auginsert import plan
 
-    config = {**yaml.safe_load(path.read_text()), "scale": scale}
-    slices = Slices(config)
+    resolved = plan.resolve({**yaml.safe_load(path.read_text()), "scale": scale})
     seeds: dict[str, set] = {}
-    for name in slices.in_all:
-        for run in slices.experiments[name].runs:
+    for name in resolved.in_all:
+        for run in resolved.experiments[name].runs:
             if not run.head:
                 seeds.setdefault(f"{run.train_set}/k{run.k}/{run.modalities}", set()).add(run.seed)
-    return {m: len(seeds.get(m, ())) for m in MODELS}, int(slices.sizes["eval_episodes"])
+    return {m: len(seeds.get(m, ())) for m in MODELS}, resolved.sizes.eval_episodes
 
 
 def component_table(variance: pd.DataFrame, design: tuple[dict[str, int], int]) -> pd.DataFrame:

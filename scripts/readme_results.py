@@ -187,19 +187,20 @@ def run_markdown(run: dict) -> str:
 
 def scales_markdown(config: dict) -> str:
     """The README's table of the three scales, every number from ``config`` (its runs counted by
-    :class:`auginsert.slices.Slices`, as the workflow plans them)."""
-    from auginsert import experiments
-    from auginsert.slices import Slices
+    :func:`auginsert.plan.resolve`, as the workflow plans them)."""
+    from auginsert import experiments, plan
+    from auginsert.plan import models
 
     names = list(config["scales"])
     sizes = {s: config["scales"][s] for s in names}
-    plans = {s: Slices({**config, "scale": s}) for s in names}
+    plans = {s: plan.resolve({**config, "scale": s}) for s in names}
 
     def model(s):
         from auginsert.models.registry import build_model, model_config
 
-        cfg = model_config(plans[s].model())
-        size = sum(p.numel() for p in build_model(plans[s].model()).parameters()) / 1e6
+        entry = models.model(config, plans[s].sizes)
+        cfg = model_config(entry)
+        size = sum(p.numel() for p in build_model(entry).parameters()) / 1e6
         tied = ", tied" if cfg.tie_latent_blocks else ""
         return (
             f"width {cfg.dim}, {cfg.latents} latents, {cfg.latent_depth} latent blocks{tied}: {size:.1f} M parameters"

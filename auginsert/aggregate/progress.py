@@ -16,34 +16,22 @@ from __future__ import annotations
 import pathlib
 from collections.abc import Mapping
 
-from auginsert import experiments
+from auginsert import plan
 from auginsert.aggregate import success_table, summary_table, write_csv
 from auginsert.aggregate.findings import findings_table, to_markdown
-from auginsert.variations.catalog import load_catalog
+from auginsert.plan.params import member
 
 
 def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None = None) -> tuple[list[dict], list]:
     """(members whose every evaluation table exists, as the aggregate stage's ``runs``; the
     training runs with a table missing) of the experiments of ``config`` at ``scale``."""
-    sizes = config["scales"][scale or config["scale"]]
-    catalog = load_catalog(config["variations"])
-    resolved = experiments.resolve(
-        config["experiments"],
-        sizes["experiments"],
-        catalog,
-        sizes["copies"],
-        sizes["train_seeds"],
-        {**config["train"]["model"], **sizes["model"]}["type"],
-        tuple(config["train"].get("heads", {})),
-    )
+    resolved = plan.resolve({**config, "scale": scale or config["scale"]})  # as the workflow resolves it
     done, missing = [], set()
-    for exp in resolved.values():
+    for exp in resolved.experiments.values():
         for m in exp.members:
             tables = [results / "evaluate" / m.run.path / f"{c}.csv" for c in exp.conditions]
             if all(t.is_file() for t in tables):
-                done.append({"experiment": m.experiment, "train_set": m.train_set, "k": m.k,
-                             "modalities": m.modalities, "head": m.head, "seed": m.seed, "model": m.run.path,
-                             "tables": tables})  # fmt: skip
+                done.append(member(m.experiment, m.train_set, m.k, m.modalities, m.head, m.seed, m.run.path, tables))
             else:
                 missing.add(m.run)
     return done, sorted(missing)

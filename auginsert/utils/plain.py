@@ -1,4 +1,4 @@
-"""Plain JSON data from config slices, dataclasses and recorded values: the one JSON normaliser."""
+"""Plain JSON data from rules' params, dataclasses and recorded values: the one JSON normaliser."""
 
 from __future__ import annotations
 

@@ -26,7 +26,7 @@ default-resources:
   cpus_per_task: 1                 # cores per job (sbatch --cpus-per-task)
 
 # What each job uses comes from the config, one mapping per stage for every rule of it
-# (auginsert.slices.Slices.resources; tests/workflow/test_dryrun.py checks every training and
+# (auginsert.plan.resources; tests/workflow/test_dryrun.py checks every training and
 # evaluation job of a Slurm dry run has it):
 #   train_policy, train_policy_head: mem_mb 6000, runtime = scales.<scale>.runtime_min.train (paper
 #     720: 25,000 steps + 20 rounds of 50 CPU rollouts), cpus_per_task = train.threads + 1 (the

@@ -230,7 +230,7 @@ def _overrides() -> list[str]:
     """This cluster's partition and no GPU (the node has none; a GPU-less cluster must still run
     every training rule: train.device cpu asks none). Command-line --default-resources replaces the
     profile's mapping as a whole, so every entry is repeated; the per-stage resources come from the
-    config (auginsert.slices.Slices.resources)."""
+    config (auginsert.plan.resources)."""
     profile = yaml.safe_load((PROFILE / "config.yaml").read_text())
     default = {**profile["default-resources"], "slurm_partition": PARTITION}
     return ["--default-resources", *(f"{k}={v}" for k, v in default.items()),

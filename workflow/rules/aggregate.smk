@@ -23,7 +23,7 @@ rule aggregate_experiment:
 rule aggregate_all:
     input:
         # the experiments of `all` (in_all: true); the others have their own tables only
-        expand("results/aggregate/{experiment}/success.csv", experiment=SLICES.in_all),
+        expand("results/aggregate/{experiment}/success.csv", experiment=PLAN.in_all),
     output:
         success=report("results/aggregate/success.csv", caption="../report/success.rst", category="Tables"),
         summary=report("results/aggregate/summary.csv", caption="../report/summary.rst", category="Tables"),
@@ -41,7 +41,7 @@ rule aggregate_all:
 
 rule aggregate_benchmark:
     input:
-        [t for m in SLICES.benchmark_members() for t in m["tables"]],
+        [t for m in params.benchmark_members(PLAN) for t in m["tables"]],
     output:
         success="results/aggregate/benchmark/success.csv",
         summary="results/aggregate/benchmark/summary.csv",
@@ -52,6 +52,6 @@ rule aggregate_benchmark:
     conda:
         "../envs/auginsert.yaml"
     params:
-        members=SLICES.benchmark_members(),
+        members=params.benchmark_members(PLAN),
     script:
         "../scripts/aggregate_benchmark.py"

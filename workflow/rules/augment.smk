@@ -26,8 +26,8 @@ rule augment_replay:
 
 rule augment_merge:
     input:
-        data=expand("results/augment/{{train_set}}/shards/shard{shard}.hdf5", shard=SLICES.shards()),
-        summaries=expand("results/augment/{{train_set}}/shards/shard{shard}.json", shard=SLICES.shards()),
+        data=expand("results/augment/{{train_set}}/shards/shard{shard}.hdf5", shard=targets.shards(PLAN)),
+        summaries=expand("results/augment/{{train_set}}/shards/shard{shard}.json", shard=targets.shards(PLAN)),
     output:
         data="results/augment/{train_set}/dataset.hdf5",
         summary="results/augment/{train_set}/summary.json",

@@ -1,59 +1,61 @@
-# Load and validate the configuration once; auginsert.slices hands each rule only its config slice.
+# Validate the configuration and read it once (auginsert.plan); each rule gets only its params.
 
 from snakemake.utils import validate
 
-from auginsert.slices import STAGES, Slices
+from auginsert import paths, plan
+from auginsert.plan import params, resources, targets
 
 validate(config, "../schemas/config.schema.yaml")
 
 # Fails at `snakemake -n` on a bad variations section (unknown kind, wrong parameter, overlapping
 # train/eval instances, unknown training set), model field, experiment or modality setting, naming
 # the config key.
-SLICES = Slices(config)
-EXPERIMENTS = SLICES.experiments
-TARGETS = SLICES.targets()
+PLAN = plan.resolve(config)
+STAGES = plan.STAGES
+EXPERIMENTS = PLAN.experiments
+TARGETS = targets.targets(PLAN)
 
 
 wildcard_constraints:
-    **SLICES.wildcard_constraints(),
+    **targets.wildcard_constraints(PLAN),
 
 
-# Params functions: wildcards -> the rule's slice (pure package code, tests/unit/test_slices.py).
+# Params functions: wildcards -> the rule's params (pure package code, tests/unit/test_plan.py).
 def augment_params(w):
-    return SLICES.augment(w.train_set)
+    return params.augment(PLAN, w.train_set)
 
 
 # a wildcard `head` exists only in the rules of train.heads' runs (the *_head rules below)
 def train_params(w):
-    return SLICES.train(w.modalities, w.k, w.seed, getattr(w, "head", ""))
+    return params.train(PLAN, w.modalities, w.k, w.seed, getattr(w, "head", ""))
 
 
 def train_entries(w):
-    return SLICES.train_entries(w.train_set)
+    return params.train_entries(PLAN, w.train_set)
 
 
 def evaluate_params(w):
-    return SLICES.evaluate(w.condition)
+    return params.evaluate(PLAN, w.condition)
 
 
 def evaluate_variations(w):
-    return SLICES.evaluate_variations(w.condition)
+    return params.evaluate_variations(PLAN, w.condition)
 
 
 def model_id(w):
-    return SLICES.model_id(w.train_set, w.k, w.modalities, w.seed, getattr(w, "head", ""))
+    return params.model_id(w.train_set, w.k, w.modalities, w.seed, getattr(w, "head", ""))
 
 
 def experiment_tables(w):
-    return SLICES.tables(w.experiment)
+    return targets.tables(PLAN, w.experiment)
 
 
 def experiment_members(w):
-    return SLICES.aggregate_members(w.experiment)
+    return params.aggregate_members(PLAN, w.experiment)
 
 
 def figure_params(w):
-    return SLICES.figure(w.experiment)
+    return params.figure(PLAN, w.experiment)
 
 
 # A model's result folder and log name: train.model's runs, and (under heads/{head}/) the runs of

@@ -11,6 +11,6 @@ rule demos_collect:
     conda:
         "../envs/auginsert.yaml"
     params:
-        cfg=SLICES.demos(),
+        cfg=params.demos(PLAN),
     script:
         "../scripts/demos_collect.py"

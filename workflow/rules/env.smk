@@ -11,7 +11,7 @@ rule env_demonstrator:
     conda:
         "../envs/auginsert.yaml"
     params:
-        cfg=SLICES.env(),
+        cfg=params.env(PLAN),
     script:
         "../scripts/env_demonstrator.py"
 
@@ -46,6 +46,6 @@ rule env_variation_gallery:
     conda:
         "../envs/auginsert.yaml"
     params:
-        variations=SLICES.variations(),
+        variations=params.variations(PLAN),
     script:
         "../scripts/env_variation_gallery.py"

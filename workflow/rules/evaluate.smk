@@ -15,9 +15,9 @@ for _suffix, _dir, _log in MODEL_GRAINS:
             input:
                 f"results/train/{_dir}/checkpoint.pt",
             output:
-                tables=[f"results/evaluate/{_dir}/{c}.csv" for c in SLICES.conditions],
-                meta=[f"results/evaluate/{_dir}/{c}.json" for c in SLICES.conditions],
-                videos=[video_output(c, _dir) for c in SLICES.conditions] if VIDEOS else [],
+                tables=[f"results/evaluate/{_dir}/{c}.csv" for c in PLAN.conditions],
+                meta=[f"results/evaluate/{_dir}/{c}.json" for c in PLAN.conditions],
+                videos=[video_output(c, _dir) for c in PLAN.conditions] if VIDEOS else [],
             log:
                 f"logs/evaluate/evaluate_policy{_suffix}/{_log}.log",
             benchmark:
@@ -26,9 +26,9 @@ for _suffix, _dir, _log in MODEL_GRAINS:
                 "../envs/auginsert.yaml"
             threads: config["evaluate"]["threads"]
             resources:
-                **SLICES.resources("evaluate"),  # memory, wall time, cores (auginsert.slices.Slices.resources)
+                **resources.resources(PLAN, "evaluate"),  # memory, wall time, cores (auginsert.plan.resources)
             params:
-                conditions=SLICES.evaluate_model(),
+                conditions=params.evaluate_model(PLAN),
                 model=model_id,
             script:
                 "../scripts/evaluate_policy.py"
@@ -52,7 +52,7 @@ for _suffix, _dir, _log in MODEL_GRAINS:
                 "../envs/auginsert.yaml"
             threads: config["evaluate"]["threads"]
             resources:
-                **SLICES.resources("evaluate"),  # memory, wall time, cores (auginsert.slices.Slices.resources)
+                **resources.resources(PLAN, "evaluate"),  # memory, wall time, cores (auginsert.plan.resources)
             params:
                 cfg=evaluate_params,
                 variations=evaluate_variations,
@@ -65,10 +65,10 @@ for _suffix, _dir, _log in MODEL_GRAINS:
 # episodes every model meets (auginsert.benchmark; its tables as evaluate_policy writes them)
 rule evaluate_benchmark:
     input:
-        record=lambda w: SLICES.benchmark_record(w.policy),  # a trained policy's checkpoint
+        record=lambda w: targets.benchmark_record(PLAN, w.policy),  # a trained policy's checkpoint
     output:
-        tables=[f"results/evaluate/benchmark/{{policy}}/{c}.csv" for c in SLICES.conditions],
-        meta=[f"results/evaluate/benchmark/{{policy}}/{c}.json" for c in SLICES.conditions],
+        tables=[f"results/evaluate/benchmark/{{policy}}/{c}.csv" for c in PLAN.conditions],
+        meta=[f"results/evaluate/benchmark/{{policy}}/{c}.json" for c in PLAN.conditions],
     log:
         "logs/evaluate/evaluate_benchmark/{policy}.log",
     benchmark:
@@ -77,8 +77,8 @@ rule evaluate_benchmark:
         "../envs/auginsert.yaml"
     threads: config["evaluate"]["threads"]
     resources:
-        **SLICES.resources("evaluate"),
+        **resources.resources(PLAN, "evaluate"),
     params:
-        slice=lambda w: SLICES.benchmark_policy(w.policy),
+        slice=lambda w: params.benchmark_policy(PLAN, w.policy),
     script:
         "../scripts/evaluate_benchmark.py"

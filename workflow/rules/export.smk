@@ -1,10 +1,10 @@
 # export (opt-in, not in all): a training set's dataset as a LeRobotDataset v3.0, written by LeRobot's
 # own code in the LeRobot environment (make setup-lerobot; auginsert/export/lerobot_dataset.py, run by its path).
 
-_unknown = [s for s in config["export"]["lerobot"]["train_sets"] if s not in SLICES.catalog.train_sets]
+_unknown = [s for s in config["export"]["lerobot"]["train_sets"] if s not in PLAN.catalog.train_sets]
 if _unknown:
     raise ValueError(
-        f"export.lerobot.train_sets: {_unknown} are not training sets; known: {sorted(SLICES.catalog.train_sets)}"
+        f"export.lerobot.train_sets: {_unknown} are not training sets; known: {sorted(PLAN.catalog.train_sets)}"
     )
 
 

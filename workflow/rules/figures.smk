@@ -65,6 +65,6 @@ rule figures_benchmark:
     conda:
         "../envs/auginsert.yaml"
     params:
-        fig=SLICES.benchmark_figure(),
+        fig=params.benchmark_figure(PLAN),
     script:
         "../scripts/figures_experiment.py"

@@ -23,8 +23,8 @@ for _suffix, _dir, _log in MODEL_GRAINS:
         resources:
             # memory, wall time (scales.<scale>.runtime_min.train), cores and the GPU it trains on
             # unless train.device is cpu (Slurm: --gpus=1; a local run counts it only against
-            # --resources gpu=N): one mapping for every training rule (auginsert.slices.Slices.resources)
-            **SLICES.resources("train"),
+            # --resources gpu=N): one mapping for every training rule (auginsert.plan.resources)
+            **resources.resources(PLAN, "train"),
         params:
             cfg=train_params,
             entries=train_entries,
@@ -37,7 +37,7 @@ for _suffix, _dir, _log in MODEL_GRAINS:
 # trained.json names its checkpoint for evaluate_benchmark
 rule train_benchmark:
     input:
-        lambda w: f"results/augment/{SLICES.benchmark_training(w.policy)['train_set']}/dataset.hdf5",
+        lambda w: f"results/augment/{params.benchmark_training(PLAN, w.policy)['train_set']}/dataset.hdf5",
     output:
         record="results/train/benchmark/{policy}/trained.json",
     log:
@@ -49,8 +49,8 @@ rule train_benchmark:
         "../envs/auginsert.yaml"
     threads: config["train"]["threads"]
     resources:
-        **{**SLICES.resources("train"), "gpu": 0},  # the trainers here run on the CPU (robomimic's: device cpu)
+        **{**resources.resources(PLAN, "train"), "gpu": 0},  # the trainers here run on the CPU (robomimic's: device cpu)
     params:
-        slice=lambda w: SLICES.benchmark_training(w.policy),
+        slice=lambda w: params.benchmark_training(PLAN, w.policy),
     script:
         "../scripts/train_benchmark.py"

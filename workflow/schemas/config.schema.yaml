@@ -71,6 +71,7 @@ properties:
       precision: {enum: [auto, bf16, fp32]}
       device: {enum: [auto, cpu, cuda]}
       videos: {type: integer, minimum: 0}
+      video_every: {type: integer, minimum: 1}
   experiments:
     type: object
     minProperties: 1
