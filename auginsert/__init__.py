@@ -8,7 +8,7 @@ import os as _os
 from importlib import metadata as _metadata
 
 # Offscreen rendering must work on machines without a GPU or display: EGL through Mesa (llvmpipe)
-# does. One llvmpipe thread per process is fastest at 84x84 (performance facts §8). Both are only
+# does. One llvmpipe thread per process is fastest at 84x84 (measured: docs/environment.md, Speed). Both are only
 # defaults (a user's own setting wins) and must be set before MuJoCo is imported, hence here.
 _os.environ.setdefault("MUJOCO_GL", "egl")
 _os.environ.setdefault("PYOPENGL_PLATFORM", _os.environ["MUJOCO_GL"])

@@ -1,4 +1,4 @@
-"""Check the arms against the authors' measured contact mechanics (anchor facts §1.8, §1.12).
+"""Check the arms against the authors' measured contact mechanics.
 
 Two physics-only probes of the canonical env (no rendering), printed next to the authors' numbers:
 
@@ -35,7 +35,7 @@ import numpy as np
 from auginsert.env import InitialCondition, make_env
 from auginsert.env import constants as const
 
-AUTHORS_STIFFNESS_KN_M = {"x": 4.2, "y": 18.5, "z": 0.81}  # per arm, both arms alike (facts §1.12)
+AUTHORS_STIFFNESS_KN_M = {"x": 4.2, "y": 18.5, "z": 0.81}  # per arm, both arms alike (the authors' code)
 AUTHORS_SETTLE_STEPS = "14-15"
 FORCES_N = (5.0, -5.0, 10.0, -10.0)
 PROBE_STEPS = 40  # 2 s at 20 Hz

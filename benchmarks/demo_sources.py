@@ -31,7 +31,7 @@ def replay_depths(demos_path: pathlib.Path) -> dict:
     """Open-loop replays of each demo's ``actions`` in the canonical env: how deep the peg gets.
 
     Returns the share of demos whose replay succeeds (the env's verdict), reaches the authors'
-    forgiving clone check (centre distance < 90 mm, >= 8.8 mm inserted; facts §1.8) and the
+    forgiving clone check (centre distance < 90 mm, >= 8.8 mm inserted; the authors' code) and the
     median deepest insertion, mm (22.8 = fully in; success needs >= 21.3 and lateral < 4.75).
     """
     import h5py

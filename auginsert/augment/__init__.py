@@ -1,4 +1,4 @@
-"""The augment stage: online augmentation by trajectory replay (paper §IV-C, facts §5).
+"""The augment stage: online augmentation by trajectory replay (paper §IV-C).
 
 For every demo: its canonical replay (copy 0) and ``copies`` (T) augmented replays, each under one
 sample of the training variation set, held for the whole episode, from the demo's own initial

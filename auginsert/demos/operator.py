@@ -1,6 +1,6 @@
-"""A person at the authors' keyboard, headless: the ``keyboard`` demo source (issue 35).
+"""A person at the authors' keyboard, headless: the ``keyboard`` demo source.
 
-The paper's demos came from a person at robosuite's keyboard (facts §4.1): translation keys of the
+The paper's demos came from a person at robosuite's keyboard (the authors' code): translation keys of the
 peg arm in world axes, each a full-speed 3 mm step per control step while held, watching an
 overhead and a front view at 640 px, no force display. :class:`KeyboardOperator` acts like one:
 

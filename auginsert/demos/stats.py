@@ -1,4 +1,4 @@
-"""What a demo source's data is like: the table of issue 35, from a canonical replay dataset.
+"""What a demo source's data is like (docs/measurements/demo_sources), from a canonical replay dataset.
 
 :func:`source_table` reads a dataset with observations (``results/augment/none/dataset.hdf5``:
 the canonical replay of every demo) and returns, JSON-ready:

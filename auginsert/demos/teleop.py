@@ -1,4 +1,4 @@
-"""Keyboard teleoperation of the peg arm (the paper's procedure, facts §4.1), same file format.
+"""Keyboard teleoperation of the peg arm (the paper's procedure), same file format.
 
     auginsert teleop results/demos/human.hdf5 --demos 57 [--view authors] [--no-ft]
 

@@ -4,7 +4,7 @@ force / torque, step and demo readouts, the key map, and why each episode ended.
 Two layouts of the views (``--view``): ``close`` (default), two free cameras close to the
 insertion point that show the lateral offset the operator corrects (the front view: world z and
 the insertion depth; the top view: world x) at ~3 px per mm; ``authors``, the authors' window
-(facts §4.1): their overhead and front cameras (``constants.TELEOP_VIEWS``, fovy 45 deg) at
+(the authors' code): their overhead and front cameras (``constants.TELEOP_VIEWS``, fovy 45 deg) at
 640 x 640 side by side, about 1 px per mm, the views the headless keyboard operator's perception
 is calibrated to (``auginsert.demos.operator``). ``show_ft=False`` (``--no-ft``) hides the force /
 torque bars, as the authors' window did (their F/T display is commented out). Beside the views,

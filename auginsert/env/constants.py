@@ -1,6 +1,6 @@
 """Names, nominal poses and numbers of the insertion scene shared by the env and its tests.
 
-World frame (anchor facts §1.2-1.3): z up, **y is the insertion axis** (peg arm at -y pushes toward
+World frame (the authors' code): z up, **y is the insertion axis** (peg arm at -y pushes toward
 +y), x points toward the front camera. Lengths in metres, angles in radians unless named ``_deg``.
 """
 
@@ -21,7 +21,7 @@ PEG_CENTRE = INSERTION_POINT + [0.0, -NOMINAL_HALF_GAP_M, 0.0]
 HOLE_CENTRE = INSERTION_POINT + [0.0, NOMINAL_HALF_GAP_M, 0.0]
 
 # Object frames in the world, columns = object x, y, z axes (object local +y points out of the
-# working face). They follow from the authors' eef targets (Euler (-+90 deg, 0, 0), facts §1.3)
+# working face). They follow from the authors' eef targets (Euler (-+90 deg, 0, 0))
 # and the mount below: the peg looks along world +y, the hole object's opening along world -y, and
 # both have local z = world x. Peg local (x, z) maps to world (-z, x), hole local (x, z) to (z, x):
 # the hole's outline is the peg's mirrored in local x (see ``HOLE_OUTLINE_MIRROR_X``).
@@ -29,25 +29,25 @@ PEG_FRAME = np.array([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])
 HOLE_FRAME = np.array([[0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
 HOLE_OUTLINE_MIRROR_X = True
 
-# Object mount in the gripper's eef frame (facts §1.7): object x -> eef y, object y (insertion)
+# Object mount in the gripper's eef frame (the authors' code): object x -> eef y, object y (insertion)
 # -> eef z (approach), object z -> eef x; centre 15 mm out along the approach axis.
 MOUNT_POS_EEF = np.array([0.0, 0.0, 0.015])
 MOUNT_ROT_EEF = np.array([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
 
 ROBOT_BASES = (np.array([-0.6, -0.5, 0.5]), np.array([-0.6, 0.5, 0.5]))  # wall-mounted, facing +x
 ROBOT_BASE_EULER = (0.0, np.pi / 2, np.pi / 2)
-# Joint configurations near the canonical grasp (facts §1.2); only a warm start for the IK.
+# Joint configurations near the canonical grasp (the authors' code); only a warm start for the IK.
 NOMINAL_QPOS = (
     np.array([-1.932, 3.206, 2.166, -2.230, 0.3631, 0.00086]),
     np.array([1.934, -0.06427, -2.166, -0.9114, -0.3631, -0.00086]),
 )
 
-# Success (facts §1.8, measured in the hole's frame): lateral within the 4.75 mm clearance and
+# Success (the authors' evaluation, measured in the hole's frame): lateral within the 4.75 mm clearance and
 # centre distance < 77.5 mm along insertion, i.e. >= 21.3 mm of the 22.8 mm peg inserted.
 SUCCESS_TOL_M = np.array([0.00475, 0.0775, 0.00475])
 MAX_FORCE_N = 100.0
 MAX_TORQUE_NM = 6.0
-FT_CHECK_FROM_STEP = 10  # the authors' evaluation checks the F/T limits from step 10 on (facts §1.8)
+FT_CHECK_FROM_STEP = 10  # the authors' evaluation checks the F/T limits from step 10 on
 FT_HISTORY = 32
 
 ARMS = ("left", "right")  # left = robot0 holds the peg, right = robot1 holds the hole object
@@ -59,9 +59,9 @@ WRIST_CAMERA_POS_EEF = np.array([0.0, 0.101, -0.145])
 WRIST_CAMERA_PITCH_DEG = 15.0
 WRIST_CAMERA_FOVY_DEG = 75.0
 
-# Floor textures shipped with robosuite (facts §3.1: the authors' 6 training + 14 evaluation floors,
+# Floor textures shipped with robosuite (the authors' 6 training + 14 evaluation floors,
 # plus green-wood, which they ship without an arena). All are loaded into every model so a floor
-# change is a runtime material switch, not a rebuild. Floors with one repeat (facts §1.11).
+# change is a runtime material switch, not a rebuild. Floors with one repeat (the authors' code).
 FLOOR_TEXTURES = (
     "blue-wood", "brass-ambra", "ceramic", "clay", "dark-wood", "light-wood",
     "cream-plaster", "gray-felt", "gray-plaster", "gray-woodgrain", "light-gray-floor-tile",
@@ -72,7 +72,7 @@ FLOOR_SINGLE_REPEAT = ("dark-wood", "metal")
 CANONICAL_FLOOR = "light-wood"
 FLOOR_TEXTURE_PX = 256  # enough for 84 px views; keeps compile time and GL memory small
 
-# The two views the authors' keyboard operator watched (facts §1.10, §4.1): world-fixed cameras,
+# The two views the authors' keyboard operator watched (the authors' code): world-fixed cameras,
 # fovy 45 deg, shown at 640 x 640. The overhead view shows world x and y (the insertion axis), the
 # front view world z and y. ``view_pixel_m`` is what one of their pixels spans at the insertion point.
 TELEOP_VIEWS = {"overhead": np.array([0.0, 0.0, 1.325]), "frontview": np.array([1.0, 0.0, 0.7])}

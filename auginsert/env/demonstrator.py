@@ -1,4 +1,4 @@
-"""A scripted stand-in for the paper's keyboard teleoperator (paper §IV-B, facts §4.1).
+"""A scripted stand-in for the paper's keyboard teleoperator (paper §IV-B).
 
 It reads the true peg pose in the hole's frame and the peg arm's wrench and behaves like a careful
 operator who keeps the peg on the hole's face: it slides the peg across the face under the

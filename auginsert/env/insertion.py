@@ -1,4 +1,4 @@
-"""The dual-arm peg-in-hole environment (paper §III, §IV-A; anchor facts §1).
+"""The dual-arm peg-in-hole environment (paper §III, §IV-A; the authors' env).
 
 A robosuite ``TwoArmEnv`` whose model comes from :mod:`auginsert.env.model` and whose control,
 reset and observation paths are our own: one ``mj_step(nstep=25)`` per action with the Cartesian
@@ -26,7 +26,7 @@ Interface (used by every later stage):
   ``peak_torque_nm`` (largest |component| so far), ``strict_success`` (success with no limit
   crossed).
 
-Success and failure follow the authors' evaluation (facts §1.8): the episode succeeds on the first
+Success and failure follow the authors' evaluation: the episode succeeds on the first
 step the success geometry holds, even if that step's wrench crosses a limit; a force (> 100 N)
 or torque (> 6 N m) limit crossed on step ``s`` fails the episode on step ``max(s, 10)`` unless
 the geometry holds by then (their check looks at the 32-row noise-free history from step 10 on,

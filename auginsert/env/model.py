@@ -12,7 +12,7 @@ robosuite supplies the robots, grippers and arena as MJCF; everything task-speci
   change. ``ctrl`` is the target displacement in the reference frame;
 * gravity compensation on every robot body (``gravcomp``), robot collisions off (only the two
   objects touch; the arms never reach each other in this task);
-* cheap rendering (performance facts): no MSAA, no headlight, no floor reflection, decimated robot
+* cheap rendering (measured: docs/environment.md, Speed): no MSAA, no headlight, no floor reflection, decimated robot
   visual meshes, 84 x 84 wrist cameras.
 """
 
@@ -34,8 +34,8 @@ from auginsert.env import kinematics, objects
 
 # Cartesian stiffness of each held object along the world axes (x, y = insertion, z), N/m, both
 # arms alike as the authors' are. Lateral: their arms measured 4.2 kN/m on x and 0.81 kN/m on z
-# out of contact (facts §1.12). Insertion: we keep what their env shows in contact, a pre-load of
-# ~4 N per mm of target overlap (facts §1.6; out of contact their axis reads 18.5 kN/m): two
+# out of contact (the authors' code). Insertion: we keep what their env shows in contact, a pre-load of
+# ~4 N per mm of target overlap (the authors' code; out of contact their axis reads 18.5 kN/m): two
 # alike arms in series, 8 kN/m each.
 K_WORLD_N_M = {"peg": (4200.0, 8000.0, 810.0), "hole": (4200.0, 8000.0, 810.0)}
 K_ROT_NM_RAD = 400.0
@@ -268,7 +268,7 @@ def _wrist_camera_quat(up_sign: float) -> np.ndarray:
 
 
 def _add_cameras(spec: mujoco.MjSpec) -> None:
-    # Same place on both eef frames (facts §1.10: the right camera mirrors the left one: below the
+    # Same place on both eef frames (the authors' code: the right camera mirrors the left one: below the
     # left wrist, above the right one); the right one is rolled 180 deg so both images are upright.
     for gripper, cam, up_sign in zip(GRIPPER_PREFIX, const.WRIST_CAMERAS, (-1.0, 1.0), strict=True):
         spec.body(gripper + "eef").add_camera(

@@ -1,6 +1,6 @@
 """Procedural peg and hole objects: 2-D outlines -> exact convex collision pieces + visual meshes.
 
-Geometry follows anchor facts §2 (all lengths in metres in code, millimetres in the shape table):
+Geometry follows the authors' meshes (all lengths in metres in code, millimetres in the shape table):
 
 * Object frame: origin at the body centre, local **+y is the insertion axis** pointing out of the
   object's working face (the peg tip, or the hole opening), the cross-section lies in local (x, z).

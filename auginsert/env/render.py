@@ -1,6 +1,6 @@
 """Offscreen RGB rendering of several cameras at once, with per-camera frustum culling.
 
-Performance facts §1-5: no reflection, no shadows, no MSAA (set in the model) and culling. MuJoCo
+For speed (docs/environment.md, Speed): no reflection, no shadows, no MSAA (set in the model) and culling. MuJoCo
 draws every geom for every camera and llvmpipe is vertex-bound, so geoms whose bounding sphere lies
 outside a camera's frustum are moved to a hidden group while that camera's scene is built (the
 picture is unchanged). All cameras are drawn side by side into one framebuffer and read back with

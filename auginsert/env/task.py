@@ -44,7 +44,7 @@ def _axis_rot(axis: int, deg: float) -> np.ndarray:
 
 @dataclasses.dataclass(frozen=True)
 class InitialCondition:
-    """Start of an episode (facts §1.5): relative peg-hole offset and its split between the arms.
+    """Start of an episode (the authors' code): relative peg-hole offset and its split between the arms.
 
     Attributes:
         offset_m: (3,) world offset of the peg relative to the hole, beyond the nominal targets.
@@ -86,7 +86,7 @@ def outcome(success: bool, first_limit: str | None, step: int, horizon: int) -> 
     """The failure on ``step`` under the authors' evaluation rule, or None.
 
     The peg in wins on its step even if the wrench crosses a limit on it; a limit first crossed on
-    step ``s`` fails the episode on step ``max(s, 10)`` (facts §1.8; ``auginsert.env.insertion``).
+    step ``s`` fails the episode on step ``max(s, 10)`` (the authors' code; ``auginsert.env.insertion``).
 
     Args:
         success: the success geometry holds on this step (it wins over everything).

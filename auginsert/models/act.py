@@ -1,4 +1,4 @@
-"""Action-chunking head (ACT, Zhao et al., RSS 2023) on the visuotactile Perceiver-IO encoder (issue 28).
+"""Action-chunking head (ACT, Zhao et al., RSS 2023) on the visuotactile Perceiver-IO encoder.
 
 A transformer decoder's ``horizon`` learned action queries cross-attend to a memory of the
 encoder's latents (:meth:`~auginsert.models.perceiver.PerceiverEncoder.latent_tokens`, the BC

@@ -1,4 +1,4 @@
-"""Diffusion Policy head (Chi et al., RSS 2023) on the visuotactile Perceiver-IO encoder (issue 28).
+"""Diffusion Policy head (Chi et al., RSS 2023) on the visuotactile Perceiver-IO encoder.
 
 The encoder (:class:`~auginsert.models.perceiver.PerceiverEncoder`, the BC policy's, same inputs,
 normalisation and modality ablations) turns one observation into a feature vector; a conditional

@@ -1,4 +1,4 @@
-"""The authors' visuotactile Perceiver-IO encoder + BC-MLP policy (paper §IV-A, facts §6.1).
+"""The authors' visuotactile Perceiver-IO encoder + BC-MLP policy (paper §IV-A).
 
 Image tokens: each 84x84 RGB wrist image is patched 14x14 by a conv into 36 tokens of 384-d
 (left camera, then right), with one learned position table shared by both cameras (the authors
@@ -101,7 +101,7 @@ class Attention(nn.Module):
     """Multi-head attention with torch's kernel; no q/k/v bias, output projection with bias.
 
     On CPU the kernel's math backend runs: with 8 queries over <= 104 keys it trains 1.2x faster
-    than the flash backend torch picks by default (``benchmarks/train_speed.py``, issue 20); on
+    than the flash backend torch picks by default (``benchmarks/train_speed.py``); on
     other devices torch chooses.
     """
 
@@ -202,7 +202,7 @@ class PerceiverEncoder(nn.Module):
 
         The ``patch_embed`` conv (kernel = stride = p) as one matrix product over the image cut into
         its non-overlapping patches: the same weights and result, 1.04x faster to train on CPU
-        than the conv (``benchmarks/train_speed.py``, issue 20).
+        than the conv (``benchmarks/train_speed.py``).
         """
         b, c, h, w = image.shape
         p = self.cfg.patch

@@ -197,5 +197,5 @@ class InputScaling:
         return cls(**fields, stats=stats)
 
 
-# The authors' robomimic scaling (anchor facts 1.9: ForceTorqueModality; proprio unnormalised).
+# The authors' robomimic scaling (the authors' code: ForceTorqueModality; proprio unnormalised).
 AUTHORS = InputScaling(force_n=100.0, torque_nm=2.0, clip=1.0, proprio_origin_m=(0.0, 0.0, 0.0))

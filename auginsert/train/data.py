@@ -1,4 +1,4 @@
-"""Training data: an augmented dataset held in memory and the authors' copy sampling (facts §5).
+"""Training data: an augmented dataset held in memory and the authors' copy sampling.
 
 An index entry is a (demo, timestep) of a *canonical* replay; for every batch element the copy is
 drawn uniformly from {canonical, the first k augmented copies} of that demo (so the canonical

@@ -1,4 +1,4 @@
-"""Behaviour cloning with rollout-based checkpoint selection (paper §V-A, facts §6.2).
+"""Behaviour cloning with rollout-based checkpoint selection (paper §V-A).
 
 L2 loss between the tanh output and the recorded action, AdamW (fused; constant lr unless the
 run's ``optimizer`` sets a schedule: :class:`auginsert.config.OptimizerConfig`), bf16

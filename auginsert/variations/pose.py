@@ -1,4 +1,4 @@
-"""Grasp pose variation (paper §III-C, facts §3.3): where the gripper holds each object."""
+"""Grasp pose variation (paper §III-C): where the gripper holds each object."""
 
 from __future__ import annotations
 

@@ -17,7 +17,7 @@ from auginsert.variations.base import RUNTIME, Variation, register
 class SensorNoiseParams:
     """Zero-mean Gaussian std per axis, on both arms (paper: 5 N, 0.15 N m, 1 mm, 0.01 rad).
 
-    F/T noise is added to each new reading, which then stays in the history (facts §3.1);
+    F/T noise is added to each new reading, which then stays in the history (the authors' code);
     proprioception noise is drawn fresh each step: position offsets, and the quaternion turned by
     the rotation of Euler angles drawn per axis.
     """

@@ -76,7 +76,7 @@ class ObjectColour(Variation):
 
 @dataclasses.dataclass(frozen=True)
 class LightingParams:
-    """Per scene light, relative to its nominal values (facts §3.4).
+    """Per scene light, relative to its nominal values (the authors' code).
 
     Attributes:
         direction_deg: the light direction turns about a random axis by an angle in [low, high]

@@ -1,4 +1,4 @@
-"""The arms' Cartesian spring-damper: the authors' measured stiffness and settling (facts §1.12)."""
+"""The arms' Cartesian spring-damper: the authors' measured stiffness and settling."""
 
 import mujoco
 import numpy as np

@@ -24,7 +24,7 @@ def test_hole_is_peg_offset_by_clearance(shape):
 @pytest.mark.parametrize("shape", sorted(objects.SHAPES))
 def test_peg_tip_extent_is_like_the_authors(shape):
     minx, miny, maxx, maxy = objects.shape_outline(shape).bounds
-    assert 0.006 <= max(maxx - minx, maxy - miny) / 2 <= 0.021  # facts §2.2: tips within +-6-20 mm
+    assert 0.006 <= max(maxx - minx, maxy - miny) / 2 <= 0.021  # the authors' shapes: tips within +-6-20 mm
 
 
 @pytest.mark.parametrize(("shape", "body"), itertools.product(sorted(objects.SHAPES), BODIES))

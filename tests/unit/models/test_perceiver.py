@@ -8,7 +8,7 @@ from auginsert.models import InputScaling, PerceiverBC, PerceiverBCConfig, build
 
 
 def test_parameter_counts_match_the_authors():
-    # facts §6.1: ~6.87 M tied / ~18.7 M untied, of which ~89 k is an unused depth embedding
+    # the authors' model: ~6.87 M tied / ~18.7 M untied, of which ~89 k is an unused depth embedding
     tied = parameter_count(PerceiverBC(PerceiverBCConfig()))
     untied = parameter_count(PerceiverBC(PerceiverBCConfig(tie_latent_blocks=False)))
     assert tied == pytest.approx(6.87e6 - 89e3, rel=0.01)
