@@ -1,6 +1,9 @@
 """stats: the one place a margin comes from (findings.csv, the heads table, the benchmark's gaps).
 
 Imports NumPy, pandas and SciPy only. docs/measurements/power/README.md measures what it assumes.
+A model's estimates come from its rows of an aggregate success table (:func:`success_values`,
+:func:`pct_change_values`); a gap's interval from :func:`difference` or ``SeedValues`` subtraction;
+its reading from :func:`verdict`.
 
 The unit. A quantity is measured once per training seed: a success rate, a % change, or a
 difference of those between two conditions of one model or between two models. Every model meets
@@ -45,6 +48,7 @@ import pandas as pd
 from scipy import stats as _scipy
 
 LEVEL = 0.95
+CANONICAL = "canonical"  # the condition a % change is measured from
 
 
 def binomial_variance(successes, n):
@@ -193,6 +197,30 @@ def pct_change(condition: SeedValues, canonical: SeedValues) -> SeedValues:
     values = 100.0 * (g - safe) / safe
     variances = (100.0 / safe) ** 2 * (condition.variances[seeds] + (g / safe) ** 2 * canonical.variances[seeds])
     return SeedValues(values, variances, condition.n_episodes + canonical.n_episodes, collapsed)
+
+
+def success_values(rows: pd.DataFrame, conditions) -> SeedValues:
+    """Per seed of one model (``rows``: its rows of an aggregate ``success.csv``, with ``seed``,
+    ``condition``, ``successes``, ``n_episodes``), success averaged over ``conditions``."""
+    parts = {}
+    for condition in conditions:
+        picked = rows[rows["condition"] == condition].set_index("seed")
+        parts[condition] = rates(picked["successes"].astype(float), picked["n_episodes"].astype(float))
+    return parts[conditions[0]] if len(parts) == 1 else mean_of(parts)
+
+
+def pct_change_values(rows: pd.DataFrame, conditions) -> SeedValues:
+    """Per seed of one model, the % change from canonical of its success averaged over ``conditions``
+    (the mean of their % changes, as the canonical is shared)."""
+    return pct_change(success_values(rows, conditions), success_values(rows, [CANONICAL]))
+
+
+def verdict(interval: Interval, up: str, down: str) -> str:
+    """A gap's reading: ``up`` or ``down`` where its 95 % interval excludes 0, else ``within noise``
+    (also where the margin is undefined)."""
+    if not abs(interval.value) > interval.margin:
+        return "within noise"
+    return up if interval.value > 0 else down
 
 
 def predict(

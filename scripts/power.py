@@ -28,8 +28,8 @@ import pathlib
 import numpy as np
 import pandas as pd
 
-from auginsert.aggregate.findings import CANONICAL, _models, pct_change_values, success_values
-from auginsert.stats import SeedValues, difference, predict, quantile
+from auginsert.aggregate.findings import _models
+from auginsert.stats import CANONICAL, SeedValues, difference, pct_change_values, predict, quantile, success_values
 from auginsert.utils.numbers import fmt
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]

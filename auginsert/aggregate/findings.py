@@ -56,35 +56,18 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
 
 import pandas as pd
 
-from auginsert.stats import Interval, SeedValues, difference, mean_of, pct_change, rates
+from auginsert.stats import CANONICAL, Interval, SeedValues, difference, pct_change_values, success_values
 from auginsert.utils.numbers import fmt
 
 COLUMNS = ("finding", "paper", "ours", "holds", "effect", "margin")
 NEEDED = ("experiment", "train_set", "k", "modalities", "seed", "condition", "n_episodes", "successes")
-CANONICAL = "canonical"
 SINGLE_FACTOR_EXCLUDED = (CANONICAL, "all_variations")
 MODALITY_REMOVALS = ("no_vision", "no_touch", "no_prop")  # one modality removed each (paper Fig. 6)
 UNISENSORY_SETS = ("visual", "noise", "visual_noise")
 NOT_RUN = "not run"
-
-
-def success_values(rows: pd.DataFrame, conditions: Sequence[str]) -> SeedValues:
-    """Per seed of one model (``rows``: its success.csv rows), success averaged over ``conditions``."""
-    parts = {}
-    for condition in conditions:
-        picked = rows[rows["condition"] == condition].set_index("seed")
-        parts[condition] = rates(picked["successes"].astype(float), picked["n_episodes"].astype(float))
-    return parts[conditions[0]] if len(parts) == 1 else mean_of(parts)
-
-
-def pct_change_values(rows: pd.DataFrame, conditions: Sequence[str]) -> SeedValues:
-    """Per seed of one model, the % change from canonical of its success averaged over ``conditions``
-    (the mean of their % changes, as the canonical is shared)."""
-    return pct_change(success_values(rows, conditions), success_values(rows, [CANONICAL]))
 
 
 def _margin_text(interval: Interval, digits: int = 2) -> str:

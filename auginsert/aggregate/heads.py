@@ -17,19 +17,12 @@ from __future__ import annotations
 
 import pandas as pd
 
-from auginsert.aggregate.findings import success_values
-from auginsert.stats import difference
+from auginsert.stats import difference, success_values, verdict
 from auginsert.utils.numbers import fmt
 
 BASELINE = "perceiver_bc"
 COLUMNS = ("train_set", "head", "condition", "success", "baseline_success", "gap", "margin", "verdict",
            "limit_failures", "baseline_limit_failures", "limit_gap", "limit_margin", "limit_verdict")  # fmt: skip
-
-
-def _verdict(gap: float, margin: float, up: str, down: str) -> str:
-    if abs(gap) <= margin:
-        return "within noise"
-    return up if gap > 0 else down
 
 
 def compare(success: pd.DataFrame, baseline: str = BASELINE, experiment: str = "policy_heads") -> pd.DataFrame:
@@ -57,13 +50,12 @@ def compare(success: pd.DataFrame, baseline: str = BASELINE, experiment: str = "
             la = success_values(limits.loc[group.index], [condition])
             lb = success_values(limits.loc[base.index], [condition])
             lgap = difference(la, lb)
-            gap, margin, lgap, lmargin = gap.value, gap.margin, lgap.value, lgap.margin
             rows.append({
                 "train_set": train_set, "head": head, "condition": condition, "success": a.value,
-                "baseline_success": b.value, "gap": gap, "margin": margin,
-                "verdict": _verdict(gap, margin, "better", "worse"), "limit_failures": la.value,
-                "baseline_limit_failures": lb.value, "limit_gap": lgap, "limit_margin": lmargin,
-                "limit_verdict": _verdict(lgap, lmargin, "more", "fewer"),
+                "baseline_success": b.value, "gap": gap.value, "margin": gap.margin,
+                "verdict": verdict(gap, "better", "worse"), "limit_failures": la.value,
+                "baseline_limit_failures": lb.value, "limit_gap": lgap.value, "limit_margin": lgap.margin,
+                "limit_verdict": verdict(lgap, "more", "fewer"),
             })  # fmt: skip
     return pd.DataFrame(rows, columns=COLUMNS)
 

@@ -494,7 +494,7 @@ def gap_table(success):
     the episodes' binomial noise with the normal quantile for one)."""
     import pandas as pd
 
-    from auginsert.aggregate.findings import CANONICAL, success_values
+    from auginsert.stats import CANONICAL, success_values, verdict
 
     rows = []
     for head, model in success.groupby("head", sort=False):
@@ -503,7 +503,6 @@ def gap_table(success):
             est = success_values(per_seed, [condition])
             interval = (est - canonical).interval()
             gap, margin = interval.value, interval.margin
-            beyond = condition != CANONICAL and abs(gap) > margin
             rows.append({"head": head, "condition": condition, "n_seeds": len(est.seeds),
                          "n_episodes": int(per_seed["n_episodes"].sum()), "success": est.value,
                          "strict_success": float(per_seed["strict_success_rate"].mean()),
@@ -511,14 +510,8 @@ def gap_table(success):
                          "peak_force_n": float(per_seed["peak_force_n"].mean()),
                          "gap": 0.0 if condition == CANONICAL else gap,
                          "margin": math.nan if condition == CANONICAL else margin,
-                         "verdict": _verdict(condition, beyond, gap)})  # fmt: skip
+                         "verdict": "" if condition == CANONICAL else verdict(interval, "rise", "drop")})  # fmt: skip
     return pd.DataFrame(rows)
-
-
-def _verdict(condition: str, beyond: bool, gap: float) -> str:
-    if condition == "canonical":
-        return ""
-    return ("drop" if gap < 0 else "rise") if beyond else "within noise"
 
 
 def _what(cfg: BenchmarkConfig) -> str:

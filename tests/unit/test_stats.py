@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 from scipy import stats as scipy_stats
 
+from auginsert import stats
 from auginsert.stats import SeedValues, binomial_variance, difference, mean_of, pct_change, predict, quantile, rates
 
 
@@ -78,3 +79,20 @@ def test_predict_holds_a_null_difference_at_its_level_and_a_real_effect_more_oft
     narrow, _ = predict(0.1, 0.1, 0.01, 6, episode_ratio=4.0, rng=rng)  # episodes' part shrinks, the rest stays
     assert narrow < wide
     assert predict(0.1, 0.1, 0.005, 6, other_seeds=3, rng=rng)[1] < predict(0.1, 0.1, 0.005, 6, rng=rng)[1]
+
+
+def test_one_verdict_reads_every_gap_findings_heads_and_the_benchmark_quote():
+    assert stats.verdict(stats.Interval(0.3, 0.1, 0.05, 5, 6), "rise", "drop") == "rise"
+    assert stats.verdict(stats.Interval(-0.3, 0.1, 0.05, 5, 6), "better", "worse") == "worse"
+    assert stats.verdict(stats.Interval(0.05, 0.1, 0.05, 5, 6), "rise", "drop") == "within noise"
+    assert stats.verdict(stats.Interval(0.3, float("nan"), float("nan"), 0, 1), "rise", "drop") == "within noise"  # no margin
+
+
+def test_a_models_estimates_come_from_its_success_table_rows():
+    import pandas as pd
+
+    rows = pd.DataFrame({"seed": [0, 1, 0, 1], "condition": ["canonical", "canonical", "grasp_pose", "grasp_pose"],
+                         "successes": [20, 18, 10, 9], "n_episodes": [20] * 4})  # fmt: skip
+    grasp = stats.success_values(rows, ["grasp_pose"])
+    assert list(grasp.values) == [0.5, 0.45] and grasp.n_episodes == 40
+    assert list(stats.pct_change_values(rows, ["grasp_pose"]).values) == [-50.0, -50.0]

@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from auginsert.aggregate import summary_table
-from auginsert.aggregate.findings import COLUMNS, findings_table, pct_change_values, to_markdown
-from auginsert.stats import binomial_variance, quantile
+from auginsert.aggregate.findings import COLUMNS, findings_table, to_markdown
+from auginsert.stats import binomial_variance, pct_change_values, quantile
 
 FACTORS = ("grasp_pose", "peg_hole_shape", "body_shape", "scene_appearance", "camera_pose", "sensor_noise")
 PANELS = (("none", 0), ("base", 6))
