@@ -85,7 +85,9 @@ def test_one_verdict_reads_every_gap_findings_heads_and_the_benchmark_quote():
     assert stats.verdict(stats.Interval(0.3, 0.1, 0.05, 5, 6), "rise", "drop") == "rise"
     assert stats.verdict(stats.Interval(-0.3, 0.1, 0.05, 5, 6), "better", "worse") == "worse"
     assert stats.verdict(stats.Interval(0.05, 0.1, 0.05, 5, 6), "rise", "drop") == "within noise"
-    assert stats.verdict(stats.Interval(0.3, float("nan"), float("nan"), 0, 1), "rise", "drop") == "within noise"  # no margin
+    assert (
+        stats.verdict(stats.Interval(0.3, float("nan"), float("nan"), 0, 1), "rise", "drop") == "within noise"
+    )  # no margin
 
 
 def test_a_models_estimates_come_from_its_success_table_rows():
