@@ -28,7 +28,7 @@ import pathlib
 import numpy as np
 import pandas as pd
 
-from auginsert.aggregate.findings import _models
+from auginsert.aggregate.findings import model_rows
 from auginsert.stats import CANONICAL, SeedValues, difference, pct_change_values, predict, quantile, success_values
 from auginsert.utils.numbers import fmt
 
@@ -76,7 +76,7 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     (a, b) of two models' values stands for a - b, judged as the findings judge it
     (:func:`auginsert.stats.difference`: paired with the same seeds, else Welch)."""
     out = []
-    none = _models(success, "canonical", modalities="full")[("none", 0, "full")]
+    none = model_rows(success, "canonical", modalities="full")[("none", 0, "full")]
     canonical = success_values(none, [CANONICAL])
     out.append(("1 canonical high", "canonical - 0.8", "above", (NONE,), canonical.shift(0.8)))
     factors = {f: success_values(none, [f]) for f in SINGLE}
@@ -84,14 +84,14 @@ def components(success: pd.DataFrame) -> list[tuple[str, str, str, tuple[str, ..
     out.append(("2 grasp hardest", f"{runner} - grasp_pose", "above", (NONE,),
                 factors[runner] - factors["grasp_pose"]))  # fmt: skip
     present = set(success["experiment"])
-    sets = {key[0]: rows for key, rows in _models(success, "train_sets", modalities="full").items()}
+    sets = {key[0]: rows for key, rows in model_rows(success, "train_sets", modalities="full").items()}
     pct = {s: pct_change_values(rows, ["grasp_pose"]) for s, rows in sets.items()}
     out += _train_sets(pct) if "train_sets" in present else []
     out += _augmentations(success) if "augmentations" in present else []
-    for (train_set, k, modalities), rows in _models(success, "modality_ablation").items():
+    for (train_set, k, modalities), rows in model_rows(success, "modality_ablation").items():
         if modalities != "full":
             continue
-        nv = _models(success, "modality_ablation", train_set=train_set, modalities="no_vision")
+        nv = model_rows(success, "modality_ablation", train_set=train_set, modalities="no_vision")
         diff = (pct_change_values(next(iter(nv.values())), NON_CANONICAL), pct_change_values(rows, NON_CANONICAL))
         out.append(("6 no vision comparable", f"{train_set}: no_vision - full (mean % change)", "not_below",
                     (f"{train_set}/k{k}/no_vision", f"{train_set}/k{k}/full"), diff))  # fmt: skip
@@ -110,7 +110,7 @@ def _train_sets(pct: dict) -> list:
 
 def _augmentations(success: pd.DataFrame) -> list:
     out = []
-    ks = {key[1]: rows for key, rows in _models(success, "augmentations", modalities="full").items()}
+    ks = {key[1]: rows for key, rows in model_rows(success, "augmentations", modalities="full").items()}
     name = {0: NONE, 3: K3, 6: BASE}
     est = {(k, f): success_values(rows, [f]) for k, rows in ks.items() for f in SINGLE}
     first, last = min(ks), max(ks)

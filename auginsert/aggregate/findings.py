@@ -88,7 +88,7 @@ def _row(finding: str, paper: str, ours: str, holds: str, decisive: Interval | N
     return {"finding": finding, "paper": paper, "ours": ours, "holds": holds, "effect": effect, "margin": margin}
 
 
-def _models(success: pd.DataFrame, experiment: str, **match: object) -> dict[tuple, pd.DataFrame]:
+def model_rows(success: pd.DataFrame, experiment: str, **match: object) -> dict[tuple, pd.DataFrame]:
     """The rows of each model (train_set, k, modalities) of ``experiment`` matching ``match``."""
     rows = success[success["experiment"] == experiment]
     for column, value in match.items():
@@ -114,7 +114,7 @@ def canonical_high(success: pd.DataFrame) -> dict:
     """Paper: "we see a drop from a mean success rate of 0.987 on Canonical rollouts with no task
     variations" (§VI-A); ours is high when >= 0.8, its interval clear of 0.8."""
     finding, paper = "canonical success high without augmentation (>= 0.8)", "0.987"
-    models = list(_models(success, "canonical", modalities="full").values())
+    models = list(model_rows(success, "canonical", modalities="full").values())
     if not models or CANONICAL not in set(models[0]["condition"]):
         return _row(finding, paper, "", NOT_RUN)
     values = success_values(models[0], [CANONICAL])
@@ -128,7 +128,7 @@ def grasp_largest_drop(success: pd.DataFrame) -> dict:
     out of all of the individual task variations" (§VI-A, Fig. 3). With no other individual
     variation evaluated there is nothing to be the greatest among: ``not run``."""
     finding, paper = "Grasp Pose the largest drop (no augmentation)", "grasp_pose 0.087, the lowest single factor"
-    models = list(_models(success, "canonical", modalities="full").values())
+    models = list(model_rows(success, "canonical", modalities="full").values())
     factors = _single_factors(models[0]) if models else []
     if "grasp_pose" not in factors:
         return _row(finding, paper, "", NOT_RUN)
@@ -154,7 +154,7 @@ def base_shrinks_grasp_gap(success: pd.DataFrame) -> dict:
     ``none`` (no augmentation); ``base_visual_noise`` holds the grasp variations too and is left out."""
     finding = "base augmentation greatly reduces the Grasp Pose drop; visual / noise alone do not"
     paper = "grasp_pose % change: base sets near 0, visual / noise sets as low as no augmentation"
-    models = {key[0]: rows for key, rows in _models(success, "train_sets", modalities="full").items()}
+    models = {key[0]: rows for key, rows in model_rows(success, "train_sets", modalities="full").items()}
     unisensory = [s for s in UNISENSORY_SETS if s in models]
     if "none" not in models or "base" not in models or not unisensory:
         return _row(finding, paper, "", NOT_RUN)
@@ -181,7 +181,7 @@ def grasp_rises_with_k(success: pd.DataFrame) -> dict:
     Variations), the success rate remains stable". All Variations, which holds Grasp Pose and which
     the paper sets aside, is not among the conditions compared."""
     finding, paper = "Grasp Pose success rising with augmentations per demo", "rises the most of all conditions"
-    models = {key[1]: rows for key, rows in _models(success, "augmentations", modalities="full").items()}
+    models = {key[1]: rows for key, rows in model_rows(success, "augmentations", modalities="full").items()}
     ks = sorted(models)
     if len(ks) < 2 or ks[0] != 0 or "grasp_pose" not in set(models[ks[0]]["condition"]):
         return _row(finding, paper, "", NOT_RUN)
@@ -215,7 +215,7 @@ def _panels(success: pd.DataFrame, needed: set[str]) -> tuple[dict[str, dict[str
     modalities; the names of the others): a partial table (``auginsert.aggregate.progress``) may
     hold a panel without some of its models."""
     panels: dict[str, dict[str, pd.DataFrame]] = {}
-    for (train_set, _, modalities), rows in _models(success, "modality_ablation").items():
+    for (train_set, _, modalities), rows in model_rows(success, "modality_ablation").items():
         panels.setdefault(train_set, {})[modalities] = rows
     complete = {p: models for p, models in panels.items() if needed <= set(models)}
     return complete, sorted(set(panels) - set(complete))
