@@ -63,6 +63,21 @@ class Member:
     run: Run
     head: str
 
+    def record(self, tables: Sequence, **override) -> dict:
+        """The member as the aggregate stage reads it (:func:`member_record`), with its tables; ``override``
+        replaces fields (the benchmark's label as ``head``, its own ``experiment``)."""
+        fields = dict(experiment=self.experiment, train_set=self.train_set, k=self.k, modalities=self.modalities,
+                      head=self.head, seed=self.seed, model=self.run.path)  # fmt: skip
+        return member_record(**{**fields, **override}, tables=list(tables))
+
+
+def member_record(experiment: str, train_set: str, k: int, modalities: str, head: str, seed: int, model: str,
+                  tables: list) -> dict:  # fmt: skip
+    """One aggregate member: a model (``model``: its folder, or ``policy:<name>`` for a benchmark
+    policy) and its evaluation tables, as :func:`auginsert.aggregate.success_table` reads it."""
+    return {"experiment": experiment, "train_set": train_set, "k": k, "modalities": modalities, "head": head,
+            "seed": seed, "model": model, "tables": tables}  # fmt: skip
+
 
 @dataclasses.dataclass(frozen=True)
 class Experiment:

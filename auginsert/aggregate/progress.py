@@ -19,7 +19,6 @@ from collections.abc import Mapping
 from auginsert import plan
 from auginsert.aggregate import success_table, summary_table, write_csv
 from auginsert.aggregate.findings import findings_table, to_markdown
-from auginsert.plan.params import member
 
 
 def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None = None) -> tuple[list[dict], list]:
@@ -31,7 +30,7 @@ def evaluated_members(config: Mapping, results: pathlib.Path, scale: str | None 
         for m in exp.members:
             tables = [results / "evaluate" / m.run.path / f"{c}.csv" for c in exp.conditions]
             if all(t.is_file() for t in tables):
-                done.append(member(m.experiment, m.train_set, m.k, m.modalities, m.head, m.seed, m.run.path, tables))
+                done.append(m.record(tables))
             else:
                 missing.add(m.run)
     return done, sorted(missing)

@@ -306,6 +306,7 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
     conditions the failed run finished with the same policy and settings (their sidecars say so)
     and rolls the rest."""
     from auginsert import figures
+    from auginsert.experiments import member_record
     from auginsert.variations.catalog import load_catalog
 
     out = pathlib.Path(out)
@@ -322,16 +323,8 @@ def run(cfg: BenchmarkConfig, variations: Mapping, out: pathlib.Path, overwrite:
     tables = [staging / f"{c}.csv" for c in names]
     start = time.perf_counter()
     who = evaluate_tables(cfg, [catalog.condition(c) for c in names], tables, reuse=True)
-    member = {
-        "experiment": EXPERIMENT,
-        "train_set": who["name"],
-        "k": 0,
-        "modalities": who["modalities"],
-        "head": who["label"],
-        "seed": 0,
-        "tables": tables,
-        "model": f"policy:{who['name']}",
-    }
+    member = member_record(EXPERIMENT, who["name"], 0, who["modalities"], who["label"], 0, f"policy:{who['name']}",
+                           tables)  # fmt: skip
     gaps = summarize([member], staging / "success.csv", staging / "summary.csv", staging / "gaps.csv")
     (staging / "summary.md").write_text(summary_markdown(cfg, who["label"], gaps, time.perf_counter() - start))
     figures.run(staging / "summary.csv", {"x": "condition", "y": "success", "more_y": ["limit_failure"]},
@@ -396,7 +389,7 @@ def _evaluate(cfg: BenchmarkConfig, policy, name: str, conditions: Sequence, tab
     """:func:`evaluate_tables` once the policy is built."""
     from auginsert import modalities
     from auginsert.config import EvaluateConfig
-    from auginsert.evaluate import episode_rows, plan_checked, rates, write_table
+    from auginsert.evaluate import plan_checked, roll
     from auginsert.rollout import RolloutRunner
     from auginsert.utils.provenance import provenance
 
@@ -431,26 +424,20 @@ def _evaluate(cfg: BenchmarkConfig, policy, name: str, conditions: Sequence, tab
         for n, i in enumerate(todo):
             c, plan, table = conditions[i], plans[i], pathlib.Path(tables[i])
             ecfg = EvaluateConfig(condition=c.name, episodes=cfg.episodes, seed=cfg.seed, envs=cfg.envs,
-                                  workers=cfg.workers, threads=1, precision="fp32")  # fmt: skip
-            runner.use(list(c.entries))
+                                  workers=cfg.workers, threads=1, precision="fp32", videos=cfg.videos,
+                                  video_every=cfg.video_every)  # fmt: skip
             wrapped.condition = c.name
             before = dict(wrapped.counts)
-            results = runner.run(wrapped, plan)
-            rows = episode_rows(model_id, ecfg, plan, results)
-            success_rate, strict_rate = rates(rows)
-            meta = {"config": dataclasses.asdict(ecfg), "model": model_id, "benchmark": settings,
-                    "success_rate": success_rate, "strict_success_rate": strict_rate, "episodes": len(rows),
-                    **{k: wrapped.counts[k] - before[k] for k in COUNTS},
-                    "provenance": provenance(seed=cfg.seed)}  # fmt: skip
-            table.parent.mkdir(parents=True, exist_ok=True)
-            write_table(c, rows, table, meta)
-            if cfg.videos:
-                from auginsert.evaluate.video import record as record_videos
 
-                record_videos(wrapped, list(c.entries), plan[: cfg.videos], table.parent / "videos" / c.name,
-                              cfg.video_every)  # fmt: skip
+            def after(before=before) -> dict:  # this condition's action counts, known after its rollouts
+                return {**{k: wrapped.counts[k] - before[k] for k in COUNTS}, "provenance": provenance(seed=cfg.seed)}
+
+            meta = {"config": dataclasses.asdict(ecfg), "model": model_id, "benchmark": settings}
+            result = roll(
+                runner, wrapped, c, ecfg, plan, model_id, table, meta, after, table.parent / "videos" / c.name
+            )
             log.info("benchmark %s: %d / %d conditions, %s success %.2f (%.0f s)", label, n + 1, len(todo),
-                     c.name, success_rate, time.perf_counter() - start)  # fmt: skip
+                     c.name, result["success_rate"], time.perf_counter() - start)  # fmt: skip
     finally:
         runner.close()
     return {"name": name, "label": label, "modalities": setting, "privileged": privileged}

@@ -37,7 +37,7 @@ import dataclasses
 import json
 import logging
 import pathlib
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -141,17 +141,39 @@ def run_conditions(cfg: EvaluateConfig, checkpoint: pathlib.Path, conditions: Se
     try:
         log.info("rollouts: %s", runner.renderer())
         for c, cfg_c, plan, out_csv, video_dir in zip(conditions, cfgs, plans, out_csvs, video_dirs, strict=True):
-            runner.use(list(c.entries))
-            results = runner.run(policy, plan)
-            out[c.name] = _write(cfg_c, checkpoint, c, model_id, plan, results, state, record(device), out_csv)
-            if cfg.videos and video_dir is not None:
-                from auginsert.evaluate.video import record as record_videos
-
-                record_videos(policy, list(c.entries), plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
+            meta = {"config": dataclasses.asdict(cfg_c), "model": dict(model_id), "checkpoint": str(checkpoint),
+                    "selected": state.get("selected")}  # fmt: skip
+            provenance_of = {"checkpoint_provenance": state["provenance"],
+                             "provenance": {**provenance(seed=cfg_c.seed), **record(device)}}  # fmt: skip
+            out[c.name] = roll(runner, policy, c, cfg_c, plan, model_id, pathlib.Path(out_csv), meta,
+                               lambda p=provenance_of: p, video_dir)  # fmt: skip
             log.info("%s: %s", c.name, out[c.name])  # a condition's line: its success rates
     finally:
         runner.close()
     return out
+
+
+def roll(runner, policy, condition: Condition, cfg: EvaluateConfig, plan: list, model_id: Mapping,
+         out_csv: pathlib.Path, meta: Mapping, after: Callable[[], Mapping] = dict,
+         video_dir: pathlib.Path | None = None) -> dict:  # fmt: skip
+    """One policy under one condition, from rollouts to its table: the one path of this stage and
+    the benchmark. The runner takes the condition's entries and rolls ``plan``; the rows
+    (:func:`episode_rows`) and a sidecar of ``meta``, the rates and ``after()`` (what only the
+    rollouts know, e.g. the benchmark's action counts) are written by :func:`write_table`; then the
+    first ``cfg.videos`` episodes are recorded as GIFs under ``video_dir``. Returns
+    ``{"episodes", "success_rate", "strict_success_rate"}``."""
+    runner.use(list(condition.entries))
+    results = runner.run(policy, plan)
+    rows = episode_rows(model_id, cfg, plan, results)
+    success, strict = rates(rows)
+    record = {**meta, "success_rate": success, "strict_success_rate": strict, "episodes": len(rows), **after()}
+    out_csv.parent.mkdir(parents=True, exist_ok=True)
+    write_table(condition, rows, out_csv, record)
+    if cfg.videos and video_dir is not None:
+        from auginsert.evaluate.video import record as record_videos
+
+        record_videos(policy, list(condition.entries), plan[: cfg.videos], pathlib.Path(video_dir), cfg.video_every)
+    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
 
 
 def plan_checked(condition: Condition, seed: int, episodes: int) -> list:
@@ -163,21 +185,6 @@ def plan_checked(condition: Condition, seed: int, episodes: int) -> list:
     for values, _ in plan:
         condition.check(values)
     return plan
-
-
-def _write(cfg: EvaluateConfig, checkpoint: pathlib.Path, condition: Condition, model_id: Mapping, plan: list,
-           results: list[dict], state: Mapping, device_record: Mapping, out_csv: pathlib.Path) -> dict:  # fmt: skip
-    """One condition's table and sidecar, written only after its training-instance check passed."""
-    rows = episode_rows(model_id, cfg, plan, results)
-    success, strict = rates(rows)
-    meta = {
-        "config": dataclasses.asdict(cfg), "model": dict(model_id), "checkpoint": str(checkpoint),
-        "selected": state.get("selected"), "success_rate": success, "strict_success_rate": strict,
-        "episodes": len(rows),
-        "checkpoint_provenance": state["provenance"], "provenance": {**provenance(seed=cfg.seed), **device_record},
-    }  # fmt: skip
-    write_table(condition, rows, out_csv, meta)
-    return {"episodes": len(rows), "success_rate": success, "strict_success_rate": strict}
 
 
 def rates(rows: Sequence[Mapping]) -> tuple[float, float]:
@@ -206,6 +213,7 @@ __all__ = [
     "plan_checked",
     "rates",
     "read_rows",
+    "roll",
     "run",
     "run_conditions",
     "write_table",

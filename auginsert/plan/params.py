@@ -18,6 +18,7 @@ from collections.abc import Mapping
 from auginsert import config as stage_config
 from auginsert import modalities as modality_table
 from auginsert import paths
+from auginsert.experiments import member_record
 from auginsert.plan import models
 from auginsert.plan.resolve import Plan
 from auginsert.utils.plain import plain
@@ -191,21 +192,10 @@ def evaluate_model(plan: Plan) -> dict:
 
 
 # ------------------------------------------------------------------ aggregate and figures
-def member(experiment: str, train_set: str, k: int, modalities: str, head: str, seed: int, model: str,
-           tables: list[str]) -> dict:  # fmt: skip
-    """One aggregate member: a model (or a benchmark policy) and its evaluation tables."""
-    return {"experiment": experiment, "train_set": train_set, "k": k, "modalities": modalities, "head": head,
-            "seed": seed, "model": model, "tables": tables}  # fmt: skip
-
-
 def aggregate_members(plan: Plan, experiment: str) -> list[dict]:
     """An experiment's members with their tables (no plot or caption, so restyling reruns nothing)."""
     exp = plan.experiments[experiment]
-    out = []
-    for m in exp.members:
-        tables = [paths.evaluation_table(m.run, c) for c in exp.conditions]
-        out.append(member(m.experiment, m.train_set, m.k, m.modalities, m.head, m.seed, m.run.path, tables))
-    return _params(out)
+    return _params([m.record(paths.evaluation_table(m.run, c) for c in exp.conditions) for m in exp.members])
 
 
 def figure(plan: Plan, experiment: str) -> dict:
@@ -245,11 +235,11 @@ def benchmark_members(plan: Plan) -> list[dict]:
             continue
         label = f"{m.head} {m.train_set} k{m.k}" + ("" if m.modalities == "full" else f" {m.modalities}")
         tables = [paths.evaluation_table(m.run, c) for c in plan.conditions]
-        out.append(member(paths.BENCHMARK, m.train_set, m.k, m.modalities, label, m.seed, m.run.path, tables))
+        out.append(m.record(tables, experiment=paths.BENCHMARK, head=label))
     for name, p in plan.policies.items():
         label = f"{name} (privileged)" if p.privileged else name
-        out.append(member(paths.BENCHMARK, name, 0, p.modalities, label, 0, f"policy:{name}",
-                          paths.benchmark_tables(name, plan.conditions)))  # fmt: skip
+        out.append(member_record(paths.BENCHMARK, name, 0, p.modalities, label, 0, f"policy:{name}",
+                                 paths.benchmark_tables(name, plan.conditions)))  # fmt: skip
     return _params(out)
 
 
