@@ -42,6 +42,7 @@ import torch
 
 from auginsert.modalities import input_keys
 from auginsert.models import InputScaling, build_model, perceiver
+from auginsert.models.head import traits_of
 from auginsert.models.policy import make_policy
 from auginsert.utils.device import bf16_supported
 
@@ -80,7 +81,7 @@ def _training_step(batch: int, bf16: bool, fused: bool, model_fields: dict | Non
         else torch.optim.AdamW(model.parameters(), lr=1e-4)
     )
     keys, scaling = input_keys("full"), InputScaling()
-    chunked = hasattr(model, "training_loss")  # a head's own loss on (B, horizon, 3) chunks
+    chunked = traits_of(model).chunked  # a head's own loss on (B, horizon, 3) chunks
     raw = _batch(batch)
     target = torch.rand(batch, model.cfg.horizon, 3) * 2 - 1 if chunked else torch.zeros(batch, 3)
     tick = clock or (lambda _: None)

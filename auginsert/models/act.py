@@ -35,6 +35,7 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from torch import nn
 
+from auginsert.models.head import HeadTraits
 from auginsert.models.perceiver import EncoderConfig, PerceiverEncoder
 from auginsert.models.registry import register_model
 
@@ -89,6 +90,11 @@ class PerceiverACTConfig(EncoderConfig):
             raise ValueError(f"ensemble_window must be >= 1 or null, got {self.ensemble_window}")
         if min(self.decoder_layers, self.cvae_layers, self.latent) < 1 or not 0 <= self.dropout < 1:
             raise ValueError("decoder_layers, cvae_layers, latent must be >= 1 and dropout in [0, 1)")
+
+    def traits(self) -> HeadTraits:
+        """A chunking head, executed with temporal ensembling (or ``action_steps`` per chunk)."""
+        return HeadTraits(chunked=True, horizon=self.horizon, action_steps=self.action_steps,
+                          temporal_ensemble=self.temporal_ensemble, ensemble_window=self.ensemble_window)  # fmt: skip
 
 
 def _layers(cfg: PerceiverACTConfig, decoder: bool, n: int) -> nn.Module:

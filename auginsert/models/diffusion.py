@@ -43,6 +43,7 @@ import torch
 import torch.nn.functional as F  # noqa: N812
 from torch import nn
 
+from auginsert.models.head import HeadTraits
 from auginsert.models.perceiver import EncoderConfig, PerceiverEncoder
 from auginsert.models.registry import register_model
 
@@ -106,6 +107,11 @@ class PerceiverDiffusionConfig(EncoderConfig):
             raise ValueError(f"timestep_spacing must be leading, trailing or linspace, got {self.timestep_spacing!r}")
         if self.max_pad is not None and not 0 <= self.max_pad <= self.horizon - 1:
             raise ValueError(f"max_pad ({self.max_pad}) must be in [0, horizon - 1 = {self.horizon - 1}] or null")
+
+    def traits(self) -> HeadTraits:
+        """A chunking head with an observation horizon, padded chunks and an EMA of its weights."""
+        return HeadTraits(chunked=True, horizon=self.horizon, max_pad=self.max_pad, obs_horizon=self.obs_horizon,
+                          action_steps=self.action_steps, ema=(self.ema_power, self.ema_max_decay))  # fmt: skip
 
 
 def step_embedding(steps: torch.Tensor, dim: int) -> torch.Tensor:

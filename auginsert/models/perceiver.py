@@ -24,6 +24,7 @@ from torch import nn
 from torch.nn.attention import SDPBackend, sdpa_kernel
 
 from auginsert.modalities import MODALITIES
+from auginsert.models.head import HeadTraits
 from auginsert.models.registry import register_model
 
 
@@ -77,6 +78,11 @@ class EncoderConfig:
     def uses(self) -> tuple[str, ...]:
         """The modalities this configuration computes."""
         return MODALITIES[self.modalities]
+
+    def traits(self) -> HeadTraits:
+        """What the trainer and the rollout policy read of the head (:mod:`auginsert.models.head`):
+        a one-step head here; a chunking head's config returns its chunk sizes."""
+        return HeadTraits()
 
 
 def encoder_fields(entry: Mapping) -> dict:

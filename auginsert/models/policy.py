@@ -17,6 +17,7 @@ import numpy as np
 import torch
 
 from auginsert.modalities import input_keys
+from auginsert.models.head import traits_of
 from auginsert.models.registry import build_model
 from auginsert.models.scaling import InputScaling
 from auginsert.utils.device import autocast, use_bf16
@@ -94,13 +95,13 @@ class ChunkPolicy(TorchPolicy):
         if samples < 1 or (ensemble_window is not None and ensemble_window < 1):
             raise ValueError(f"samples ({samples}) and ensemble_window ({ensemble_window}) must be >= 1")
         self.seed, self.samples = seed, samples
-        self.ensemble_window = getattr(model, "ensemble_window", None) if ensemble_window is None else ensemble_window
-        # how chunks are executed: the model's settings unless given (with_execution)
-        self.action_steps: int = model.action_steps if action_steps is None else action_steps
-        self.ensemble = bool(getattr(model, "temporal_ensemble", False) if ensemble is None else ensemble)
+        traits = traits_of(model)  # how chunks are executed: the head's settings unless given (with_execution)
+        self.ensemble_window = traits.ensemble_window if ensemble_window is None else ensemble_window
+        self.action_steps: int = traits.action_steps if action_steps is None else action_steps
+        self.ensemble = bool(traits.temporal_ensemble if ensemble is None else ensemble)
         self.queues: dict[int, list[np.ndarray]] = {}  # episode -> its chunk's remaining actions
         self.chunks: dict[int, list[tuple[int, np.ndarray]]] = {}  # episode -> (step, chunk) still covering now
-        self.offset = getattr(model, "obs_horizon", 1) - 1  # a chunk's steps before the current one
+        self.offset = traits.obs_horizon - 1  # a chunk's steps before the current one
         self.history: dict[int, list[dict[str, np.ndarray]]] = {}  # episode -> its last `offset` observations
 
     def noise(self, episode: int, step: int, sample: int = 0) -> torch.Tensor:
@@ -183,9 +184,9 @@ class ChunkPolicy(TorchPolicy):
 
 def make_policy(model: torch.nn.Module, scaling: InputScaling, keys: tuple[str, ...], bf16: bool,
                 device: torch.device | str = "cpu") -> TorchPolicy:  # fmt: skip
-    """The rollout policy of ``model``: :class:`ChunkPolicy` for a chunking head (it has
-    ``sample``), else :class:`TorchPolicy` (one action per forward)."""
-    cls = ChunkPolicy if hasattr(model, "sample") else TorchPolicy
+    """The rollout policy of ``model``: :class:`ChunkPolicy` for a chunking head (its traits say
+    ``chunked``: it has ``sample``), else :class:`TorchPolicy` (one action per forward)."""
+    cls = ChunkPolicy if traits_of(model).chunked else TorchPolicy
     return cls(model, scaling, keys, bf16, device)
 
 

@@ -60,20 +60,22 @@ class Trainer:
         torch.manual_seed(cfg.seed)
         self.keys = input_keys(cfg.modalities)
         entry = {**cfg.model, "modalities": cfg.modalities}
-        head = model_config(entry)  # a chunking head trains on (B, horizon, 3) targets, padded at most max_pad
-        horizon, max_pad = getattr(head, "horizon", 1), getattr(head, "max_pad", None)
-        obs_horizon = getattr(head, "obs_horizon", 1)  # observations per sample, (B * n, ...) per key
-        self.data = ReplayData(dataset, "train", cfg.k, self.keys, horizon, max_pad, obs_horizon)
-        self.valid = ReplayData(dataset, "valid", 0, self.keys, horizon, max_pad, obs_horizon)
+        # a chunking head trains on (B, horizon, 3) targets padded at most max_pad, from obs_horizon
+        # observations per sample ((B * n, ...) per key): auginsert.models.head
+        self.traits = model_config(entry).traits()
+        shape = (self.traits.horizon, self.traits.max_pad, self.traits.obs_horizon)
+        self.data = ReplayData(dataset, "train", cfg.k, self.keys, *shape)
+        self.valid = ReplayData(dataset, "valid", 0, self.keys, *shape)
         # built on the CPU from the seed and then moved: the initial weights do not depend on the device
         self.model = build_model(entry).to(self.device)
         self.opt, self.schedule = _optimizer(self.model, cfg)
-        self.ema = None  # a head with ema_power keeps an EMA of its weights: rounds use and save it
-        if hasattr(self.model.cfg, "ema_power"):
+        self.ema = None  # a head with an EMA of its weights (traits.ema): rounds use and save it
+        if self.traits.ema is not None:
             from diffusers.training_utils import EMAModel
 
-            self.ema = EMAModel(self.model.parameters(), decay=self.model.cfg.ema_max_decay, use_ema_warmup=True,
-                                inv_gamma=1.0, power=self.model.cfg.ema_power)  # fmt: skip
+            power, max_decay = self.traits.ema
+            self.ema = EMAModel(self.model.parameters(), decay=max_decay, use_ema_warmup=True, inv_gamma=1.0,
+                                power=power)  # fmt: skip
         self.rng = np.random.default_rng([cfg.seed, 3])
         self.scaling = AUTHORS if cfg.input_scaling == "authors" else InputScaling()
         if cfg.normalize:  # statistics of the data this run trains on (never of validation or evaluation)
@@ -96,7 +98,7 @@ class Trainer:
         """A sampled batch (:class:`~auginsert.train.data.Batch`) as scaled model inputs, (B, 3) or
         (B, H, 3) float32 targets and the (B, H) pad mask on the device (None for a head without
         ``training_loss``, which reads no mask: nothing more crosses to the device per step)."""
-        pad = devices.to_device(is_pad, self.device) if hasattr(self.model, "training_loss") else None
+        pad = devices.to_device(is_pad, self.device) if self.traits.chunked else None
         return self.scaling(obs, self.keys, self.device), devices.to_device(actions, self.device), pad
 
     def train_step(self) -> torch.Tensor:
@@ -116,7 +118,7 @@ class Trainer:
         already on the device (the step counter is :meth:`train_step`'s); returns the detached L2
         loss (a head's own ``training_loss`` where it has one, on (B, horizon, 3) targets)."""
         self.model.train()
-        if hasattr(self.model, "training_loss"):
+        if self.traits.chunked:
             with self._autocast():
                 loss = self.model.training_loss(obs, targets, is_pad=is_pad).float()
         else:
@@ -156,7 +158,7 @@ class Trainer:
         total, n = 0.0, 0
         for i, (obs, actions, is_pad) in enumerate(self.valid.ordered(256)):
             inputs, targets, pad = self.inputs(obs, actions, is_pad)
-            if hasattr(self.model, "training_loss"):  # its loss under noise fixed per batch
+            if self.traits.chunked:  # its loss under noise fixed per batch
                 generator = torch.Generator(self.device).manual_seed(i)
                 with self._autocast():
                     total += float(self.model.training_loss(inputs, targets, generator, is_pad=pad)) * len(actions)

@@ -37,3 +37,20 @@ def test_forward_shapes_and_save_load_round_trip(kind, modalities):
     clone.load_state_dict(torch.load(buffer, weights_only=True))
     with torch.no_grad():
         torch.testing.assert_close(clone(obs), out, rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("kind", model_names())
+def test_a_heads_traits_are_what_its_module_implements(kind):
+    """What the trainer and the rollout policy read of a head (auginsert.models.head) matches it:
+    a chunking head implements ChunkHead and samples (B, horizon, 3); a one-step head has neither."""
+    from auginsert.models.head import ChunkHead, HeadTraits
+
+    model = build_model({"type": kind, "modalities": "full"}).eval()
+    traits = model.cfg.traits()
+    assert isinstance(traits, HeadTraits)
+    assert traits.chunked == isinstance(model, ChunkHead)
+    assert 1 <= traits.action_steps <= traits.horizon and 1 <= traits.obs_horizon <= traits.horizon
+    if traits.chunked:
+        obs = _batch(input_keys("full"), n=2 * traits.obs_horizon)
+        with torch.no_grad():
+            assert model.sample(obs, torch.randn(2, traits.horizon, 3)).shape == (2, traits.horizon, 3)
