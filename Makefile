@@ -29,7 +29,7 @@ bench:  ## env speed against robosuite's TwoArmPegInHole
 	.venv/bin/python benchmarks/env_speed.py
 
 gallery:  ## README picture
-	.venv/bin/python scripts/render_gallery.py docs/gallery.png
+	.venv/bin/auginsert gallery docs/gallery.png
 
 lint:  ## ruff, snakefmt and snakemake --lint (also run by make test: tests/test_lint.py)
 	.venv/bin/ruff check auginsert tests benchmarks scripts workflow

@@ -6,6 +6,8 @@
     auginsert heads results/aggregate/policy_heads/success.csv   policy heads against BC-MLP
     auginsert teleop out.hdf5 [--demos 57]               keyboard demonstrations in a window
     auginsert policy-server --policy pkg.mod:factory     serve a policy to ``--policy-cmd``
+    auginsert gallery docs/gallery.png                   the scene gallery (shapes, bodies, views)
+    auginsert variation-gallery docs/variations.png      every variation factor's instances
 
 ``python -m auginsert.cli <verb>`` is the same; the modules' own ``python -m`` entry points
 (``auginsert.benchmark``, ``auginsert.aggregate.findings``, ...) call this.
@@ -110,6 +112,37 @@ def _policy_server(argv: Sequence[str]) -> int:
     return 0
 
 
+def _gallery(argv: Sequence[str]) -> int:
+    from auginsert.env.gallery import render_gallery
+
+    about = (
+        "The scene gallery PNG: the shape x body catalogue and the canonical start from the wrist and front cameras."
+    )
+    parser = argparse.ArgumentParser(prog="auginsert gallery", description=about)
+    parser.add_argument("out", type=pathlib.Path, nargs="?", default=pathlib.Path("docs/gallery.png"))
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    print(render_gallery(args.out, seed=args.seed))
+    return 0
+
+
+def _variation_gallery(argv: Sequence[str]) -> int:
+    import yaml
+
+    from auginsert.variations.catalog import load_catalog
+    from auginsert.variations.gallery import render_variation_gallery
+
+    parser = argparse.ArgumentParser(prog="auginsert variation-gallery", description="The variation gallery PNG: "
+                                     "sampled instances of every factor of a config's variations section.")  # fmt: skip
+    parser.add_argument("out", type=pathlib.Path, nargs="?", default=pathlib.Path("docs/variations.png"))
+    parser.add_argument("--config", type=pathlib.Path, default=pathlib.Path("config/config.yaml"))
+    parser.add_argument("--instances", type=int, default=3, help="instances per factor and split")
+    args = parser.parse_args(argv)
+    catalog = load_catalog(yaml.safe_load(args.config.read_text())["variations"])
+    print(render_variation_gallery(catalog, args.out, instances=args.instances))
+    return 0
+
+
 VERBS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     "benchmark": (_benchmark, "an outside policy on every held-out condition (docs/benchmark.md)"),
     "findings": (_findings, "the paper's findings of a success table"),
@@ -117,6 +150,8 @@ VERBS: dict[str, tuple[Callable[[Sequence[str]], int], str]] = {
     "heads": (_heads, "policy heads against BC-MLP on the same episodes"),
     "teleop": (_teleop, "keyboard demonstrations in a window"),
     "policy-server": (_policy_server, "serve a policy from this process to `benchmark --policy-cmd`"),
+    "gallery": (_gallery, "the scene gallery PNG (the README's picture)"),
+    "variation-gallery": (_variation_gallery, "the variation gallery PNG of a config"),
 }
 
 

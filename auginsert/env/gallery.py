@@ -1,6 +1,6 @@
 """Pictures of the scene for people: the shape x body catalogue and the canonical wrist views.
 
-Used by ``scripts/render_gallery.py`` (README picture) and the env rules of the workflow.
+Used by ``auginsert gallery`` (a docs picture) and the env rules of the workflow.
 """
 
 from __future__ import annotations

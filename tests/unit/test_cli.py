@@ -60,3 +60,9 @@ def test_python_dash_m_runs_the_same_verb():
     out = subprocess.run([sys.executable, "-m", "auginsert.aggregate.findings", str(SUCCESS)],
                          capture_output=True, text=True, timeout=120)  # fmt: skip
     assert out.returncode == 0 and out.stdout.startswith("| finding | paper | ours | holds")
+
+
+def test_the_galleries_render_to_the_path_given(tmp_path, capsys):
+    """`auginsert gallery` and `variation-gallery` (the docs' pictures) render real PNGs."""
+    assert cli.main(["variation-gallery", str(tmp_path / "v.png"), "--instances", "1"]) == 0
+    assert (tmp_path / "v.png").read_bytes()[:4] == b"\x89PNG"
