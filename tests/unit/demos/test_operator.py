@@ -22,9 +22,13 @@ def _traits(**changes) -> OperatorTraits:
     return dataclasses.replace(traits, **changes)
 
 
-def _drive(traits, truths, seed=1):
+def _ramp(i):
+    return np.full(12, 1e3 * i)
+
+
+def _drive(traits, truths, seed=1, wrench=_ramp):
     op = KeyboardOperator(traits, np.random.default_rng(seed))
-    return op, np.array([op.act(t, HOLE_ROT, ft=np.full(12, 1e3 * i)) for i, t in enumerate(truths)])
+    return op, np.array([op.act(t, HOLE_ROT, ft=wrench(i)) for i, t in enumerate(truths)])
 
 
 def _approach(n=60):
@@ -54,8 +58,12 @@ def test_the_present_and_the_wrench_do_not_reach_its_keys():
     _, actions = _drive(traits, truths)
     moved = truths.copy()
     moved[-4:] += 0.01
-    _, again = _drive(traits, moved)
+    _, again = _drive(traits, moved, wrench=lambda i: np.random.default_rng(i).normal(0.0, 500.0, 12))
     np.testing.assert_array_equal(actions, again)
+    earlier = truths.copy()  # the check can fail: what it saw a delay ago does reach its keys
+    earlier[:-4] += np.array([0.004, 0.0, -0.004])
+    _, changed = _drive(traits, earlier)
+    assert not np.array_equal(actions[4:], changed[4:])
 
 
 def test_traits_vary_per_demo_within_their_documented_ranges():
