@@ -3,7 +3,8 @@
     .venv/bin/python scripts/plot_curves.py OUT.png LABEL=RUN_DIR [LABEL=RUN_DIR ...]
         [--dataset results/augment/none/dataset.hdf5] [--table OUT.md]
 
-Each ``RUN_DIR`` holds a ``metrics.jsonl`` (a workflow training or ``benchmarks/train_lever.py``).
+Each ``RUN_DIR`` holds a ``metrics.jsonl`` (a workflow training or ``benchmarks/train_lever.py``), or
+the ``train.log`` of a run still going.
 Left: validation loss against the step (every logged point); right: the selection rounds' rollout
 success. ``--dataset``: also the validation loss of the constant predictor, the training split's
 mean action (a model at that line has learned nothing from its inputs). ``--table``: per run, the
@@ -24,11 +25,16 @@ import numpy as np  # noqa: E402
 
 
 def rounds(run: pathlib.Path) -> list[dict]:
-    """The rounds of a run's metrics.jsonl (a clear error where there is none)."""
-    path = run / "metrics.jsonl"
-    if not path.is_file():
-        raise SystemExit(f"{run}: no metrics.jsonl")
-    return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    """The rounds of a run: its metrics.jsonl, or for a run still going (or stopped) the ``round
+    {...}`` lines of its ``train.log``; a clear error where there is neither."""
+    path, log = run / "metrics.jsonl", run / "train.log"
+    if path.is_file():
+        return [json.loads(line) for line in path.read_text().splitlines() if line.strip()]
+    if log.is_file():
+        found = [json.loads(line.split(" round ", 1)[1]) for line in log.read_text().splitlines() if " round {" in line]
+        if found:
+            return found
+    raise SystemExit(f"{run}: no metrics.jsonl, and no round in a train.log")
 
 
 def constant_loss(dataset: pathlib.Path) -> float:
