@@ -16,6 +16,7 @@ import logging
 import secrets
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Callable, Mapping, Sequence
 from multiprocessing.connection import Client, Listener
@@ -30,7 +31,8 @@ if TYPE_CHECKING:
     from auginsert.variations.base import VariationSet
 
 log = logging.getLogger(__name__)
-WORKER_START_TIMEOUT_S = 300
+WORKER_START_TIMEOUT_S = 300  # a worker that has not connected by then is an error (RolloutError)
+WORKER_MODULE = "auginsert.rollout.worker"  # what each worker process runs (python -m)
 PROGRESS_EVERY_S = 60.0  # a progress line in the job log at most this often (a long evaluation or round)
 # batched obs -> (B, 3) actions; a policy with ``act(batch, episodes, steps)`` is called that way
 # instead, told each row's episode index and step within it (a chunking head's action queues)
@@ -134,10 +136,40 @@ def _start_worker(n: int, entries: list, use_images: bool, seed: int, privileged
     Snakemake script), and unlike fork it does not inherit torch's thread pools."""
     authkey = secrets.token_bytes(16)
     with Listener(family="AF_UNIX", authkey=authkey) as listener:
-        proc = subprocess.Popen([sys.executable, "-m", "auginsert.rollout.worker", listener.address, authkey.hex()])
-        conn = listener.accept()
+        proc = subprocess.Popen([sys.executable, "-m", WORKER_MODULE, listener.address, authkey.hex()])
+        conn = _accept(listener, proc)
     conn.send((n, entries, use_images, seed, privileged))
     return proc, conn
+
+
+def _accept(listener: Listener, proc: subprocess.Popen):
+    """The worker's connection, or a :class:`RolloutError` if it exits before connecting or does not
+    connect within :data:`WORKER_START_TIMEOUT_S` (instead of waiting on the listener for ever)."""
+    accepted: dict = {}
+
+    def accept() -> None:
+        try:
+            accepted["conn"] = listener.accept()
+        except Exception as err:  # the listener closed under it, or a failed handshake
+            accepted["error"] = err
+
+    waiter = threading.Thread(target=accept, daemon=True)
+    waiter.start()
+    deadline = time.monotonic() + WORKER_START_TIMEOUT_S
+    while waiter.is_alive():
+        waiter.join(0.2)
+        if waiter.is_alive() and proc.poll() is not None:
+            raise RolloutError(f"a rollout worker exited with code {proc.returncode} before it connected "
+                               "(its error is above in the job log)")  # fmt: skip
+        if waiter.is_alive() and time.monotonic() > deadline:
+            proc.kill()
+            proc.wait()
+            raise RolloutError(f"a rollout worker did not connect within {WORKER_START_TIMEOUT_S} s")
+    if "error" in accepted:
+        proc.kill()
+        proc.wait()
+        raise RolloutError(f"a rollout worker's connection failed: {accepted['error']}")
+    return accepted["conn"]
 
 
 class RolloutRunner:
@@ -163,7 +195,11 @@ class RolloutRunner:
         sizes = [n_envs // workers + (w < n_envs % workers) for w in range(workers)]
         self._pipes, self._procs, self._slots = [], [], []
         for w, size in enumerate(sizes):
-            proc, conn = _start_worker(size, list(entries), use_images, seed, privileged)
+            try:
+                proc, conn = _start_worker(size, list(entries), use_images, seed, privileged)
+            except RolloutError:
+                self.close()  # the workers started before this one
+                raise
             self._pipes.append(conn)
             self._procs.append(proc)
             self._slots += [(w, i) for i in range(size)]
