@@ -43,7 +43,7 @@ BEGIN, END = "<!-- findings:begin -->", "<!-- findings:end -->"
 FIGURES_BEGIN, FIGURES_END = "<!-- figures:begin -->", "<!-- figures:end -->"
 RUN_BEGIN, RUN_END = "<!-- run:begin -->", "<!-- run:end -->"
 SCALES_BEGIN, SCALES_END = "<!-- scales:begin -->", "<!-- scales:end -->"
-EVALUATIONS = "evaluate/*/k*/*/seed*/*.csv"  # the default model's tables, one folder per evaluation job
+MODELS = ("*/k*/*/seed*", "heads/*/*/k*/*/seed*")  # a model's folder below train/ and evaluate/ (a head's too)
 LOG_TIME = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$", re.M)
 SINGLE = ("body_shape", "camera_pose", "grasp_pose", "peg_hole_shape", "scene_appearance", "sensor_noise")
 PAPER = {
@@ -152,27 +152,43 @@ def findings_markdown(findings: pd.DataFrame) -> str:
 def run_facts(results: pathlib.Path, cpu: str, description: str) -> dict:
     """What the README says about a finished run, every value read from what the run wrote: the commit
     (its checkpoints' provenance), the trainings and evaluation jobs (their folders), the precision
-    (the training logs' ``bf16=`` line) and the wall time (Snakemake's own log of the call, from its
-    start to its last job's end; ``calls``: how many ``snakemake`` calls made it)."""
+    (the training logs' ``bf16=`` line) and the wall time (from the start of Snakemake's first logged
+    call to the writing of the README's figures and tables; ``calls``: how many ``snakemake`` calls
+    that ran a job made it)."""
     workdir = results.resolve().parent
-    checkpoints = [p for p in sorted(results.glob("train/*/k*/*/seed*/checkpoint.pt")) if p.parts[-6] != "heads"]
+    checkpoints = sorted(p for pattern in MODELS for p in results.glob(f"train/{pattern}/checkpoint.pt"))
     if not checkpoints:
         sys.exit(f"no training under {results / 'train'}")
     commits = {json.loads(p.with_name(p.name + ".meta.json").read_text())["git_commit"] for p in checkpoints}
     logs = sorted((workdir / ".snakemake/log").glob("*.snakemake.log"))
     if not logs:
         sys.exit(f"no Snakemake log under {workdir / '.snakemake/log'}: the run's wall time is unknown")
-    start = datetime.datetime.strptime(logs[0].name.split(".")[0], "%Y-%m-%dT%H%M%S")
-    ends = LOG_TIME.findall(logs[-1].read_text())
-    end = datetime.datetime.strptime(" ".join(ends[-1].split()), "%a %b %d %H:%M:%S %Y")
+    # the run ends when the README's results were written (a later call, e.g. a rerun of the benchmark,
+    # is not part of it); its calls are those that ran a job before then
+    end = datetime.datetime.fromtimestamp(max(p.stat().st_mtime for p in results_files(results)))
+    started = {log: datetime.datetime.strptime(log.name.split(".")[0], "%Y-%m-%dT%H%M%S") for log in logs}
+    logs = [log for log in logs if started[log] < end and LOG_TIME.search(log.read_text())]
+    if not logs:
+        sys.exit(
+            f"no Snakemake log under {workdir / '.snakemake/log'} ran a job before {end}: the wall time is unknown"
+        )
+    start = started[logs[0]]
     bf16 = {line.rsplit("bf16=", 1)[1][:4] for log in (workdir / "logs/train/train_policy").glob("*.log")
             for line in log.read_text().splitlines() if " parameters, bf16=" in line}  # fmt: skip
     return {
         "commit": "/".join(sorted(c[:7] for c in commits)), "cpu": cpu, "description": description,
         "precision": "/".join(sorted({"True": "bf16", "Fals": "fp32"}[b] for b in bf16)) or "unknown",
-        "trainings": len(checkpoints), "evaluation_jobs": len({p.parent for p in results.glob(EVALUATIONS)}),
+        "trainings": len(checkpoints),
+        "evaluation_jobs": len({p.parent for pattern in MODELS for p in results.glob(f"evaluate/{pattern}/*.csv")}),
         "wall_s": int((end - start).total_seconds()), "calls": len(logs), "date": start.date().isoformat(),
     }  # fmt: skip
+
+
+def results_files(results: pathlib.Path) -> list[pathlib.Path]:
+    """The files of a finished run that the README shows (its four figures and three tables)."""
+    return [results / f"figures/{name}.png" for name in FIGURES] + [
+        results / f"aggregate/{name}.csv" for name in TABLES
+    ]
 
 
 def run_markdown(run: dict) -> str:
@@ -291,8 +307,7 @@ def main() -> None:
     if args.heads:
         heads_results(args)
         return
-    sources = [args.results / f"figures/{name}.png" for name in FIGURES]
-    sources += [args.results / f"aggregate/{name}.csv" for name in TABLES]
+    sources = results_files(args.results)
     missing = [str(p) for p in sources if not p.is_file()]
     if missing:
         sys.exit(f"not a finished run, missing: {', '.join(missing)}")

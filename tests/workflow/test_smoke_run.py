@@ -107,8 +107,9 @@ def test_whole_dag_tables_and_figures(smoke):
 def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
     readme = tmp_path / "README.md"
     readme.write_text(
-        "# t\n\n<!-- figures:begin -->\nSTALE-FIGURES\n<!-- figures:end -->\n\n"
-        "<!-- findings:begin -->\nSTALE-TABLE\n<!-- findings:end -->\n\nrest\n"
+        "# t\n\n<!-- run:begin -->\nSTALE-RUN\n<!-- run:end -->\n\n<!-- figures:begin -->\nSTALE-FIGURES\n"
+        "<!-- figures:end -->\n\n<!-- findings:begin -->\nSTALE-TABLE\n<!-- findings:end -->\n\n"
+        "<!-- scales:begin -->\nSTALE-SCALES\n<!-- scales:end -->\n\nrest\n"
     )
     cmd = [sys.executable, str(ROOT / "scripts/readme_results.py"), str(smoke / "results"),
            "--docs", str(tmp_path / "docs"), "--readme", str(readme), "--run", "the smoke run"]  # fmt: skip
@@ -118,8 +119,12 @@ def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
         assert (tmp_path / f"docs/{name}.png").read_bytes() == (smoke / f"results/figures/{name}.png").read_bytes()
     findings = pd.read_csv(smoke / "results/aggregate/findings.csv", keep_default_na=False)
     text = readme.read_text()
-    assert "STALE-TABLE" not in text and "STALE-FIGURES" not in text and text.endswith("rest\n")
-    assert text.count("\n| ") == len(findings) + 1 + 5  # findings: header + rows; figures: header + 4 rows
+    assert not any(f"STALE-{b}" in text for b in ("RUN", "FIGURES", "TABLE", "SCALES")) and text.endswith("rest\n")
+    # findings: header + rows; figures: header + 4 rows; scales: header + 8 rows
+    assert text.count("\n| ") == len(findings) + 1 + 5 + 9
+    run = json.loads((tmp_path / "docs/run.json").read_text())  # read from what the smoke run wrote
+    assert run["trainings"] == len(list((smoke / "results/train").rglob("seed*/checkpoint.pt")))  # the heads' too
+    assert run["wall_s"] > 0 and run["precision"] in ("bf16", "fp32") and run["cpu"]
     assert "(a model it needs is not in this run)" in text  # the smoke grid has no noise set, no no_vision
     assert all(f"**{h}**" in text for h in findings.holds) and "the smoke run" in (tmp_path / "docs/RUN.md").read_text()
     partial = tmp_path / "partial"

@@ -36,12 +36,16 @@ def test_vector_env_of_four_runs_random_actions():
         assert obs["ft_history"].shape == (4, 32, 12) and obs["proprio"].shape == (4, 14)
         assert len({p.tobytes() for p in obs["proprio"]}) == 4  # each env its own start (seeds 0-3)
         assert set(infos["variations"]) >= {"grasp_pose/grasp_pose", "sensor_noise/sensor_noise"}
-        ended = np.zeros(4, bool)
-        for _ in range(60):
+        envs.action_space.seed(0)
+        for _ in range(10):
             obs, reward, terminated, truncated, infos = envs.step(envs.action_space.sample())
             assert envs.observation_space.contains(obs) and reward.shape == (4,)
+        push = np.tile(np.array([0.0, 1.0, 0.0], np.float32), (4, 1))  # +y: into the hole, whatever the aim
+        ended = np.zeros(4, bool)
+        for _ in range(60):
+            obs, reward, terminated, truncated, infos = envs.step(push)
             ended |= terminated | truncated
-        assert ended.any()  # random pushes end at a force limit or by luck in the hole
+        assert ended.all()  # a blind push ends in the hole or at the force limit within 3 s
     finally:
         envs.close()
 
