@@ -132,15 +132,14 @@ def test_the_readme_results_come_from_a_finished_run(smoke, tmp_path):
     out = subprocess.run([*cmd[:2], str(partial), *cmd[3:]], capture_output=True, text=True)
     assert out.returncode == 1 and "not a finished run, missing:" in out.stderr
     assert readme.read_text() == text  # nothing written
-    # --heads: the policy_heads figure, tables and the head-against-BC table
-    readme.write_text("# t\n\n<!-- heads:begin -->\nSTALE\n<!-- heads:end -->\n")
+    # --heads: the policy_heads figure and tables to their own page (another run's; the README links it)
     out = subprocess.run([*cmd, "--heads"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     figure = (smoke / "results/figures/policy_heads.png").read_bytes()
     assert (tmp_path / "docs/policy_heads.png").read_bytes() == figure
-    text = readme.read_text()
-    assert "STALE" not in text and "| None | ACT | success | 0." in text and "| None | Diffusion | F/T-limit" in text
-    assert "| none | perceiver_diffusion | all_variations |" in (tmp_path / "docs/RUN_policy_heads.md").read_text()
+    page = (tmp_path / "docs/RUN_policy_heads.md").read_text()
+    assert "| None | ACT | success | 0." in page and "| None | Diffusion | F/T-limit" in page
+    assert "| none | perceiver_diffusion | all_variations |" in page and readme.read_text() == text  # README as it was
 
 
 def test_a_new_factor_and_training_set_from_config_alone(smoke, tmp_path):
