@@ -96,17 +96,20 @@ def stage_fields(cls: type, section: Mapping, scale: Mapping, given: Mapping) ->
             value = f.default
         else:
             raise ValueError(f"{cls.__name__}.{f.name}: no value in the config section, the scale or the job")
-        default = f.default if f.default is not dataclasses.MISSING else dataclasses.MISSING
-        if f.name in ALWAYS.get(cls, set()) or _plain(value) != _plain(default):
+        if f.name in ALWAYS.get(cls, set()) or not _is_default(value, f.default):
             out[f.name] = value
     return out
 
 
-def _plain(value):
-    """A value for comparison with a default (a dataclass default becomes its fields' dict)."""
-    if value is dataclasses.MISSING:
-        return value
-    return plain(dataclasses.asdict(value) if dataclasses.is_dataclass(value) else value, sort_keys=True)
+def _is_default(value, default) -> bool:
+    """Whether ``value`` is the field's default; for a nested config (a dataclass default) the value is
+    its fields set over the default's (``{}``: the default itself)."""
+    if default is dataclasses.MISSING:
+        return False
+    if dataclasses.is_dataclass(default):
+        fields = dataclasses.asdict(default)
+        return plain({**fields, **value}, sort_keys=True) == plain(fields, sort_keys=True)
+    return plain(value, sort_keys=True) == plain(default, sort_keys=True)
 
 
 def _scale(plan: Plan) -> dict:
@@ -148,10 +151,7 @@ def train(plan: Plan, modalities: str, k: int | str, seed: int | str, head: str 
     given = {"modalities": modalities, "k": int(k), "seed": int(seed),
              "model": models.head_model(plan.config, plan.sizes, head),
              "optimizer": models.optimizer(plan.config, plan.sizes, head)}  # fmt: skip
-    fields = stage_fields(stage_config.TrainConfig, plan.config["train"], scale, given)
-    if not fields.get("optimizer", True):  # {}: the authors' optimizer, the default (no key, no rerun)
-        del fields["optimizer"]
-    return _params(fields)
+    return _params(stage_fields(stage_config.TrainConfig, plan.config["train"], scale, given))
 
 
 def train_entries(plan: Plan, train_set: str) -> list[dict]:
