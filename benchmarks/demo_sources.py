@@ -2,7 +2,7 @@
 
     .venv/bin/python benchmarks/demo_sources.py OUT_DIR
         [--sources keyboard:key scripted:key keyboard:eef_delta scripted:eef_delta] [--demos 50 7]
-        [--seed 20242025] [--json OUT.json]
+        [--seed 20242025] [--json OUT.json] [--settle 10 20]
 
 For every ``source:labels`` pair: the demos stage (``auginsert.demos.run``) writes
 ``OUT_DIR/<source>_<labels>/demos.hdf5``, the augment stage replays every demo canonically
@@ -27,8 +27,10 @@ import time
 from auginsert.utils.logs import job_logging
 
 
-def replay_depths(demos_path: pathlib.Path) -> dict:
+def replay_depths(demos_path: pathlib.Path, settle_steps: int = 0) -> dict:
     """Open-loop replays of each demo's ``actions`` in the canonical env: how deep the peg gets.
+
+    ``settle_steps`` zero actions follow the demo's (a lagging arm catches up with its target).
 
     Returns the share of demos whose replay succeeds (the env's verdict), reaches the authors'
     forgiving clone check (centre distance < 90 mm, >= 8.8 mm inserted; the authors' code) and the
@@ -50,7 +52,7 @@ def replay_depths(demos_path: pathlib.Path) -> dict:
             env.clear_variations()
             env.reset(InitialCondition(**{k: tuple(v) for k, v in spec["initial"].items()}))
             deepest, info = 0.0, {"success": False}
-            for action in group["actions"][()]:
+            for action in np.concatenate([group["actions"][()], np.zeros((settle_steps, 3))]):
                 _, _, done, info = env.step(action)
                 deepest = max(deepest, BODY_LENGTH_M + PEG_LENGTH_M - abs(info["peg_in_hole"][1]))
                 if done:
@@ -63,8 +65,10 @@ def replay_depths(demos_path: pathlib.Path) -> dict:
             "depth_mm_median": round(float(np.median(depth)), 2)}  # fmt: skip
 
 
-def one_source(out: pathlib.Path, source: str, labels: str, n_train: int, n_valid: int, seed: int) -> dict:
-    """Demos, their canonical replays and the source's row."""
+def one_source(out: pathlib.Path, source: str, labels: str, n_train: int, n_valid: int, seed: int,
+               settle: tuple[int, ...] = ()) -> dict:  # fmt: skip
+    """Demos, their canonical replays and the source's row (``settle``: label replays with that
+    many zero actions after the demo's, ``label_replay_settle``)."""
     from auginsert import augment, demos
     from auginsert.config import AugmentConfig, DemosConfig
     from auginsert.demos.stats import source_table
@@ -79,7 +83,10 @@ def one_source(out: pathlib.Path, source: str, labels: str, n_train: int, n_vali
     replays = augment.run_shard(cfg, out / "demos.hdf5", 0, out / "dataset.hdf5")
     return {"source": source, "labels": labels, "demos_wall_s": round(demos_s, 1),
             "collection": {k: summary[k] for k in ("attempts", "acceptance_rate", "discarded") if k in summary},
-            "label_replay": replayed, "canonical_replays": replays["demos"],
+            "label_replay": replayed,
+            **({"label_replay_settle": {str(n): replay_depths(out / "demos.hdf5", n) for n in settle}}
+               if settle else {}),
+            "canonical_replays": replays["demos"],
             **source_table(str(out / "dataset.hdf5"))}  # fmt: skip
 
 
@@ -92,13 +99,14 @@ def main() -> None:
     parser.add_argument("--demos", nargs=2, type=int, default=[50, 7], metavar=("TRAIN", "VALID"))
     parser.add_argument("--seed", type=int, default=20242025)
     parser.add_argument("--json", type=pathlib.Path)
+    parser.add_argument("--settle", nargs="+", type=int, default=[], help="also replay with N zero actions after")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     job_logging(args.out / "demo_sources.log")  # before robosuite is imported
     rows = []
     for spec in args.sources:
         source, labels = spec.split(":")
-        row = one_source(args.out / f"{source}_{labels}", source, labels, *args.demos, args.seed)
+        row = one_source(args.out / f"{source}_{labels}", source, labels, *args.demos, args.seed, tuple(args.settle))
         print(json.dumps(row), flush=True)
         rows.append(row)
     if args.json:

@@ -3,7 +3,8 @@
 For every demo: its canonical replay (copy 0) and ``copies`` (T) augmented replays, each under one
 sample of the training variation set, held for the whole episode, from the demo's own initial
 condition, with the demo's actions replayed open-loop and observations recorded at every step
-(``D^ = D u augmentations``). A replay counts when the evaluation would score it a success (the
+(``D^ = D u augmentations``); measured-motion labels are followed by ``SETTLE_STEPS`` zero actions.
+A replay counts when the evaluation would score it a success (the
 env's verdict, the authors' rule: the peg in, even on a step where the F/T limit trips; no limit
 crossed before it from step 10 on); the strict reading (limit crossed, peak force and torque) is
 kept in the replay's attributes. The demonstrator only keeps demos that cross no limit at all,
@@ -38,6 +39,20 @@ from auginsert.variations.base import VariationSet
 
 log = logging.getLogger(__name__)
 OBS_KEYS = tuple(dataset.OBS_SHAPES)
+# A demo whose labels are the measured motion (``demos.labels: eef_delta``; it keeps its commands as
+# ``key_actions``) replays them as commands, and the arm lags them as it lagged the keys (~0.5 s),
+# so the replayed peg ends short of the demo's. Zero actions after the last let it catch up with
+# its target: canonical replays that succeed, 0.54 with none, 0.81 with 10 or more (the rest trip
+# the force limit first; docs/measurements/touch/operator.md).
+SETTLE_STEPS = 10
+
+
+def replayed_actions(group: h5py.Group) -> np.ndarray:
+    """A demo's actions as augment replays them: measured-motion labels get ``SETTLE_STEPS`` zeros."""
+    actions = group["actions"][()]
+    if "key_actions" in group:
+        actions = np.concatenate([actions, np.zeros((SETTLE_STEPS, actions.shape[1]), actions.dtype)])
+    return actions
 
 
 @dataclasses.dataclass
@@ -131,7 +146,7 @@ def run_shard(cfg: AugmentConfig, demos_path: pathlib.Path, shard: int, out: pat
                 continue
             group = f["data"][key]
             spec = dataset.read_attrs(group)["episode"]
-            replays, reason = _demo_replays(env, cfg, varset, k, group["actions"][()], spec, tallies)
+            replays, reason = _demo_replays(env, cfg, varset, k, replayed_actions(group), spec, tallies)
             demos.add(reason)
             if reason:
                 log.warning("demo %s dropped: %s", key, reason)

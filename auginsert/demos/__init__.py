@@ -59,7 +59,7 @@ def _recorded(cfg: DemosConfig) -> tuple[list[dict], dict]:
     from auginsert.env import make_env
 
     record = keyboard_demo if cfg.source == "keyboard" else scripted_demo
-    env = make_env(seed=cfg.seed, use_images=False)
+    env = make_env(seed=cfg.seed, use_images=False, step_after_done=True)  # a demo's success tail
     episodes, failures, tried = [], collections.Counter(), 0
     for index in range(cfg.n_train + cfg.n_valid):
         episode, took = record(env, dataset.demo_key(index), cfg.seed, index)

@@ -19,6 +19,9 @@ MAX_ATTEMPTS_PER_DEMO = 5  # the scripted demonstrator succeeds ~always; a bound
 # A person fails some attempts (force or torque limit, horizon); the paper keeps only successes.
 # The bound only stops a broken operator model from looping: acceptance is reported, not forced.
 MAX_KEYBOARD_ATTEMPTS_PER_DEMO = 20
+# The authors' collection loop ended a demo once success had held for 5 consecutive steps (the
+# first success and 5 more); rollouts and replays end at the first success.
+SUCCESS_HOLD_STEPS = 5
 
 
 def episode_spec(env: InsertionEnv, seed: list, source: str) -> dict:
@@ -82,22 +85,30 @@ def keyboard_demo(
 ) -> tuple[dict, dict]:
     """One successful demo of the keyboard operator in the canonical env, and its attempts.
 
-    Attempt ``a`` of demo ``index`` draws its start, then the person (:class:`OperatorTraits`),
-    then the person's reading noise from ``episode_rng(base_seed, "demos", index, a)``: the
-    scripted source's starts, the same seed. An attempt is kept when the env scores it a success
-    (the paper keeps every successful attempt; augment's canonical replay then succeeds too); the
-    others are discarded and counted by reason.
+    The person (:class:`OperatorTraits`) is drawn once per demo, from
+    ``episode_rng(base_seed, "operator", index)``: one who fails tries again, so the kept demos are
+    not weighted toward the traits that succeed. Attempt ``a`` draws its start, then the person's
+    reading noise from ``episode_rng(base_seed, "demos", index, a)``: the scripted source's starts,
+    the same seed. An attempt is kept when the env scores it a success (the paper keeps every
+    successful attempt; augment's canonical replay, which ends at the first success, then succeeds
+    too); the others are discarded and counted by reason. A demo goes on until success has held
+    ``SUCCESS_HOLD_STEPS`` more steps, as the authors' loop did (the episode records
+    ``success_step``, the first success's step count); one whose success does not hold by the
+    horizon is discarded (``success_not_held``: the authors' person would have pressed reset).
 
     Raises:
         RuntimeError: no success in ``MAX_KEYBOARD_ATTEMPTS_PER_DEMO`` attempts.
     """
 
+    traits = OperatorTraits.sample(params or OperatorParams(), episode_rng(base_seed, "operator", index))
+
     def attempt(rng: np.random.Generator, spec: dict) -> tuple[dict, bool, str]:
-        traits = OperatorTraits.sample(params or OperatorParams(), rng)
         operator = KeyboardOperator(traits, rng)
-        episode, info = run_policy(env, operator.act, key, {**spec, "operator": dataclasses.asdict(traits)})
+        spec = {**spec, "operator": dataclasses.asdict(traits)}
+        episode, info = run_policy(env, operator.act, key, spec, hold_steps=SUCCESS_HOLD_STEPS)
         episode["attrs"]["episode"]["operator_decisions"] = dict(sorted(operator.log.items()))
-        return episode, info["success"], info["failure"]
+        failure = info["failure"] or ("success_not_held" if info["success"] and not info["held"] else None)
+        return episode, info["success"] and info["held"], failure
 
     return _first_kept(env, base_seed, index, "keyboard", MAX_KEYBOARD_ATTEMPTS_PER_DEMO, attempt)
 
@@ -117,12 +128,29 @@ def _first_kept(env: InsertionEnv, base_seed: int, index: int, source: str, max_
     raise RuntimeError(f"{source} demo {index}: no success in {max_attempts} attempts ({failures})")
 
 
-def run_policy(env: InsertionEnv, act: Callable, key: str, spec: dict) -> tuple[dict, dict]:
-    """Roll ``act(peg_in_hole, hole_rot, ft)`` from the current (reset) state until done."""
-    recorder, done, ft, info = EpisodeRecorder(env), False, env.wrench(), {}
-    while not done:
-        done, info = recorder.step(act(env.peg_in_hole(), env.object_rotation("hole"), ft))
-        ft = info["ft"]
+def run_policy(env: InsertionEnv, act: Callable, key: str, spec: dict, hold_steps: int = 0) -> tuple[dict, dict]:
+    """Roll ``act(peg_in_hole, hole_rot, ft)`` from the current (reset) state until done.
+
+    With ``hold_steps``, a success does not end the episode until it has held that many more
+    steps in a row (a success lost, e.g. the peg seated just past the lateral tolerance, counts
+    again from the next success), or the horizon comes (the env must step after done). The
+    returned info is then the first success's step's, plus ``held`` (whether the hold was
+    reached); the spec records ``success_step``, the first success's step count.
+    """
+    recorder, done, ft, info, held, first = EpisodeRecorder(env), False, env.wrench(), {}, 0, None
+    while True:
+        done, step_info = recorder.step(act(env.peg_in_hole(), env.object_rotation("hole"), ft))
+        ft = step_info["ft"]
+        if first is None:
+            info = step_info
+            if step_info["success"]:
+                first = len(recorder.actions)
+        held = held + 1 if step_info["success"] else 0
+        if first is None and done or first is not None and (held > hold_steps or env.timestep >= env.horizon):
+            break
+    if hold_steps:
+        info = {**info, "held": held > hold_steps}
+        spec = {**spec, "success_step": first}
     spec = {**spec, "success": bool(info["success"]), "failure": info["failure"], "steps": len(recorder.actions),
             "limit_crossed": bool(info["limit_crossed"]), "peak_force_n": float(info["peak_force_n"]),
             "peak_torque_nm": float(info["peak_torque_nm"])}  # fmt: skip

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 # Fixed ids keep derived seeds stable if stages are added or renamed in code.
-STAGE_IDS = {"demos": 1, "augment": 2, "train": 3, "evaluate": 4, "gallery": 5, "check": 6}
+STAGE_IDS = {"demos": 1, "augment": 2, "train": 3, "evaluate": 4, "gallery": 5, "check": 6, "operator": 7}
 
 
 def episode_seed(base_seed: int, stage: str, demo: int, copy: int = 0) -> np.random.SeedSequence:

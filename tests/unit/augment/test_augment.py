@@ -141,3 +141,17 @@ def test_a_failed_merge_leaves_no_output(dataset, tmp_path):
     with pytest.raises(TypeError):
         augment.merge([shard], [{"grasp_pose": "not a tally"}], tmp_path / "out.hdf5", tmp_path / "out.json")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["shard.hdf5"]
+
+
+def test_measured_motion_labels_replay_with_settle_steps(tmp_path):
+    """Measured-motion labels (a demo with ``key_actions``) get SETTLE_STEPS zero actions; commands none."""
+    with h5py.File(tmp_path / "d.hdf5", "w") as f:
+        keys = f.create_group("keys")
+        keys["actions"] = np.ones((4, 3))
+        measured = f.create_group("measured")
+        measured["actions"], measured["key_actions"] = np.full((4, 3), 0.4), np.ones((4, 3))
+        np.testing.assert_array_equal(augment.replayed_actions(keys), np.ones((4, 3)))
+        replayed = augment.replayed_actions(measured)
+        assert replayed.shape == (4 + augment.SETTLE_STEPS, 3) and augment.SETTLE_STEPS == 10
+        np.testing.assert_array_equal(replayed[:4], 0.4)
+        assert not replayed[4:].any()

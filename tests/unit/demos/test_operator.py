@@ -2,6 +2,7 @@
 
 import dataclasses
 import hashlib
+import json
 
 import h5py
 import numpy as np
@@ -10,9 +11,12 @@ import pytest
 from auginsert import dataset as io
 from auginsert import demos
 from auginsert.config import DemosConfig
-from auginsert.demos.operator import KeyboardOperator, OperatorParams, OperatorTraits
+from auginsert.demos.collect import SUCCESS_HOLD_STEPS
+from auginsert.demos.operator import LATERAL_AXES, KeyboardOperator, OperatorParams, OperatorTraits
 from auginsert.demos.stats import explained, label_histogram
+from auginsert.env import InitialCondition, make_env
 from auginsert.env import constants as const
+from auginsert.utils.seeding import episode_rng
 
 HOLE_ROT = np.eye(3)  # truths below are given as world offsets
 
@@ -66,6 +70,54 @@ def test_the_present_and_the_wrench_do_not_reach_its_keys():
     assert not np.array_equal(actions[4:], changed[4:])
 
 
+def test_the_first_key_comes_after_the_reaction_delay():
+    for delay in (4, 6):
+        _, actions = _drive(_traits(delay_steps=delay), _approach())
+        assert not actions[:delay].any() and actions[delay:].any()
+
+
+def test_a_key_sends_its_press_then_repeats_after_the_repeat_delay():
+    op = KeyboardOperator(_traits(max_taps=2, tap_interval_steps=3, repeat_delay_steps=10), np.random.default_rng(0))
+    assert op.key_events(1) == [1.0]
+    assert op.key_events(2) == [1.0, 0.0, 0.0, 1.0]  # two taps, three steps apart
+    assert op.key_events(4) == [1.0] + [0.0] * 9 + [1.0] * 3  # held: press, delay, one event a step
+
+
+def test_only_the_key_pressed_last_repeats():
+    """A person who presses both lateral keys moves the first by one step; labels seldom hold two keys."""
+    traits = _traits(one_axis=False, max_taps=1, repeat_delay_steps=10, noise_m=(0.0, 0.0, 0.0), bias_m=(0.0, 0.0, 0.0))
+    truths = np.tile([0.015, -0.0988, -0.012], (40, 1))  # both off by 4-5 steps of motion, standing still
+    op, actions = _drive(traits, truths)
+    first = actions[traits.delay_steps :]
+    x, z = first[:, 0], first[:, 2]
+    assert op.log["holds"] >= 2  # the truth stands still, so the person tries again after watching
+    assert x[0] == -1.0 and not x[1:14].any()  # the larger error: its press only
+    assert z[0] == 0.0 and z[1] == 1.0 and not z[2:11].any() and z[11] == 1.0  # the second repeats
+    assert not (np.abs(actions[:, list(LATERAL_AXES)]) > 0).all(axis=1).any()
+
+
+def test_the_reading_noise_is_correlated_so_a_still_peg_looks_still():
+    truths = np.tile([0.0, -0.0988, 0.0], (4000, 1))
+    looks = {}
+    for corr in (0.25, 0.0):
+        traits = OperatorTraits.sample(OperatorParams(noise_corr_s=corr), np.random.default_rng(0))
+        op = KeyboardOperator(traits, np.random.default_rng(1))
+        moving = []
+        for t in truths:
+            op._truth.append(t)
+            op._seen.append(op._look())
+            moving.append(op._moving())
+        noise = np.array(op._seen) - truths - traits.bias_m
+        lag1 = np.corrcoef(noise[1:, 0], noise[:-1, 0])[0, 1]
+        assert lag1 == pytest.approx(traits.noise_rho, abs=0.05)
+        assert noise.std(0) == pytest.approx(traits.noise_m, rel=0.15)
+        looks[corr] = np.mean(moving)
+    assert traits.noise_rho == 0.0 and OperatorTraits.sample(OperatorParams(), np.random.default_rng(0)).noise_rho == (
+        pytest.approx(np.exp(-1 / 5))
+    )
+    assert looks[0.25] < 0.1 < 0.25 < looks[0.0]  # white noise: a still peg "moves" on about a third of the steps
+
+
 def test_traits_vary_per_demo_within_their_documented_ranges():
     p = OperatorParams()
     people = [OperatorTraits.sample(p, np.random.default_rng(k)) for k in range(200)]
@@ -74,6 +126,8 @@ def test_traits_vary_per_demo_within_their_documented_ranges():
     assert all(p.aligned_mm[0] <= t.aligned_mm <= p.aligned_mm[1] for t in people)
     assert all(t.delay_steps <= t.watch_steps <= t.delay_steps + p.watch_extra_steps[1] for t in people)
     assert 0.45 < np.mean([t.one_axis for t in people]) < 0.75
+    assert {t.repeat_delay_steps for t in people} == {10}  # 0.5 s at the loop's 20 Hz
+    assert {t.max_taps for t in people} == {1, 2, 3} and {t.tap_interval_steps for t in people} == {2, 3, 4}
     bias_px = np.array([t.bias_m for t in people]) / [const.view_pixel_m(v) for v in ("overhead",) * 2 + ("frontview",)]
     assert 0.8 < bias_px.std() < 1.2  # one pixel of the view that shows the axis
     assert OperatorTraits.sample(p, np.random.default_rng(3)) == OperatorTraits.sample(p, np.random.default_rng(3))
@@ -100,6 +154,23 @@ def test_keyboard_source_writes_key_labels_and_the_person(keyboard_file):
             assert spec["source"] == "keyboard" and spec["success"]
             assert set(spec["operator"]) == {f.name for f in dataclasses.fields(OperatorTraits)}
             assert spec["operator_decisions"]["pushes"] >= 1
+            person = OperatorTraits.sample(OperatorParams(), episode_rng(5, "operator", int(key[5:])))
+            assert spec["operator"] == json.loads(json.dumps(dataclasses.asdict(person)))  # one per demo, any attempt
+
+
+def test_a_keyboard_demo_ends_once_success_has_held_five_steps(keyboard_file):
+    env = make_env(seed=0, use_images=False, step_after_done=True)
+    with h5py.File(keyboard_file, "r") as f:
+        for key in ("demo_0", "demo_1", "demo_2"):
+            g = f["data"][key]
+            spec = io.read_attrs(g)["episode"]
+            env.clear_variations()
+            env.reset(InitialCondition(**{k: tuple(v) for k, v in spec["initial"].items()}))
+            success = [env.step(a)[3]["success"] for a in g["actions"][()]]
+            assert success.index(True) + 1 == spec["success_step"]  # the replay is exact
+            assert all(success[-(SUCCESS_HOLD_STEPS + 1) :]) and len(success) == spec["steps"]
+            assert not success[-(SUCCESS_HOLD_STEPS + 2)]  # else it would have ended a step sooner
+    env.close()
 
 
 def test_keyboard_source_same_seed_byte_identical(keyboard_file, tmp_path):
