@@ -34,7 +34,7 @@ def main() -> None:
     from auginsert.env import InitialCondition, make_env
     from auginsert.env.objects import BODY_LENGTH_M, PEG_LENGTH_M
 
-    env = make_env(seed=0, use_images=False)
+    env = make_env(seed=0, use_images=False, step_after_done=True)  # a keyboard demo goes on past its success
     fig, axes = plt.subplots(2, len(args.which), figsize=(4.2 * len(args.which), 5.2), sharex="col", squeeze=False)
     with h5py.File(args.demos, "r") as f:
         for col, index in enumerate(args.which):
@@ -52,6 +52,8 @@ def main() -> None:
             for i, name in enumerate(("x offset", "z offset", "depth in")):
                 top.plot(rows[:, i], label=name)
             top.axhspan(-4.75, 4.75, color="0.9", zorder=0)
+            if spec.get("success_step"):  # the first success; the demo goes on until it has held 5 steps
+                top.axvline(spec["success_step"], color="0.5", linestyle=":")
             person = spec.get("operator")
             title = f"demo {index}: {len(actions)} steps"
             if person:
