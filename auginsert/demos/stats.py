@@ -29,11 +29,12 @@ LABEL_BINS = (-np.inf, -0.75, -0.25, 0.25, 0.75, np.inf)
 RIDGE = 1.0  # on standardised inputs: enough to keep the 384 F/T inputs from fitting noise
 
 
-def _split(path: str, split: str) -> dict[str, np.ndarray]:
-    """Actions, proprio, F/T history and attempt counts of the canonical replays of ``split``."""
+def _split(path: str, split: str, augmented: bool = False) -> dict[str, np.ndarray]:
+    """Actions, proprio, F/T history and attempt counts of the canonical replays of ``split`` (or
+    of its augmented replays, copy >= 1)."""
     with h5py.File(path, "r") as f:
         keys = [k for k in dataset.masks(f)[split]
-                if json.loads(f["data"][k].attrs["episode"]).get("copy", 0) == 0]  # fmt: skip
+                if (json.loads(f["data"][k].attrs["episode"]).get("copy", 0) > 0) == augmented]  # fmt: skip
         groups = [f["data"][k] for k in keys]
         episodes = [json.loads(g.attrs["episode"]) for g in groups]
         if not groups:  # every replay of the split dropped (e.g. measured labels that do not replay)
@@ -79,6 +80,13 @@ def explained(train: dict, valid: dict) -> dict[str, float]:
         out[name] = round(float(((pred - y_va) ** 2).mean()) / constant, 4)
     out["constant_mse"] = round(constant, 5)
     return out
+
+
+def explained_augmented(path: str) -> dict[str, float] | None:
+    """:func:`explained` on the augmented replays (copy >= 1) of a dataset: how much of the labels
+    each modality gives under its variations (None without augmented replays in both splits)."""
+    train, valid = _split(path, "train", augmented=True), _split(path, "valid", augmented=True)
+    return explained(train, valid) if len(train["actions"]) and len(valid["actions"]) else None
 
 
 def source_table(path: str) -> dict:

@@ -155,3 +155,13 @@ def test_measured_motion_labels_replay_with_settle_steps(tmp_path):
         assert replayed.shape == (4 + augment.SETTLE_STEPS, 3) and augment.SETTLE_STEPS == 10
         np.testing.assert_array_equal(replayed[:4], 0.4)
         assert not replayed[4:].any()
+
+
+def test_ridge_fractions_of_the_augmented_replays_read_only_copies(dataset):
+    from auginsert.demos.stats import _split, explained_augmented, source_table
+
+    path = str(dataset / "dataset.hdf5")
+    canonical, augmented = _split(path, "train"), _split(path, "train", augmented=True)
+    assert len(augmented["lengths"]) == 2 * len(canonical["lengths"])  # two copies of each train demo
+    fit = explained_augmented(path)
+    assert set(fit) == {"proprio", "ft_history", "both", "constant_mse"} and fit != source_table(path)["explained"]
