@@ -54,7 +54,7 @@ def collect(out: pathlib.Path, demos: int, valid: int, seed: int, view: str = "c
     from auginsert.demos.teleop_window import LAYOUTS, run_window
     from auginsert.env import make_env
 
-    session = TeleopSession(make_env(seed=seed), seed)
+    session = TeleopSession(make_env(seed=seed, step_after_done=True), seed)
     run_window(session, demos, LAYOUTS[view], show_ft=show_ft)
     if session.episodes:
         session.save(out, min(valid, len(session.episodes) - 1))

@@ -84,7 +84,7 @@ KEY_HELP = (
 REASONS = {
     "success": "SUCCESS - saved", "force_limit": "FORCE LIMIT (100 N) - discarded",
     "torque_limit": "TORQUE LIMIT (6 N m) - discarded", "horizon": "HORIZON (200 steps) - discarded",
-    "discarded": "DISCARDED (q)",
+    "discarded": "DISCARDED (q)", "success_not_held": "SUCCESS NOT HELD (5 steps) - discarded",
 }  # fmt: skip
 WHITE, GREY, GREEN, YELLOW, RED = (235, 235, 235), (140, 140, 140), (60, 200, 60), (230, 200, 40), (230, 50, 40)
 FONT = cv2.FONT_HERSHEY_SIMPLEX

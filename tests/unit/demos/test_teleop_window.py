@@ -24,6 +24,7 @@ import pytest
 from auginsert import dataset as io
 from auginsert import demos
 from auginsert.config import DemosConfig
+from auginsert.demos.collect import SUCCESS_HOLD_STEPS
 from auginsert.demos.teleop import TeleopSession
 from auginsert.env import InitialCondition
 
@@ -125,8 +126,11 @@ def test_a_keyboard_demo_in_the_real_window_imports_and_replays(display, env_noi
         actions = f["data/demo_0/actions"][()]
         spec = io.read_attrs(f["data/demo_0"])["episode"]
     assert set(np.abs(actions).ravel()) <= {0.0, 1.0} and (actions[:, 1] < 0).sum() >= 2  # a held key: steps
+    assert len(actions) == spec["steps"] == spec["success_step"] + SUCCESS_HOLD_STEPS  # held 5 more steps
     env_noimg.clear_variations()
     env_noimg.reset(InitialCondition(**{k: tuple(v) for k, v in spec["initial"].items()}))
     for action in actions:
         _, _, done, info = env_noimg.step(action)
-    assert done and info["success"]
+        if done:
+            break
+    assert done and info["success"] and env_noimg.timestep == spec["success_step"]  # it ends at the first success
