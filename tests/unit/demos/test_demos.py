@@ -10,8 +10,9 @@ import pytest
 from auginsert import dataset as io
 from auginsert import demos
 from auginsert.config import DemosConfig
+from auginsert.demos.collect import SUCCESS_HOLD_STEPS
 from auginsert.demos.teleop import TeleopSession
-from auginsert.env import InitialCondition
+from auginsert.env import InitialCondition, make_env
 
 
 @pytest.fixture(scope="module")
@@ -78,7 +79,8 @@ def test_import_validates_and_names_what_is_wrong(demo_file, tmp_path):
         DemosConfig(source="import", seed=0, n_train=1, n_valid=0)
 
 
-def test_keyboard_session_saves_only_successes(env_noimg, tmp_path):
+def test_keyboard_session_saves_only_successes_once_held(tmp_path):
+    env_noimg = make_env(seed=0, use_images=False, step_after_done=True)  # the success tail steps past done
     session = TeleopSession(env_noimg, seed=3)
     assert session.step(set()) is None and session.steps == 0 and session.state == "waiting"
     for _ in range(3):
@@ -88,7 +90,7 @@ def test_keyboard_session_saves_only_successes(env_noimg, tmp_path):
     assert session.step({"w"}) is None and session.steps == 3  # ended: no step until the next reset
     session.next_episode()
     end = None
-    for t in range(150):  # a scripted "human": back off, align key by key, then tap +y gently
+    for t in range(200):  # a scripted "human": back off, align key by key, then tap +y gently
         rel = env_noimg.peg_in_hole()
         world = env_noimg.object_rotation("hole") @ np.array([-rel[0], 0.0, -rel[2]])
         axis = int(np.argmax(np.abs(world)))
@@ -104,9 +106,12 @@ def test_keyboard_session_saves_only_successes(env_noimg, tmp_path):
     assert end.reason == "success" and end.saved and len(session.episodes) == 1
     ep = session.episodes[0]
     assert set(np.abs(ep["actions"]).ravel()) <= {0.0, 1.0}  # a key is one full-speed 3 mm step
-    assert ep["attrs"]["episode"]["source"] == "teleop" and ep["attrs"]["episode"]["steps"] == len(ep["actions"])
+    spec = ep["attrs"]["episode"]
+    assert spec["source"] == "teleop" and spec["steps"] == len(ep["actions"])
+    assert spec["steps"] == spec["success_step"] + SUCCESS_HOLD_STEPS  # saved once success held 5 more steps
     session.handle_key("esc")
     assert not session.running
     path = tmp_path / "human.hdf5"
     session.save(path, n_valid=0)
     assert io.validate_demo_file(path) == ["demo_0"]
+    env_noimg.close()
