@@ -47,7 +47,9 @@ The findings (each check's docstring quotes the paper):
 5. No Touch the largest % drop of the individual-modality removals (``no_vision``, ``no_touch``,
    ``no_prop``; not ``full``, not ``vision_only``, which removes two) in most conditions, in every
    panel: the lowest % change in more than half of the non-canonical conditions (the paper's
-   "many"), separated from the next lowest in more than half;
+   "many"), separated from the next lowest in more than half; in a panel where a % change is
+   undefined (a seed's canonical success 0), on success rates instead (``ours`` says so): a model
+   that fails everywhere has the largest drop whatever its canonical, and the count says where;
 6. No Vision's % change comparable to (or better than) the full model's, in every panel: the %
    change averaged over the non-canonical conditions not below Full's by a separated amount.
 """
@@ -104,10 +106,15 @@ def _percent(values: SeedValues) -> str:
     return "n/a" if math.isnan(values.value) else f"{fmt(values.value, 0, sign=True)}%"
 
 
+def _collapsed(values: dict[str, SeedValues]) -> str:
+    """The collapsed seeds of ``values`` (by model), named."""
+    seeds = [f"{name} seed {', '.join(map(str, v.collapsed))}" for name, v in values.items() if v.collapsed]
+    return f"canonical success 0: {'; '.join(seeds)}"
+
+
 def _undefined(values: dict[str, SeedValues]) -> str:
     """The verdict naming the collapsed seeds of ``values`` (by model)."""
-    seeds = [f"{name} seed {', '.join(map(str, v.collapsed))}" for name, v in values.items() if v.collapsed]
-    return f"undefined (canonical success 0: {'; '.join(seeds)})"
+    return f"undefined ({_collapsed(values)})"
 
 
 def canonical_high(success: pd.DataFrame) -> dict:
@@ -226,17 +233,22 @@ def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
     removals = {m: rows for m, rows in models.items() if m in MODALITY_REMOVALS}
     conditions = sorted(set(removals["no_touch"]["condition"]) - {CANONICAL})
     pct = {m: {c: pct_change_values(rows, [c]) for c in conditions} for m, rows in removals.items()}
+    basis, digits = "", 0
     if any(by_cond[conditions[0]].collapsed for by_cond in pct.values()):
-        return _undefined({m: by_cond[conditions[0]] for m, by_cond in pct.items()}), "undefined"
+        # a % change is undefined (a seed's canonical success is 0): the drop is judged on success rates
+        collapsed = _collapsed({m: by_cond[conditions[0]] for m, by_cond in pct.items()})
+        basis, digits = f"on success rates ({collapsed}), ", 2
+        pct = {m: {c: success_values(rows, [c]) for c in conditions} for m, rows in removals.items()}
     lowest, separated = [], 0
     for cond in conditions:
         runner_up = min((m for m in removals if m != "no_touch"), key=lambda m: (pct[m][cond].value, m))
         gap = difference(pct[runner_up][cond], pct["no_touch"][cond])
         if gap.value > 0:
-            lowest.append(f"{cond} by {fmt(gap.value, 0)} ({_margin_text(gap, 0)})")
+            lowest.append(f"{cond} by {fmt(gap.value, digits)} ({_margin_text(gap, digits)})")
             separated += gap.above(0)
     total = len(conditions)
-    ours = f"lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} ({', '.join(lowest) or '-'})"
+    ours = (f"{basis}lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} "
+            f"({', '.join(lowest) or '-'})")  # fmt: skip
     if 2 * len(lowest) <= total:
         return "no", ours
     if 2 * separated > total:

@@ -131,11 +131,25 @@ def test_a_seed_without_canonical_success_makes_the_percent_change_undefined():
     assert row["holds"] == "undefined (canonical success 0: visual seed 1)" and "visual n/a" in row["ours"]
 
 
-def test_a_collapsed_modality_model_leaves_its_panel_undefined():
+def test_a_collapsed_modality_model_leaves_its_percent_change_undefined_and_no_touch_judged_on_success():
     collapsed = _counts(canonical=(18, 0), grasp=12, others=12, all_variations=12)
     models = {**_paper_like(), ("modality_ablation", "base", 6, "no_vision"): collapsed}
-    holds = _holds(models)
-    assert holds[4] == holds[5] == "undefined (canonical success 0: no_vision seed 1)"
+    table = findings_table(_table(models))
+    assert table.loc[5, "holds"] == "undefined (canonical success 0: no_vision seed 1)"
+    assert table.loc[4, "holds"].startswith("within noise (lowest in 7 of 7")  # No Touch's 1 of 20 the lowest
+    assert "base: on success rates (canonical success 0: no_vision seed 1), lowest of" in table.loc[4, "ours"]
+    assert "in 7 of 7 (all_variations by 0.55" in table.loc[4, "ours"]
+
+
+def test_a_no_touch_model_that_fails_everywhere_is_judged_on_success_rates():
+    """The default run's base panel (298f6fd): No Touch at the force limit, one seed 0 canonical."""
+    failing = _counts(canonical=(4, 0), grasp=(2, 2), others=(2, 1), all_variations=(3, 3))
+    table = findings_table(_table({**_paper_like(), ("modality_ablation", "base", 6, "no_touch"): failing}))
+    assert (
+        "base: on success rates (canonical success 0: no_touch seed 1), lowest of no_touch, no_vision in 7 of 7"
+        in (table.loc[4, "ours"])
+    )
+    assert table.loc[4, "holds"] == "yes"
 
 
 def test_grasp_alone_cannot_be_the_largest_drop_nor_rise_the_most():
