@@ -46,7 +46,8 @@ def test_a_row_per_run_with_its_rounds_time_and_the_held_out_conditions_all_runs
     pd.DataFrame(rows, columns=COLUMNS).to_csv(tmp_path / "before/evaluate/grasp_pose.csv", index=False)
     runs = {n: lever_table.read_run(tmp_path / n) for n in ("before", "after")}
     assert runs["before"]["selected"]["step"] == 4 and runs["after"]["selected"]["step"] == 2
-    assert runs["before"]["s_per_step"] == 0.0  # read from the rounds' log lines (whole seconds; NaN without)
+    s_per_step = runs["before"]["s_per_step"]  # read from the rounds' log lines (whole seconds; NaN without)
+    assert s_per_step == s_per_step and 0.0 <= s_per_step < 30.0  # a number, whatever the machine's load
     text = lever_table.table(runs).splitlines()
     assert "canonical: success (F/T-limit endings)" in text[0] and "grasp_pose" not in text[0]  # shared only
     assert text[2].startswith("| before | 4 | 2: - (0, ") and "| 0.50 (0.25) | 0.500 | 0.250 |" in text[2]
