@@ -24,6 +24,28 @@ MAX_KEYBOARD_ATTEMPTS_PER_DEMO = 20
 SUCCESS_HOLD_STEPS = 5
 
 
+@dataclasses.dataclass
+class SuccessHold:
+    """When a demo ends: once success has held ``hold_steps`` more steps in a row (a success lost,
+    e.g. the peg seated just past the lateral tolerance, counts again from the next one).
+
+    ``hold_steps = 0`` ends it at the first success, as rollouts end. ``first`` is the first
+    success's step info and ``first_step`` its step count (None before it).
+    """
+
+    hold_steps: int = SUCCESS_HOLD_STEPS
+    first: dict | None = None
+    first_step: int | None = None
+    held: int = 0
+
+    def update(self, info: dict, step: int) -> bool:
+        """Take one step's ``info`` (``step``: steps taken); True once the hold is reached."""
+        if self.first is None and info["success"]:
+            self.first, self.first_step = info, step
+        self.held = self.held + 1 if info["success"] else 0
+        return self.held > self.hold_steps
+
+
 def episode_spec(env: InsertionEnv, seed: list, source: str) -> dict:
     """Everything needed to rebuild the start of the current episode (JSON-ready)."""
     return {
@@ -137,20 +159,18 @@ def run_policy(env: InsertionEnv, act: Callable, key: str, spec: dict, hold_step
     returned info is then the first success's step's, plus ``held`` (whether the hold was
     reached); the spec records ``success_step``, the first success's step count.
     """
-    recorder, done, ft, info, held, first = EpisodeRecorder(env), False, env.wrench(), {}, 0, None
+    recorder, ft, hold = EpisodeRecorder(env), env.wrench(), SuccessHold(hold_steps)
     while True:
-        done, step_info = recorder.step(act(env.peg_in_hole(), env.object_rotation("hole"), ft))
-        ft = step_info["ft"]
-        if first is None:
-            info = step_info
-            if step_info["success"]:
-                first = len(recorder.actions)
-        held = held + 1 if step_info["success"] else 0
-        if first is None and done or first is not None and (held > hold_steps or env.timestep >= env.horizon):
+        done, info = recorder.step(act(env.peg_in_hole(), env.object_rotation("hole"), ft))
+        ft = info["ft"]
+        held = hold.update(info, len(recorder.actions))
+        if held or (done if hold.first is None else env.timestep >= env.horizon):
             break
+    if hold.first is not None:
+        info = hold.first
     if hold_steps:
-        info = {**info, "held": held > hold_steps}
-        spec = {**spec, "success_step": first}
+        info = {**info, "held": held}
+        spec = {**spec, "success_step": hold.first_step}
     spec = {**spec, "success": bool(info["success"]), "failure": info["failure"], "steps": len(recorder.actions),
             "limit_crossed": bool(info["limit_crossed"]), "peak_force_n": float(info["peak_force_n"]),
             "peak_torque_nm": float(info["peak_torque_nm"])}  # fmt: skip

@@ -306,7 +306,7 @@ class KeyboardOperator:
             self.log["taps" if steps <= t.max_taps else "holds"] += 1
             events[a] = self.key_events(steps) if i == len(axes) - 1 else [1.0]
         first = axes[0]
-        schedule = {a: ([0.0] * (a != first and len(axes) > 1)) + e for a, e in events.items()}
+        schedule = {a: [0.0] * (a != first) + e for a, e in events.items()}  # the second key a step later
         for step in range(max(len(e) for e in schedule.values())):
             key = np.zeros(3)
             for a, e in schedule.items():

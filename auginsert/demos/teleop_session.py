@@ -18,7 +18,7 @@ import numpy as np
 
 from auginsert import dataset
 from auginsert.demos import env_args
-from auginsert.demos.collect import SUCCESS_HOLD_STEPS, EpisodeRecorder, episode_spec, split_train_valid
+from auginsert.demos.collect import EpisodeRecorder, SuccessHold, episode_spec, split_train_valid
 from auginsert.env import InitialCondition, InsertionEnv
 from auginsert.utils.seeding import episode_rng
 
@@ -93,8 +93,9 @@ class TeleopSession:
     States: ``waiting`` (reset, no step until a move key), ``running``, ``paused`` and ``ended``
     (``end`` says why; :meth:`next_episode` resets). As in the authors' collection loop, an
     episode goes on after its first success until success has held ``SUCCESS_HOLD_STEPS`` more
-    steps, and is saved then (``success_step`` records the first success); one whose success does
-    not hold by the horizon is discarded (``success_not_held``).
+    steps (:class:`~auginsert.demos.collect.SuccessHold`), and is saved then (``success_step``
+    records the first success); one whose success does not hold by the horizon is discarded
+    (``success_not_held``).
 
     Args:
         env: the canonical env, made with ``step_after_done=True`` (the success tail).
@@ -130,8 +131,7 @@ class TeleopSession:
         self.ft = self.env.wrench()
         self.info: dict = {"peak_force_n": 0.0, "peak_torque_nm": 0.0, "limit_crossed": False}
         self.paused, self.end = False, None
-        self._first: tuple[dict, int] | None = None  # the first success's info and step
-        self._held = 0
+        self._hold = SuccessHold()
         self._spec = episode_spec(self.env, [self.seed, "demos", index, self._attempt], "teleop")
         self._recorder = EpisodeRecorder(self.env)
 
@@ -142,23 +142,18 @@ class TeleopSession:
             return None
         done, info = self._recorder.step(action_of(keys))
         self.obs, self.ft, self.info = self._recorder.last_obs, info["ft"], info
-        if self._first is None:
-            if not done:
-                return None
-            if not info["success"]:
-                return self._finish(info["failure"], saved=False)
-            self._first = (info, self.steps)
-        self._held = self._held + 1 if info["success"] else 0
-        if self._held > SUCCESS_HOLD_STEPS:
-            first, step = self._first
-            spec = {**self._spec, "success": True, "failure": None, "steps": self.steps, "success_step": step,
+        hold = self._hold
+        if hold.update(info, self.steps):
+            first = hold.first
+            spec = {**self._spec, "success": True, "failure": None, "steps": self.steps,
+                    "success_step": hold.first_step,
                     "limit_crossed": bool(first["limit_crossed"]), "peak_force_n": float(first["peak_force_n"]),
                     "peak_torque_nm": float(first["peak_torque_nm"])}  # fmt: skip
             self.episodes.append(self._recorder.episode(dataset.demo_key(len(self.episodes)), spec))
             return self._finish("success", saved=True)
-        if self.env.timestep >= self.env.horizon:
-            return self._finish("success_not_held", saved=False)
-        return None
+        if hold.first is None:
+            return self._finish(info["failure"], saved=False) if done else None
+        return self._finish("success_not_held", saved=False) if self.env.timestep >= self.env.horizon else None
 
     def handle_key(self, key: str) -> EpisodeEnd | None:
         """A non-move key: pause, discard, next episode or quit."""

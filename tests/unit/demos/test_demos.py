@@ -115,3 +115,13 @@ def test_keyboard_session_saves_only_successes_once_held(tmp_path):
     session.save(path, n_valid=0)
     assert io.validate_demo_file(path) == ["demo_0"]
     env_noimg.close()
+
+
+def test_a_success_hold_counts_again_after_a_lost_success():
+    from auginsert.demos.collect import SuccessHold
+
+    hold, successes = SuccessHold(hold_steps=2), [False, True, True, False, True, True, True]
+    reached = [hold.update({"success": s, "step": i}, i + 1) for i, s in enumerate(successes)]
+    assert reached == [False] * 6 + [True] and hold.first == {"success": True, "step": 1} and hold.first_step == 2
+    first_only = SuccessHold(hold_steps=0)  # rollouts' and scripted demos' end: the first success
+    assert [first_only.update({"success": s}, 1) for s in (False, True)] == [False, True]
