@@ -4,10 +4,10 @@ For every demo: its canonical replay (copy 0) and ``copies`` (T) augmented repla
 sample of the training variation set, held for the whole episode, from the demo's own initial
 condition, with the demo's actions replayed open-loop and observations recorded at every step
 (``D^ = D u augmentations``); measured-motion labels are followed by ``SETTLE_STEPS`` zero actions.
-A replay counts when the evaluation would score it a success (the
-env's verdict, the authors' rule: the peg in, even on a step where the F/T limit trips; no limit
-crossed before it from step 10 on); the strict reading (limit crossed, peak force and torque) is
-kept in the replay's attributes. The demonstrator only keeps demos that cross no limit at all,
+A replay counts when the evaluation would score it a success (the env's verdict, the authors'
+rule: the peg in, even on a step where the F/T limit trips; no limit crossed before it from step
+10 on); the strict reading (limit crossed, peak force and torque) is kept in the replay's
+attributes. The demonstrator only keeps demos that cross no limit at all,
 so every canonical replay passes. Failed replays are retried with new samples up to
 ``max_attempts`` per demo.
 Nothing vanishes silently: ``summary.json`` counts kept and dropped replays and demos per reason
