@@ -113,9 +113,16 @@ def figures_markdown(summary: pd.DataFrame) -> str:
             mean = {m: frame["pct_change_mean"].mean() for m, frame in mods.items()}
             lowest = sum(mods["no_touch"].loc[c, "pct_change_mean"] < mods["no_vision"].loc[c, "pct_change_mean"]
                          for c in mods["full"].index)  # fmt: skip
+            fewer = [
+                f"{LABELS.get(m, m)} {f['pct_change_seeds'].min():.0f} of {f['n_seeds'].max():.0f}"
+                for m, f in mods.items()
+                if "pct_change_seeds" in f and (f["pct_change_seeds"] < f["n_seeds"]).any()
+            ]
             parts.append(f"{train_set}: mean % change over the non-canonical conditions full {pct(mean['full'])}, "
                          f"No Vision {pct(mean['no_vision'])}, No Touch {pct(mean['no_touch'])} (below No Vision "
-                         f"in {lowest} of {len(mods['full'])})")  # fmt: skip
+                         f"in {lowest} of {len(mods['full'])}"
+                         + (f"; seeds with canonical success, the only ones a % change has: {', '.join(fewer)}"
+                            if fewer else "") + ")")  # fmt: skip
         return "; ".join(parts)
 
     cells = {}

@@ -21,7 +21,8 @@ Interface:
   ``n_seeds``, ``n_episodes`` (over all seeds), ``success_mean``, ``success_std``, ``strict_success_mean``,
   ``strict_success_std``, the paper's % success-rate change,
   ``pct_change_mean``/``pct_change_std`` of 100 (condition - canonical) / canonical computed per
-  seed (NaN where the seed's canonical success is 0), and ``limit_failure_*``, ``peak_force_*``,
+  seed (NaN where the seed's canonical success is 0; the mean and std are over the seeds where it is
+  defined, which ``pct_change_seeds`` counts), and ``limit_failure_*``, ``peak_force_*``,
   ``success_steps_*`` (mean and std over seeds of the per-seed values). Standard deviations are
   over seeds, ddof 0 (the authors' population std; 0 for one seed);
 * ``findings.csv`` (workflow-wide only): the paper's qualitative findings judged on the per-seed
@@ -47,7 +48,7 @@ GROUP = ("experiment", "train_set", "k", "modalities", "head", "condition")
 # per-seed column -> its summary columns' stem (mean and std over seeds)
 CONTACT = {"limit_failure_rate": "limit_failure", "peak_force_n": "peak_force", "success_steps": "success_steps"}
 SUMMARY_COLUMNS = (*GROUP, "n_seeds", "n_episodes", "success_mean", "success_std", "strict_success_mean",
-                   "strict_success_std", "pct_change_mean", "pct_change_std",
+                   "strict_success_std", "pct_change_mean", "pct_change_std", "pct_change_seeds",
                    *(f"{stem}_{stat}" for stem in CONTACT.values() for stat in ("mean", "std")))  # fmt: skip
 CANONICAL = "canonical"
 DEFAULT_HEAD = "perceiver_bc"  # a run mapping without ``head`` (the paper's Perceiver-IO + BC-MLP)
@@ -123,6 +124,7 @@ def summary_table(success: pd.DataFrame) -> pd.DataFrame:
         "strict_success_std": grouped["strict_success_rate"].std(ddof=0),
         "pct_change_mean": grouped["pct_change"].mean(),
         "pct_change_std": grouped["pct_change"].std(ddof=0),
+        "pct_change_seeds": grouped["pct_change"].count(),  # seeds with canonical success > 0
     })  # fmt: skip
     for column, stem in CONTACT.items():
         out[f"{stem}_mean"], out[f"{stem}_std"] = grouped[column].mean(), grouped[column].std(ddof=0)

@@ -6,7 +6,8 @@ Imports neither torch nor MuJoCo. One figure per experiment, drawn from its plot
 * ``x``: ``condition`` or ``k``;
 * ``y``: ``success`` (success-rate mean, error bars +-1 std over seeds) or ``pct_change``
   (the paper's % success-rate change from canonical; canonical itself is left out; a model whose
-  canonical success is 0 has no % change, and its bars read ``n/a``);
+  canonical success is 0 has no % change, and its bars read ``n/a``; a bar that averages fewer seeds
+  than the model has, because some seeds' canonical success is 0, says how many: ``1/2 seeds``);
 * ``hue``: none or a column (``train_set``, ``modalities``, ``head``, ``k``, ``condition``) whose
   values get one colour each; ``col``: none or a column split into side-by-side panels;
 * ``more_y``: further metrics, one row of panels each below the first: ``limit_failure``
@@ -137,8 +138,12 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                 present = np.isin(xs, rows[spec.x].to_numpy())
                 rows = rows.set_index(spec.x).reindex(xs)
                 mean, std = rows[mean_col].to_numpy(float), np.nan_to_num(rows[std_col].to_numpy(float))
+                seeds = rows["n_seeds"].to_numpy(float) if "n_seeds" in rows else np.full(len(xs), np.nan)
+                # a % change is the mean of the seeds whose canonical success is above 0 only
+                used = (rows["pct_change_seeds"].to_numpy(float) if y == "pct_change" and "pct_change_seeds" in rows
+                        else seeds)  # fmt: skip
                 if "n_seeds" in rows:  # one seed has no spread to show: no bar, rather than a zero-width one
-                    std = np.where(rows["n_seeds"].to_numpy(float) >= 2, std, np.nan)
+                    std = np.where(used >= 2, std, np.nan)
                 pos = np.arange(len(xs), dtype=float)
                 name = None if hue is None else label(hue)
                 if spec.kind == "bar":
@@ -148,6 +153,9 @@ def draw(summary: pd.DataFrame, spec: PlotSpec, title: str, order: Sequence[str]
                                    error_kw={"lw": 0.6, "capsize": 1})  # fmt: skip
                     for i in np.flatnonzero(present & np.isnan(mean)):  # evaluated, but undefined (canonical 0)
                         ax.text(at[i], 0, "n/a", rotation=90, fontsize=4.5, ha="center", va="bottom", color=colour)
+                    for i in np.flatnonzero(present & ~np.isnan(mean) & (used < seeds)):  # fewer seeds than drawn
+                        ax.text(at[i], 0, f"{used[i]:.0f}/{seeds[i]:.0f} seeds", rotation=90, fontsize=4.5,
+                                ha="center", va="top" if mean[i] >= 0 else "bottom", color=colour)  # fmt: skip
                     zero = present & (np.abs(np.nan_to_num(mean, nan=1.0)) < 5e-3)
                     if zero.any():  # a zero-height bar is invisible: a thick stroke of its colour on the axis
                         ax.hlines(np.zeros(zero.sum()), at[zero] - step * 0.45, at[zero] + step * 0.45,

@@ -90,6 +90,17 @@ def test_zero_canonical_success_gives_no_percent_change(tmp_path):
                       _table(tmp_path / "g.csv", model, "grasp_pose", [1, 0])]}  # fmt: skip
     summary = aggregate.summary_table(aggregate.success_table([run]))
     assert np.isnan(summary.set_index("condition").loc["grasp_pose", "pct_change_mean"])
+    assert summary.set_index("condition").loc["grasp_pose", "pct_change_seeds"] == 0
+
+
+def test_percent_change_counts_the_seeds_it_averages(runs, tmp_path):
+    """A seed with canonical success 0 leaves the mean, and pct_change_seeds says so."""
+    canonical_seed1 = runs[1]["tables"][0]
+    table = pd.read_csv(canonical_seed1, keep_default_na=False)
+    table["success"] = 0
+    table.to_csv(canonical_seed1, index=False)
+    grasp = aggregate.run(runs, tmp_path / "s.csv", tmp_path / "m.csv").set_index("condition").loc["grasp_pose"]
+    assert (grasp.n_seeds, grasp.pct_change_seeds, grasp.pct_change_mean) == (2, 1, -75.0)
 
 
 def test_combine_concatenates_experiments(runs, tmp_path):

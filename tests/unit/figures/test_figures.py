@@ -30,8 +30,8 @@ def _summary(name: str | None = None) -> pd.DataFrame:
             rows.append({"experiment": "e", "train_set": train_set, "k": k, "modalities": modalities, "head": head,
                          "condition": condition, "n_seeds": 2, "success_mean": 0.9 - 0.2 * i + 0.01 * j,
                          "success_std": 0.05, "pct_change_mean": -20.0 * i, "pct_change_std": 3.0,
-                         "limit_failure_mean": 0.05 * i, "limit_failure_std": 0.02, "peak_force_mean": 40.0 + i,
-                         "peak_force_std": 2.0, "success_steps_mean": 60.0 + 5 * i,
+                         "pct_change_seeds": 2, "limit_failure_mean": 0.05 * i, "limit_failure_std": 0.02,
+                         "peak_force_mean": 40.0 + i, "peak_force_std": 2.0, "success_steps_mean": 60.0 + 5 * i,
                          "success_steps_std": 4.0})  # fmt: skip
     return pd.DataFrame(rows, columns=aggregate.SUMMARY_COLUMNS)
 
@@ -63,6 +63,18 @@ def test_an_undefined_change_reads_n_a_not_zero():
     fig = figures.draw(data, figures.PlotSpec(y="pct_change", hue="train_set"), "t", CONDITIONS)
     ax = fig.axes[0]
     assert [t.get_text() for t in ax.texts].count("n/a") == 3  # the base model's three conditions
+    plt.close(fig)
+
+
+def test_a_change_from_fewer_seeds_says_how_many():
+    data = _summary()
+    data = data[(data.train_set == "none") & (data.modalities == "full")].copy()
+    data.loc[data.condition == "grasp_pose", ["pct_change_seeds", "pct_change_std"]] = (1, 0.0)  # one seed canonical 0
+    fig = figures.draw(data, figures.PlotSpec(y="pct_change"), "t", CONDITIONS)
+    ax = fig.axes[0]
+    assert [t.get_text() for t in ax.texts if "seeds" in t.get_text()] == ["1/2 seeds"]
+    stems = next(c for c in ax.containers if hasattr(c, "errorbar")).errorbar.lines[2][0].get_segments()
+    assert [np.size(seg) > 0 for seg in stems] == [False, True, True]  # one seed (Grasp Pose) has no spread
     plt.close(fig)
 
 
