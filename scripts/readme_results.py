@@ -159,9 +159,9 @@ def findings_markdown(findings: pd.DataFrame) -> str:
 def run_facts(results: pathlib.Path, cpu: str, description: str) -> dict:
     """What the README says about a finished run, every value read from what the run wrote: the commit
     (its checkpoints' provenance), the trainings and evaluation jobs (their folders), the precision
-    (the training logs' ``bf16=`` line) and the wall time (from the start of Snakemake's first logged
-    call to the writing of the README's figures and tables; ``calls``: how many ``snakemake`` calls
-    that ran a job made it)."""
+    (the training logs' ``bf16=`` line) and the wall time (the sum over the ``snakemake`` calls that
+    ran a job before the README's figures and tables were written of each call's time, from its start
+    to its last logged job, so the hours between two calls do not count; ``calls``: how many)."""
     workdir = results.resolve().parent
     checkpoints = sorted(p for pattern in MODELS for p in results.glob(f"train/{pattern}/checkpoint.pt"))
     if not checkpoints:
@@ -180,6 +180,11 @@ def run_facts(results: pathlib.Path, cpu: str, description: str) -> dict:
             f"no Snakemake log under {workdir / '.snakemake/log'} ran a job before {end}: the wall time is unknown"
         )
     start = started[logs[0]]
+
+    def last_job(log: pathlib.Path) -> datetime.datetime:
+        return max(datetime.datetime.strptime(t, "%a %b %d %H:%M:%S %Y") for t in LOG_TIME.findall(log.read_text()))
+
+    wall = sum((min(last_job(log), end) - started[log]).total_seconds() for log in logs)
     bf16 = {line.rsplit("bf16=", 1)[1][:4] for log in (workdir / "logs/train/train_policy").glob("*.log")
             for line in log.read_text().splitlines() if " parameters, bf16=" in line}  # fmt: skip
     return {
@@ -187,7 +192,7 @@ def run_facts(results: pathlib.Path, cpu: str, description: str) -> dict:
         "precision": "/".join(sorted({"True": "bf16", "Fals": "fp32"}[b] for b in bf16)) or "unknown",
         "trainings": len(checkpoints),
         "evaluation_jobs": len({p.parent for pattern in MODELS for p in results.glob(f"evaluate/{pattern}/*.csv")}),
-        "wall_s": int((end - start).total_seconds()), "calls": len(logs), "date": start.date().isoformat(),
+        "wall_s": int(wall), "calls": len(logs), "date": start.date().isoformat(),
     }  # fmt: skip
 
 
