@@ -1,17 +1,35 @@
 """Two runs' findings side by side: each finding's verdict, effect and margin per run (markdown).
 
-    .venv/bin/python scripts/compare_findings.py A/findings.csv B/findings.csv [--names scripted keyboard]
+    .venv/bin/python scripts/compare_findings.py A B [--names scripted keyboard] [--success EXPERIMENT]
 
-Reads ``results/aggregate/findings.csv`` of two runs (e.g. two demo sources) and prints one row
-per finding: for each run, whether it holds, its effect and its margin (95 % half-width, as
-``auginsert.aggregate.findings`` computed them) and what the run measured (``ours``).
+``A`` and ``B`` are each a run's ``results/aggregate/findings.csv``, or a ``success.csv`` (the
+workflow-wide one or one experiment's, e.g. ``aggregate/modality_ablation/success.csv`` of a run
+that made only that target), whose findings are judged here as the aggregate stage would
+(``auginsert.aggregate.findings``). Prints one row per finding: for each run, whether it holds, its
+effect and its margin (95 % half-width) and what the run measured (``ours``). With ``--success``
+(success tables only) it prints, below, each model of that experiment in both runs, one row per
+model and run, its seed-mean success per condition (seeds counted).
 """
 
 from __future__ import annotations
 
 import argparse
+import pathlib
 
 import pandas as pd
+
+from auginsert.aggregate import summary_table
+from auginsert.aggregate.findings import findings_table
+
+
+def read(path: pathlib.Path) -> tuple[pd.DataFrame, pd.DataFrame | None]:
+    """A run's findings, and its success table where ``path`` is one (else None)."""
+    frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    if "finding" in frame:
+        return frame, None
+    if not {"experiment", "condition", "success_rate", "seed"} <= set(frame):
+        raise SystemExit(f"{path}: neither a findings.csv nor a success.csv (columns {list(frame)})")
+    return findings_table(frame), frame
 
 
 def table(runs: dict[str, pd.DataFrame]) -> str:
@@ -34,13 +52,43 @@ def table(runs: dict[str, pd.DataFrame]) -> str:
     return "\n".join(lines)
 
 
+def success_markdown(runs: dict[str, pd.DataFrame], experiment: str) -> str:
+    """Markdown: a row per (model of ``experiment``, run), its seed-mean success per condition."""
+    summaries = {n: summary_table(s[s["experiment"] == experiment]) for n, s in runs.items()}
+    if any(s.empty for s in summaries.values()):
+        empty = [n for n, s in summaries.items() if s.empty]
+        raise SystemExit(f"no model of experiment {experiment!r} in {', '.join(empty)}")
+    conditions = list(dict.fromkeys(c for s in summaries.values() for c in s["condition"]))
+    conditions = ["canonical", *(c for c in conditions if c != "canonical")]
+    lines = ["| model | run | seeds | " + " | ".join(conditions) + " |", "|---" * (3 + len(conditions)) + "|"]
+    models = ("train_set", "k", "modalities", "head")
+    keys = sorted({tuple(r) for s in summaries.values() for r in s[list(models)].itertuples(index=False)},
+                  key=lambda m: (m[0] != "none", m[0], m[1], m[2], m[3]))  # fmt: skip
+    for model in keys:
+        label = f"{model[0]}/k{model[1]}/{model[2]}" + ("" if model[3] == "perceiver_bc" else f" ({model[3]})")
+        for name, summary in summaries.items():
+            rows = summary[(summary[list(models)] == pd.Series(model, index=models)).all(axis=1)]
+            if rows.empty:
+                continue
+            rate = rows.set_index("condition")["success_mean"]
+            cells = [f"{rate[c]:.2f}" if c in rate else "-" for c in conditions]
+            lines.append(f"| {label} | {name} | {rows['n_seeds'].max()} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("a")
-    parser.add_argument("b")
+    parser.add_argument("a", type=pathlib.Path)
+    parser.add_argument("b", type=pathlib.Path)
     parser.add_argument("--names", nargs=2, default=["A", "B"])
+    parser.add_argument("--success", metavar="EXPERIMENT", help="also each model's success per condition")
     args = parser.parse_args()
-    print(table({args.names[0]: pd.read_csv(args.a), args.names[1]: pd.read_csv(args.b)}))
+    (fa, sa), (fb, sb) = read(args.a), read(args.b)
+    print(table({args.names[0]: fa, args.names[1]: fb}))
+    if args.success:
+        if sa is None or sb is None:
+            raise SystemExit("--success needs two success.csv files, not findings.csv")
+        print("\n" + success_markdown({args.names[0]: sa, args.names[1]: sb}, args.success))
 
 
 if __name__ == "__main__":
