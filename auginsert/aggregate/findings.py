@@ -51,7 +51,12 @@ The findings (each check's docstring quotes the paper):
    undefined (a seed's canonical success 0), on success rates instead (``ours`` says so): a model
    that fails everywhere has the largest drop whatever its canonical, and the count says where;
 6. No Vision's % change comparable to (or better than) the full model's, in every panel: the %
-   change averaged over the non-canonical conditions not below Full's by a separated amount.
+   change averaged over the non-canonical conditions not below Full's by a separated amount; in a
+   panel where a % change is undefined, the success rate so averaged instead (``ours`` says so; the
+   effect and margin are then a success-rate gap).
+
+A panel of 5 or 6 where every seed of every model it compares has canonical success 0 is
+``undefined``: models that learned nothing tell no removal from another on any rate.
 """
 
 from __future__ import annotations
@@ -115,6 +120,12 @@ def _collapsed(values: dict[str, SeedValues]) -> str:
 def _undefined(values: dict[str, SeedValues]) -> str:
     """The verdict naming the collapsed seeds of ``values`` (by model)."""
     return f"undefined ({_collapsed(values)})"
+
+
+def _none_learned(values: dict[str, SeedValues]) -> bool:
+    """Whether every seed of every model of ``values`` (% changes) has canonical success 0: a panel
+    where no model succeeds canonically tells no removal from another, on % changes or success rates."""
+    return all(v.seeds and len(v.collapsed) == len(v.seeds) for v in values.values())
 
 
 def canonical_high(success: pd.DataFrame) -> dict:
@@ -233,10 +244,11 @@ def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
     removals = {m: rows for m, rows in models.items() if m in MODALITY_REMOVALS}
     conditions = sorted(set(removals["no_touch"]["condition"]) - {CANONICAL})
     pct = {m: {c: pct_change_values(rows, [c]) for c in conditions} for m, rows in removals.items()}
-    basis, digits = "", 0
+    basis, digits, learned = "", 0, True
     if any(by_cond[conditions[0]].collapsed for by_cond in pct.values()):
         # a % change is undefined (a seed's canonical success is 0): the drop is judged on success rates
-        collapsed = _collapsed({m: by_cond[conditions[0]] for m, by_cond in pct.items()})
+        first = {m: by_cond[conditions[0]] for m, by_cond in pct.items()}
+        collapsed, learned = _collapsed(first), not _none_learned(first)
         basis, digits = f"on success rates ({collapsed}), ", 2
         pct = {m: {c: success_values(rows, [c]) for c in conditions} for m, rows in removals.items()}
     lowest, separated = [], 0
@@ -249,6 +261,8 @@ def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
     total = len(conditions)
     ours = (f"{basis}lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} "
             f"({', '.join(lowest) or '-'})")  # fmt: skip
+    if not learned:
+        return f"undefined (no seed of {', '.join(sorted(removals))} succeeds canonically)", ours
     if 2 * len(lowest) <= total:
         return "no", ours
     if 2 * separated > total:
@@ -270,7 +284,8 @@ def no_touch_worst(success: pd.DataFrame) -> dict:
         return _row(finding, paper, "", NOT_RUN)
     judged = {panel: _no_touch_panel(models) for panel, models in panels.items()}
     ours = "; ".join([f"{p}: {o}" for p, (_, o) in judged.items()] + [f"{p}: not run" for p in partial])
-    return _row(finding, paper, ours, _worst_verdict([v for v, _ in judged.values()]))
+    verdicts = [v.replace("undefined (", f"undefined ({p}: ", 1) for p, (v, _) in judged.items()]  # which panel
+    return _row(finding, paper, ours, _worst_verdict(verdicts))
 
 
 def no_vision_close(success: pd.DataFrame) -> dict:
@@ -288,17 +303,22 @@ def no_vision_close(success: pd.DataFrame) -> dict:
     for panel, models in panels.items():
         conditions = sorted(set(models["full"]["condition"]) - {CANONICAL})
         pct = {m: pct_change_values(models[m], conditions) for m in ("full", "no_vision")}
+        basis, digits, unit = "", 0, "%"
         if any(est.collapsed for est in pct.values()):
-            verdicts.append(_undefined(pct))
-            parts.append(f"{panel}: undefined")
-            continue
+            if _none_learned(pct):
+                verdicts.append(f"undefined ({panel}: no seed of full, no_vision succeeds canonically)")
+                parts.append(f"{panel}: undefined ({_collapsed(pct)})")
+                continue
+            # as finding 5: a % change is undefined, so the panel is judged on success rates
+            basis, digits, unit = f"on success rates ({_collapsed(pct)}), ", 2, ""
+            pct = {m: success_values(models[m], conditions) for m in ("full", "no_vision")}
         gap = difference(pct["no_vision"], pct["full"])
         verdicts.append("no" if gap.below(0) else "yes")
         gaps.append(gap)
-        parts.append(f"{panel}: full {fmt(pct['full'].value, 0, sign=True)}%, "
-                     f"no_vision {fmt(pct['no_vision'].value, 0, sign=True)}% "
-                     f"({fmt(gap.value, 0, sign=True)}, {_margin_text(gap, 0)}; deficit at most "
-                     f"{fmt(max(-gap.low, 0), 0)})")  # fmt: skip
+        parts.append(f"{panel}: {basis}full {fmt(pct['full'].value, digits, sign=not basis)}{unit}, "
+                     f"no_vision {fmt(pct['no_vision'].value, digits, sign=not basis)}{unit} "
+                     f"({fmt(gap.value, digits, sign=True)}, {_margin_text(gap, digits)}; deficit at most "
+                     f"{fmt(max(-gap.low, 0), digits)})")  # fmt: skip
     ours = "; ".join(parts + [f"{p}: not run" for p in partial])
     nearest = min(gaps, key=lambda g: g.high) if gaps else None  # the panel nearest a deficit
     return _row(finding, paper, ours, _worst_verdict(verdicts), nearest)

@@ -135,7 +135,12 @@ def test_a_collapsed_modality_model_leaves_its_percent_change_undefined_and_no_t
     collapsed = _counts(canonical=(18, 0), grasp=12, others=12, all_variations=12)
     models = {**_paper_like(), ("modality_ablation", "base", 6, "no_vision"): collapsed}
     table = findings_table(_table(models))
-    assert table.loc[5, "holds"] == "undefined (canonical success 0: no_vision seed 1)"
+    # No Vision judged on success rates too: over the non-canonical conditions 0.60 against full's 0.60
+    assert table.loc[5, "holds"] == "yes" and table.loc[5, "effect"] == pytest.approx(0.0)
+    assert (
+        "base: on success rates (canonical success 0: no_vision seed 1), full 0.60, no_vision 0.60"
+        in (table.loc[5, "ours"])
+    )
     assert table.loc[4, "holds"].startswith("within noise (lowest in 7 of 7")  # No Touch's 1 of 20 the lowest
     assert "base: on success rates (canonical success 0: no_vision seed 1), lowest of" in table.loc[4, "ours"]
     assert "in 7 of 7 (all_variations by 0.55" in table.loc[4, "ours"]
@@ -150,6 +155,17 @@ def test_a_no_touch_model_that_fails_everywhere_is_judged_on_success_rates():
         in (table.loc[4, "ours"])
     )
     assert table.loc[4, "holds"] == "yes"
+
+
+def test_a_panel_where_nothing_succeeds_canonically_is_undefined_not_judged():
+    """The authors' scaling's base panel (issue 50): every seed of every model 0 canonically."""
+    models = _paper_like()
+    for modalities in ("full", "no_vision", "no_touch"):
+        models[("modality_ablation", "base", 6, modalities)] = _counts(canonical=0, grasp=(1, 0), others=0)
+    table = findings_table(_table(models))
+    assert table.loc[4, "holds"] == "undefined (base: no seed of no_touch, no_vision succeeds canonically)"
+    assert table.loc[5, "holds"] == "undefined (base: no seed of full, no_vision succeeds canonically)"
+    assert "none: lowest of no_touch, no_vision in 7 of 7" in table.loc[4, "ours"]  # the other panel still shown
 
 
 def test_grasp_alone_cannot_be_the_largest_drop_nor_rise_the_most():
