@@ -239,7 +239,7 @@ def _panels(success: pd.DataFrame, needed: set[str]) -> tuple[dict[str, dict[str
     return complete, sorted(set(panels) - set(complete))
 
 
-def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
+def _no_touch_panel(panel: str, models: dict[str, pd.DataFrame]) -> tuple[str, str]:
     """(verdict, ours) of No Touch against the other single-modality removals in one panel."""
     removals = {m: rows for m, rows in models.items() if m in MODALITY_REMOVALS}
     conditions = sorted(set(removals["no_touch"]["condition"]) - {CANONICAL})
@@ -262,7 +262,7 @@ def _no_touch_panel(models: dict[str, pd.DataFrame]) -> tuple[str, str]:
     ours = (f"{basis}lowest of {', '.join(sorted(removals))} in {len(lowest)} of {total} "
             f"({', '.join(lowest) or '-'})")  # fmt: skip
     if not learned:
-        return f"undefined (no seed of {', '.join(sorted(removals))} succeeds canonically)", ours
+        return f"undefined ({panel}: no seed of {', '.join(sorted(removals))} succeeds canonically)", ours
     if 2 * len(lowest) <= total:
         return "no", ours
     if 2 * separated > total:
@@ -282,10 +282,9 @@ def no_touch_worst(success: pd.DataFrame) -> dict:
     panels = {p: models for p, models in panels.items() if len(set(models) & set(MODALITY_REMOVALS)) >= 2}
     if not panels:
         return _row(finding, paper, "", NOT_RUN)
-    judged = {panel: _no_touch_panel(models) for panel, models in panels.items()}
+    judged = {panel: _no_touch_panel(panel, models) for panel, models in panels.items()}
     ours = "; ".join([f"{p}: {o}" for p, (_, o) in judged.items()] + [f"{p}: not run" for p in partial])
-    verdicts = [v.replace("undefined (", f"undefined ({p}: ", 1) for p, (v, _) in judged.items()]  # which panel
-    return _row(finding, paper, ours, _worst_verdict(verdicts))
+    return _row(finding, paper, ours, _worst_verdict([v for v, _ in judged.values()]))
 
 
 def no_vision_close(success: pd.DataFrame) -> dict:
