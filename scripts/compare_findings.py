@@ -20,6 +20,7 @@ import pandas as pd
 
 from auginsert.aggregate import summary_table
 from auginsert.aggregate.findings import findings_table
+from auginsert.utils.numbers import fmt
 
 
 def read(path: pathlib.Path) -> tuple[pd.DataFrame, pd.DataFrame | None]:
@@ -55,24 +56,19 @@ def table(runs: dict[str, pd.DataFrame]) -> str:
 def success_markdown(runs: dict[str, pd.DataFrame], experiment: str) -> str:
     """Markdown: a row per (model of ``experiment``, run), its seed-mean success per condition."""
     summaries = {n: summary_table(s[s["experiment"] == experiment]) for n, s in runs.items()}
-    if any(s.empty for s in summaries.values()):
-        empty = [n for n, s in summaries.items() if s.empty]
+    empty = [n for n, s in summaries.items() if s.empty]
+    if empty:
         raise SystemExit(f"no model of experiment {experiment!r} in {', '.join(empty)}")
-    conditions = list(dict.fromkeys(c for s in summaries.values() for c in s["condition"]))
-    conditions = ["canonical", *(c for c in conditions if c != "canonical")]
+    table = pd.concat([s.assign(run=n, order=i) for i, (n, s) in enumerate(summaries.items())])
+    table["later"] = table["train_set"] != "none"  # the canonical-data models first
+    conditions = ["canonical", *sorted(set(table["condition"]) - {"canonical"})]
     lines = ["| model | run | seeds | " + " | ".join(conditions) + " |", "|---" * (3 + len(conditions)) + "|"]
-    models = ("train_set", "k", "modalities", "head")
-    keys = sorted({tuple(r) for s in summaries.values() for r in s[list(models)].itertuples(index=False)},
-                  key=lambda m: (m[0] != "none", m[0], m[1], m[2], m[3]))  # fmt: skip
-    for model in keys:
-        label = f"{model[0]}/k{model[1]}/{model[2]}" + ("" if model[3] == "perceiver_bc" else f" ({model[3]})")
-        for name, summary in summaries.items():
-            rows = summary[(summary[list(models)] == pd.Series(model, index=models)).all(axis=1)]
-            if rows.empty:
-                continue
-            rate = rows.set_index("condition")["success_mean"]
-            cells = [f"{rate[c]:.2f}" if c in rate else "-" for c in conditions]
-            lines.append(f"| {label} | {name} | {rows['n_seeds'].max()} | " + " | ".join(cells) + " |")
+    keys = ["later", "train_set", "k", "modalities", "head", "order", "run"]
+    for (_, train_set, k, modalities, head, _, run), rows in table.groupby(keys):
+        label = f"{train_set}/k{k}/{modalities}" + ("" if head == "perceiver_bc" else f" ({head})")
+        rate = rows.set_index("condition")["success_mean"]
+        cells = [fmt(rate[c]) if c in rate else "-" for c in conditions]
+        lines.append(f"| {label} | {run} | {rows['n_seeds'].max()} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
