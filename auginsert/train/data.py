@@ -138,11 +138,18 @@ class ReplayData:
         copies = rng.integers(self.k + 1, size=size)
         return self._gather(rows, copies)
 
-    def ordered(self, size: int):
-        """Deterministic batches over every canonical (demo, t) (validation loss)."""
+    def ordered(self, size: int, copy: int = 0):
+        """Deterministic batches over every (demo, t) of copy ``copy`` (0: canonical; the validation
+        loss), t over the demo's steps (a shorter replayed copy repeats its last step).
+
+        Raises:
+            ValueError: ``copy`` is not one of the loaded copies 0..k.
+        """
+        if not 0 <= copy <= self.k:
+            raise ValueError(f"copy {copy} not loaded: copies 0..{self.k} (k = {self.k})")
         for start in range(0, len(self.index), size):
             rows = self.index[start : start + size]
-            yield self._gather(rows, np.zeros(len(rows), dtype=int))
+            yield self._gather(rows, np.full(len(rows), copy))
 
     def _gather(self, rows: np.ndarray, copies: np.ndarray) -> Batch:
         trajs = [self.demos[d][j] for (d, _), j in zip(rows, copies, strict=True)]

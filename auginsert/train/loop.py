@@ -63,9 +63,8 @@ class Trainer:
         # a chunking head trains on (B, horizon, 3) targets padded at most max_pad, from obs_horizon
         # observations per sample ((B * n, ...) per key): auginsert.models.head
         self.traits = model_config(entry).traits()
-        shape = (self.traits.horizon, self.traits.max_pad, self.traits.obs_horizon)
-        self.data = ReplayData(dataset, "train", cfg.k, self.keys, *shape)
-        self.valid = ReplayData(dataset, "valid", 0, self.keys, *shape)
+        self.dataset = dataset
+        self.data, self.valid = self.replays("train", cfg.k), self.replays("valid", 0)
         # built on the CPU from the seed and then moved: the initial weights do not depend on the device
         self.model = build_model(entry).to(self.device)
         self.opt, self.schedule = _optimizer(self.model, cfg)
@@ -149,14 +148,22 @@ class Trainer:
         finally:
             self.ema.restore(params)
 
+    def replays(self, split: str, k: int) -> ReplayData:
+        """Copies 0..k of ``split``'s demos, read as this run's model reads them (its keys, chunks)."""
+        shape = (self.traits.horizon, self.traits.max_pad, self.traits.obs_horizon)
+        return ReplayData(self.dataset, split, k, self.keys, *shape)
+
     @torch.no_grad()
-    def validation_loss(self) -> float | None:
-        """Mean L2 over every canonical step of the validation demos."""
-        if len(self.valid) == 0:
+    def validation_loss(self, data: ReplayData | None = None, copy: int = 0) -> float | None:
+        """Mean L2 over every step of copy ``copy`` (0: canonical) of the validation demos (``data``:
+        another split's or k's ``ReplayData`` of the same shape; default the validation split's
+        canonical copies)."""
+        data = self.valid if data is None else data
+        if len(data) == 0:
             return None
         self.model.eval()
         total, n = 0.0, 0
-        for i, (obs, actions, is_pad) in enumerate(self.valid.ordered(256)):
+        for i, (obs, actions, is_pad) in enumerate(data.ordered(256, copy)):
             inputs, targets, pad = self.inputs(obs, actions, is_pad)
             if self.traits.chunked:  # its loss under noise fixed per batch
                 generator = torch.Generator(self.device).manual_seed(i)

@@ -72,6 +72,25 @@ def test_sampler_draws_the_first_k_copies(dataset):
     assert is_pad.shape == (16, 1) and not is_pad.any()
 
 
+def test_ordered_batches_read_the_copy_asked_for_and_refuse_one_not_loaded(dataset):
+    data = ReplayData(dataset, "valid", 1, ("proprio",))
+    (obs0, act0, _), (obs1, act1, _) = (next(data.ordered(10**6, j)) for j in (0, 1))
+    steps = [min(t, len(data.demos[d][1].actions) - 1) for d, t in data.index]
+    assert np.array_equal(act0, np.stack([data.demos[d][0].actions[t] for d, t in data.index]).astype(np.float32))
+    expected = np.stack([data.demos[d][1].obs["proprio"][t] for (d, _), t in zip(data.index, steps, strict=True)])
+    assert np.array_equal(obs1["proprio"], expected.astype(obs1["proprio"].dtype))
+    assert not np.array_equal(obs0["proprio"], obs1["proprio"])  # an augmented copy, not the canonical one
+    with pytest.raises(ValueError, match=r"copy 2 not loaded: copies 0..1"):
+        next(data.ordered(8, 2))
+
+
+def test_validation_loss_on_augmented_copies_uses_the_runs_model_and_shapes(dataset):
+    trainer = loop.Trainer(_cfg(rollout_episodes=0), dataset, ENTRIES)
+    varied = trainer.replays("valid", 1)
+    assert trainer.validation_loss(varied, 0) == trainer.validation_loss()
+    assert trainer.validation_loss(varied, 1) != trainer.validation_loss()
+
+
 def _weights(path):
     return torch.load(path, weights_only=False)["model"]
 
