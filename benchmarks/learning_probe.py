@@ -5,13 +5,13 @@ dataset-statistics normalisation of F/T and proprio, with the project's own trai
         [--points 250 500 (the last is the run's steps)] [--batch 64] [--lr 1e-4] [--threads 2]
         [--modalities full no_vision no_touch no_prop] [--normalize on off authors] [--rollouts 0]
         [--model JSON ...] [--ft-std channel|quantity] [--head perceiver_bc|perceiver_diffusion|perceiver_act]
-        [--k 0] [--variation FACTOR]
+        [--k 0] [--variation FACTOR] [--seeds 0 ...]
 
-Trains ``auginsert.train.loop.Trainer`` (seed 0, k = 0: canonical replays of ``mask/train``) and
-prints the validation loss (mean squared error per action component over every step of
-``mask/valid``, as training logs it) at the given steps, next to two baselines fitted on the
-training split in the same run: a constant predictor (the mean training action) and a linear
-least-squares fit on the normalised proprio (and one on proprio + the newest F/T row), its
+Trains ``auginsert.train.loop.Trainer`` (seed 0 or each of ``--seeds``; k = 0: canonical replays
+of ``mask/train``) and prints the validation loss (mean squared error per action component over
+every step of ``mask/valid``, as training logs it) at the given steps, next to two baselines
+fitted on the training split in the same run: a constant predictor (the mean training action) and
+a linear least-squares fit on the normalised proprio (and one on proprio + the newest F/T row), its
 predictions clipped to the policy's tanh range [-1, 1].
 ``--model`` gives model fields to compare (each a run; default the paper's architecture), e.g.
 ``--model '{}' '{"dim": 192, "latent_depth": 2}'``; ``--precision`` is ``train.precision``;
@@ -95,18 +95,19 @@ def variation_entries(factor: str) -> list[dict]:
     return list(catalog.factors[factor].entries("train"))
 
 
-def probe(args, modalities: str, scaling: str, model: dict) -> dict:
+def probe(args, modalities: str, scaling: str, model: dict, seed: int = 0) -> dict:
     """One training run (``scaling``: ``on``, ``off`` or ``authors``, as ``--normalize``): validation
     loss at ``args.points`` and optional rollout success."""
     normalize, input_scaling = scaling == "on", "authors" if scaling == "authors" else "ours"
-    cfg = TrainConfig(modalities=modalities, k=args.k, seed=0, steps=max(args.points), batch_size=args.batch,
+    cfg = TrainConfig(modalities=modalities, k=args.k, seed=seed, steps=max(args.points), batch_size=args.batch,
                       lr=args.lr, eval_every=max(args.points), rollout_episodes=max(args.rollouts, 1),
                       rollout_seed=20252025, rollout_envs=16, rollout_workers=0, model={"type": args.head, **model},
                       threads=args.threads, normalize=normalize, ft_std=args.ft_std,
                       input_scaling=input_scaling, precision=args.precision)  # fmt: skip
     trainer = Trainer(cfg, args.dataset, args.entries)
     varied = trainer.replays("valid", args.k) if args.k else None
-    row = {"modalities": modalities, "normalize": normalize, "input_scaling": input_scaling, "model": model}
+    row = {"modalities": modalities, "normalize": normalize, "input_scaling": input_scaling, "model": model,
+           "seed": seed}  # fmt: skip
     start = time.perf_counter()
     try:
         while trainer.step < cfg.steps:
@@ -142,6 +143,7 @@ def main() -> None:
                         help="train.precision (auto: bf16 where the CPU runs it natively; the authors' raw "
                              "proprio wants fp32)")  # fmt: skip
     parser.add_argument("--k", type=int, default=0, help="train on copies 0..k of each demo (train.k)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0], help="train.seed, one run each")
     parser.add_argument("--variation", help="roll out under this variation factor's training instances")
     parser.add_argument("--json", help="also write the rows to this file")
     parser.add_argument(
@@ -158,18 +160,19 @@ def main() -> None:
     for model in args.model:
         for modalities in args.modalities:
             for norm in args.normalize:
-                rows.append(probe(args, modalities, norm, model))
-                print(json.dumps(rows[-1]), flush=True)
+                for seed in args.seeds:
+                    rows.append(probe(args, modalities, norm, model, seed))
+                    print(json.dumps(rows[-1]), flush=True)
     cols = [f"valid_{p}" for p in args.points] + ([f"varied_{p}" for p in args.points] if args.k else [])
     cols += ["rollout_success"] if args.rollouts else []
-    print("\n| model | modalities | normalisation | " + " | ".join(cols) + " | train s |")
-    print("|---" * (len(cols) + 4) + "|")
+    print("\n| model | modalities | normalisation | seed | " + " | ".join(cols) + " | train s |")
+    print("|---" * (len(cols) + 5) + "|")
     for r in rows:
         vals = " | ".join(f"{r[c]:.4f}" if r.get(c) is not None else "-" for c in cols)
         model = json.dumps(r["model"]) if r["model"] else "paper"
         model = model if args.head == "perceiver_bc" else f"{args.head} {model}"
         norm = "authors" if r["input_scaling"] == "authors" else "on" if r["normalize"] else "off"
-        print(f"| {model} | {r['modalities']} | {norm} | {vals} | {r['train_s']:.0f} |")
+        print(f"| {model} | {r['modalities']} | {norm} | {r['seed']} | {vals} | {r['train_s']:.0f} |")
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"args": {k: v for k, v in vars(args).items() if k != "entries"}, "entries": args.entries,
