@@ -69,8 +69,21 @@ def cpu_name() -> str:
     return f"{fields.get('model name', 'unknown')} (family {fields.get('cpu family', '?')}, {isa})"
 
 
+# oneDNN's ISA caps (``ONEDNN_MAX_CPU_ISA``, oneDNN's "CPU dispatcher control") below its bf16
+# instructions: under one of them oneDNN's matrix products emulate bf16, slower than
+# fp32 (one evaluation job took 303 CPU s in bf16 under ``AVX2`` on a Zen 5, 205 in fp32).
+ONEDNN_ISAS_WITHOUT_BF16 = frozenset({"SSE41", "AVX", "AVX2", "AVX2_VNNI", "AVX2_VNNI_2", "AVX512_CORE",
+                                      "AVX512_CORE_VNNI"})  # fmt: skip
+
+
 def cpu_bf16_supported() -> bool:
-    """AMX or AVX512-bf16 on this CPU (bf16 autocast then runs ~1.7x faster than fp32 there)."""
+    """AMX or AVX512-bf16 on this CPU and not capped away (bf16 autocast then runs ~1.7x faster than
+    fp32 there). A CPU whose oneDNN is capped below bf16 (``ONEDNN_MAX_CPU_ISA=AVX2``, the AVX2
+    approximation of the README) counts as without it, so ``precision: auto`` picks fp32 as it would
+    on an AVX2 machine."""
+    cap = (os.environ.get("ONEDNN_MAX_CPU_ISA") or os.environ.get("DNNL_MAX_CPU_ISA") or "").strip().upper()
+    if cap in ONEDNN_ISAS_WITHOUT_BF16:
+        return False
     try:
         flags = pathlib.Path("/proc/cpuinfo").read_text()
     except OSError:

@@ -48,6 +48,22 @@ def test_precision_follows_the_device(monkeypatch):
     assert devices.use_bf16("bf16", torch.device("cuda"))  # asked for explicitly
 
 
+def test_a_onednn_cap_below_bf16_makes_auto_fp32(monkeypatch):
+    cpu = torch.device("cpu")
+    monkeypatch.delenv("DNNL_MAX_CPU_ISA", raising=False)
+    for cap in ("AVX2", "avx512_core"):
+        monkeypatch.setenv("ONEDNN_MAX_CPU_ISA", cap)
+        assert not devices.cpu_bf16_supported() and not devices.use_bf16("auto", cpu)
+        assert devices.use_bf16("bf16", cpu)  # asked for explicitly, it is still used
+        assert "bf16 native: False" in devices.describe(cpu)
+    monkeypatch.setenv("ONEDNN_MAX_CPU_ISA", "AVX512_CORE_AMX")  # a cap that keeps bf16 leaves the CPU's answer
+    native = devices.cpu_bf16_supported()
+    monkeypatch.delenv("ONEDNN_MAX_CPU_ISA")
+    assert native == devices.cpu_bf16_supported()
+    monkeypatch.setenv("DNNL_MAX_CPU_ISA", "AVX2")  # oneDNN's older name for the same cap
+    assert not devices.cpu_bf16_supported()
+
+
 def test_the_cpu_keeps_its_flags(monkeypatch):
     monkeypatch.delenv("CUBLAS_WORKSPACE_CONFIG", raising=False)
     before = (torch.backends.cudnn.deterministic, torch.are_deterministic_algorithms_enabled())
